@@ -1,0 +1,24 @@
+# Error codes of the planning service and action (field error_code of
+# PlanTransfer's response and result, and of PlanSummary). One code per kind
+# of failure; the accompanying message says what was wrong and what is accepted.
+uint8 OK = 0
+uint8 UNKNOWN_SCENARIO = 1        # scenario name not in the configuration
+uint8 NON_FINITE = 2              # a NaN or infinite number in the request
+uint8 BAD_QUATERNION = 3          # zero or non-unit quaternion (|q| must be 1 within 1e-6)
+uint8 NOT_PLANAR = 4              # pose has z, roll or pitch on a planar system
+uint8 UNREACHABLE = 5             # start or goal out of an arm's reach
+uint8 JOINT_LIMIT = 6             # start or goal needs a joint beyond its position range
+uint8 STATIC_OVERLOAD = 7         # holding the object at rest already exceeds a torque limit
+uint8 START_EQUALS_GOAL = 8       # nothing to plan
+uint8 BAD_CRITERION = 9           # unknown criterion, mu outside (0, 1) or alpha outside [0, 1]
+uint8 BAD_KNOTS = 10              # number of knots out of range
+uint8 BAD_BUDGET = 11             # iterations or seconds out of range
+uint8 BAD_SAMPLE_PERIOD = 12      # sample period out of range
+uint8 SAMPLE_PERIOD_TOO_LONG = 13 # sample period longer than the planned transfer
+uint8 INFEASIBLE = 14             # no shape found that satisfies every limit
+uint8 BUSY = 15                   # another request is being planned (policy: answered at once)
+uint8 CANCELLED = 16              # cancelled before any feasible shape was found
+uint8 BAD_MODE = 17               # unknown mode
+uint8 INTERNAL_ERROR = 255        # a bug: please report it with the request
+
+uint8 code

@@ -1,0 +1,20 @@
+# What was asked of the planner and what came out; published latched on
+# /coop/plan_summary after every request (successful or not).
+std_msgs/Header header            # stamp: plan start time (same as the trajectories'); frame_id: world
+string plan_id                    # unique id of the plan ("" if the request failed before planning)
+string scenario
+uint8 criterion                   # PlanTransfer request constant CRITERION_*
+float64 mu                        # weight of time vs torque, (0, 1)
+float64 alpha                     # weight of torque vs power, [0, 1]
+uint8 mode                        # PlanTransfer request constant MODE_*
+geometry_msgs/Pose start          # object pose at t = 0, world frame (m)
+geometry_msgs/Pose goal           # object pose at t = T, world frame (m)
+bool success
+uint8 error_code                  # coop_msgs/PlanError constant
+string message
+bool partial                      # best plan so far (cancelled / budget exhausted)
+float64 transfer_time             # T, s
+float64 criterion_value           # F(T) of the chosen criterion (s for minimum time)
+TimeBounds bounds
+SearchStats stats
+string[] arm_names
