@@ -1,0 +1,30 @@
+# coop: every target sets up what is missing first (scripts/setup.sh is
+# idempotent: pinned packages are installed once, the workspace rebuilt).
+SHELL := /bin/bash
+.DEFAULT_GOAL := help
+SCENARIO ?=
+CRITERION ?=
+
+.PHONY: help setup test demo bench up clean
+
+help:
+	@echo "make demo   set up, then plan -> dynamics -> recording on the default scenario"
+	@echo "make test   set up, then run every test (colcon test + tests/)"
+	@echo "make bench  set up, then run the benchmarks (tables + bench/results/*.json)"
+	@echo "make setup  only set up (.venv with pinned packages, build ros2_ws)"
+	@echo "make clean  remove the build and the venv"
+
+setup:
+	@scripts/setup.sh
+
+test: setup
+	@scripts/run_tests.sh
+
+demo: setup
+	@scripts/demo.sh $(SCENARIO) $(CRITERION)
+
+bench: setup
+	@scripts/bench.sh
+
+clean:
+	rm -rf .venv ros2_ws/build ros2_ws/install ros2_ws/log ros2_ws/build.log

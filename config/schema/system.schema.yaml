@@ -1,0 +1,157 @@
+# JSON Schema (draft 2020-12) of a coop system file: config/systems/<name>.yaml.
+# Units: SI (m, kg, kg.m^2, rad, s, N.m). Frames: world W; planar systems live
+# in the world x-y plane with every joint axis along world z.
+# additionalProperties: false everywhere, so a typo in a key is rejected.
+$schema: https://json-schema.org/draft/2020-12/schema
+title: coop system
+type: object
+additionalProperties: false
+required: [system, scenarios]
+properties:
+  system:
+    type: object
+    additionalProperties: false
+    required: [name, planar, gravity, arms, object, grasps]
+    properties:
+      name: {$ref: "#/$defs/name"}
+      description: {type: string}
+      planar: {type: boolean, description: "true: arms and object move in the world x-y plane"}
+      gravity:
+        description: "gravity vector in the world frame, m/s^2 (SCARA arms: along z, no joint torque)"
+        $ref: "#/$defs/vec3"
+      arms:
+        type: array
+        minItems: 2
+        maxItems: 2
+        items: {$ref: "#/$defs/planar_arm"}
+      object: {$ref: "#/$defs/object"}
+      grasps:
+        type: array
+        minItems: 2
+        maxItems: 2
+        items: {$ref: "#/$defs/grasp"}
+  scenarios:
+    type: array
+    minItems: 1
+    items: {$ref: "#/$defs/scenario"}
+$defs:
+  name: {type: string, pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
+  number: {type: number}
+  positive: {type: number, exclusiveMinimum: 0}
+  nonnegative: {type: number, minimum: 0}
+  vec3:
+    type: array
+    items: {type: number}
+    minItems: 3
+    maxItems: 3
+  planar_pose:
+    description: planar pose, m and rad
+    type: object
+    additionalProperties: false
+    properties:
+      x: {type: number}
+      y: {type: number}
+      yaw: {type: number}
+  planar_link:
+    type: object
+    additionalProperties: false
+    required: [length, com, mass, izz]
+    properties:
+      length: {$ref: "#/$defs/positive", description: "joint-to-joint length L, m"}
+      com:
+        description: "centre of mass from the link's joint, m: a number (along the link, the thesis's Xg) or [x, y] in the link frame"
+        oneOf:
+          - {type: number}
+          - {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+      mass: {$ref: "#/$defs/positive", description: "kg"}
+      izz: {$ref: "#/$defs/positive", description: "inertia about the centre of mass, axis z, kg.m^2"}
+  joint:
+    type: object
+    additionalProperties: false
+    required: [name, lower, upper, velocity, effort]
+    properties:
+      name: {$ref: "#/$defs/name"}
+      lower: {type: number, description: "position limit, rad"}
+      upper: {type: number, description: "position limit, rad"}
+      velocity: {$ref: "#/$defs/positive", description: "max |velocity|, rad/s"}
+      acceleration:
+        description: "max |acceleration|, rad/s^2 (null: none)"
+        oneOf: [{type: "null"}, {$ref: "#/$defs/positive"}]
+      effort: {$ref: "#/$defs/positive", description: "max |torque|, N.m"}
+  planar_arm:
+    type: object
+    additionalProperties: false
+    required: [name, base, links, joints]
+    properties:
+      name: {$ref: "#/$defs/name"}
+      base: {$ref: "#/$defs/planar_pose", description: "base placement in the world"}
+      links: {type: array, minItems: 1, maxItems: 6, items: {$ref: "#/$defs/planar_link"}}
+      joints: {type: array, minItems: 1, maxItems: 6, items: {$ref: "#/$defs/joint"}}
+      tool: {$ref: "#/$defs/planar_pose", description: "tool frame relative to the end of the last link"}
+  object:
+    type: object
+    additionalProperties: false
+    required: [name, mass]
+    properties:
+      name: {$ref: "#/$defs/name"}
+      mass: {$ref: "#/$defs/positive", description: "kg"}
+      inertia:
+        description: "about the centre of mass, object frame, kg.m^2"
+        type: object
+        additionalProperties: false
+        required: [ixx, iyy, izz]
+        properties:
+          ixx: {$ref: "#/$defs/nonnegative"}
+          iyy: {$ref: "#/$defs/nonnegative"}
+          izz: {$ref: "#/$defs/nonnegative"}
+          ixy: {type: number}
+          ixz: {type: number}
+          iyz: {type: number}
+      shape:
+        description: "a uniform solid; gives the inertia when 'inertia' is absent"
+        type: object
+        additionalProperties: false
+        minProperties: 1
+        maxProperties: 1
+        properties:
+          box: {type: array, items: {$ref: "#/$defs/positive"}, minItems: 3, maxItems: 3, description: "side lengths x, y, z, m"}
+          sphere: {$ref: "#/$defs/positive", description: "diameter, m"}
+  grasp:
+    type: object
+    additionalProperties: false
+    required: [arm, type, pose]
+    properties:
+      arm: {$ref: "#/$defs/name"}
+      type: {enum: [rigid, point], description: "rigid: force and moment; point: force only"}
+      pose: {$ref: "#/$defs/planar_pose", description: "tool frame of the arm in the object frame"}
+  endpoint:
+    description: "an object pose: {x, y, yaw}, or {arm, q[, yaw]}: the pose that puts that arm's tool at its grasp with joints q"
+    type: object
+    additionalProperties: false
+    properties:
+      x: {type: number}
+      y: {type: number}
+      yaw: {type: number}
+      arm: {$ref: "#/$defs/name"}
+      q: {type: array, items: {type: number}, minItems: 1}
+  scenario:
+    type: object
+    additionalProperties: false
+    required: [name, start, goal]
+    properties:
+      name: {$ref: "#/$defs/name"}
+      description: {type: string}
+      start: {$ref: "#/$defs/endpoint"}
+      goal: {$ref: "#/$defs/endpoint"}
+      criterion: {enum: [min_time, time_torque, time_torque_power]}
+      mu: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      alpha: {type: number, minimum: 0, maximum: 1}
+      mode: {enum: [dynamic, kinematic]}
+      knots: {type: integer, minimum: 1, maximum: 12}
+      branches:
+        description: "IK branch per arm: elbow sign +1 or -1 (2- and 3-joint planar arms); default: the branch of the start"
+        type: object
+        additionalProperties: {enum: [1, -1]}
+      reference:
+        description: "what the source thesis reports for this case (kept verbatim; not used by the planner)"
+        type: object

@@ -1,0 +1,193 @@
+"""Closure of the chain: inverse kinematics of each arm for an object pose,
+the object pose an arm implies, and the closure residual.
+
+Closure (thesis 3.05-3.07, planar 4.10-4.12): FK_a(q_a) = T_W_O T_O_Ea for every
+arm. Planar 2-joint arms with a point grasp and 3-joint arms with a rigid grasp
+have closed forms (thesis 4.13-4.21) with two elbow branches (+1 / -1: the sign
+of the angle between the last segment and the previous link). Along a path the
+branch is kept fixed and the angles are unwrapped, so each joint is continuous.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .model import ArmModel, Chain
+
+
+class IKError(ValueError):
+    """An object pose that an arm cannot reach or hold within its joint limits.
+    ``arm``, ``sample`` (index, or None) and ``kind`` ('unreachable' or 'joint_limit')."""
+
+    def __init__(self, arm: str, sample, kind: str, reason: str):
+        where = f"arm {arm}" + (f", sample {sample}" if sample is not None else "")
+        super().__init__(f"{where}: {reason}")
+        self.arm, self.sample, self.kind = arm, sample, kind
+
+
+def _yaw(T: np.ndarray) -> np.ndarray:
+    return np.arctan2(T[..., 1, 0], T[..., 0, 0])
+
+
+def _two_link(arm: str, px, py, a1: float, a2: float, delta: float, branch: int):
+    """Planar 2-link IK of a point (px, py) in the base frame: first link a1
+    along x, last segment of length a2 at angle delta to its link. Returns
+    (q1, q2) arrays."""
+    c = (px * px + py * py - a1 * a1 - a2 * a2) / (2.0 * a1 * a2)
+    bad = np.flatnonzero(np.abs(c) > 1.0 + 1e-12)
+    if bad.size:
+        k = int(bad[0])
+        r = math.hypot(px[k], py[k])
+        raise IKError(arm, k, "unreachable",
+                      f"tool point at distance {r:.4f} m from the base, reach is "
+                      f"[{abs(a1 - a2):.4f}, {a1 + a2:.4f}] m")
+    th2 = branch * np.arccos(np.clip(c, -1.0, 1.0))
+    q1 = np.arctan2(py, px) - np.arctan2(a2 * np.sin(th2), a1 + a2 * np.cos(th2))
+    return q1, th2 - delta
+
+
+def _fit_range(am: ArmModel, Q: np.ndarray, sample_offset: int = 0) -> np.ndarray:
+    """Unwrap each joint along the samples, shift it by a multiple of 2 pi into
+    its position range if that is possible, and check the range."""
+    Q = np.unwrap(Q, axis=0)
+    lo, hi = am.spec.limits("lower"), am.spec.limits("upper")
+    mid = 0.5 * (lo + hi)
+    shift = np.round((mid - Q[0]) / (2 * math.pi)) * 2 * math.pi
+    # only shift when it brings the joint into range (do not move an in-range start)
+    inside = (Q[0] >= lo) & (Q[0] <= hi)
+    Q = Q + np.where(inside, 0.0, shift)
+    tol = 1e-9
+    bad = (Q < lo - tol) | (Q > hi + tol)
+    if bad.any():
+        k, j = np.argwhere(bad)[0]
+        name = am.spec.joints[j].name
+        raise IKError(am.spec.name, int(k) + sample_offset, "joint_limit",
+                      f"joint {name} needs {Q[k, j]:.4f} rad, its range is [{lo[j]:.4f}, {hi[j]:.4f}] rad")
+    return Q
+
+
+def ik_arm(am: ArmModel, grasp_type: str, T_W_E: np.ndarray, branch: int = 1) -> np.ndarray:
+    """Joint angles (N, n) that put the tool at T_W_E (N, 4, 4), closed form
+    for planar 2-joint/point and 3-joint/rigid arms."""
+    T_W_E = np.asarray(T_W_E, dtype=float).reshape(-1, 4, 4)
+    spec = am.spec
+    T_B_E = np.linalg.inv(spec.base) @ T_W_E
+    tool = spec.tool
+    L = [l.length for l in spec.links]
+    tx, ty, tyaw = tool[0, 3], tool[1, 3], math.atan2(tool[1, 0], tool[0, 0])
+    if grasp_type == "point" and spec.n == 2:
+        a2, delta = math.hypot(L[1] + tx, ty), math.atan2(ty, L[1] + tx)
+        q1, q2 = _two_link(spec.name, T_B_E[:, 0, 3], T_B_E[:, 1, 3], L[0], a2, delta, branch)
+        Q = np.stack([q1, q2], axis=1)
+    elif grasp_type == "rigid" and spec.n == 3:
+        phi3 = _yaw(T_B_E) - tyaw
+        ox = L[2] + tx
+        wx = T_B_E[:, 0, 3] - (np.cos(phi3) * ox - np.sin(phi3) * ty)
+        wy = T_B_E[:, 1, 3] - (np.sin(phi3) * ox + np.cos(phi3) * ty)
+        q1, q2 = _two_link(spec.name, wx, wy, L[0], L[1], 0.0, branch)
+        Q = np.stack([q1, q2, phi3 - q1 - q2], axis=1)
+    else:
+        raise IKError(spec.name, None, "unsupported",
+                      f"no IK for a planar {spec.n}-joint arm with a {grasp_type} grasp "
+                      "(supported: 2 joints/point, 3 joints/rigid)")
+    return _fit_range(am, Q)
+
+
+def branch_of(am: ArmModel, q: np.ndarray) -> int:
+    """Elbow branch (+1/-1) of a joint vector of a planar 2- or 3-joint arm."""
+    spec = am.spec
+    if spec.n == 2:
+        tool = spec.tool
+        th2 = q[1] + math.atan2(tool[1, 3], spec.links[1].length + tool[0, 3])
+    else:
+        th2 = q[1]
+    s = math.sin(th2)
+    return 1 if s >= 0 else -1
+
+
+def tool_targets(chain: Chain, X: np.ndarray) -> list[np.ndarray]:
+    """Tool pose T_W_Ea = X T_O_Ea of every arm for object poses X (N, 4, 4)."""
+    return [X @ T for T in chain.grasp_offsets]
+
+
+def solve_ik(chain: Chain, X: np.ndarray, branches: list[int]) -> list[np.ndarray]:
+    """Both arms' joints (list of (N, n_a)) holding the object at poses X."""
+    targets = tool_targets(chain, X)
+    return [ik_arm(am, g.type, T, b)
+            for am, g, T, b in zip(chain.arms, chain.system.grasps, targets, branches)]
+
+
+def object_pose(chain: Chain, arm: int, T_W_E: np.ndarray, yaw: float | None = None) -> np.ndarray:
+    """Object pose X (4x4) implied by arm's tool pose T_W_E. For a point grasp
+    the tool's orientation says nothing: ``yaw`` gives the object's (planar)."""
+    T_O_E = chain.grasp_offsets[arm]
+    if chain.system.grasps[arm].type == "rigid":
+        return T_W_E @ np.linalg.inv(T_O_E)
+    X = np.eye(4)
+    if yaw is not None:
+        c, s = math.cos(yaw), math.sin(yaw)
+        X[:2, :2] = [[c, -s], [s, c]]
+    X[:3, 3] = T_W_E[:3, 3] - X[:3, :3] @ T_O_E[:3, 3]
+    return X
+
+
+def rotation_angle(R: np.ndarray) -> np.ndarray:
+    """Angle (rad) of rotation matrices (..., 3, 3), accurate near zero."""
+    vee = np.stack([R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0],
+                    R[..., 1, 0] - R[..., 0, 1]], axis=-1)
+    return np.arctan2(0.5 * np.linalg.norm(vee, axis=-1),
+                      0.5 * (np.trace(R, axis1=-2, axis2=-1) - 1.0))
+
+
+def closure_residual(chain: Chain, tool_poses: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """Per-sample closure residual from the arms' tool poses (list of (N,4,4)):
+    the gap between each arm's tool and where the reference arm's view of the
+    object puts it; position (m) and, for rigid grasps, orientation (rad)."""
+    ref = chain.ref
+    T_ref = tool_poses[ref]
+    X = T_ref @ np.linalg.inv(chain.grasp_offsets[ref])
+    if not chain.system.object_rotates:
+        X = X.copy()
+        X[:, :3, :3] = np.eye(3)
+        X[:, :3, 3] = T_ref[:, :3, 3] - chain.grasp_offsets[ref][:3, 3]
+    pos = np.zeros(len(X))
+    rot = np.zeros(len(X))
+    for a, T in enumerate(tool_poses):
+        if a == ref:
+            continue
+        P = X @ chain.grasp_offsets[a]
+        pos = np.maximum(pos, np.linalg.norm(P[:, :3, 3] - T[:, :3, 3], axis=1))
+        if chain.system.grasps[a].type == "rigid":
+            Rrel = np.einsum("nji,njk->nik", P[:, :3, :3], T[:, :3, :3])
+            rot = np.maximum(rot, rotation_angle(Rrel))
+    return pos, rot
+
+
+def endpoint_pose(chain: Chain, endpoint) -> np.ndarray:
+    """Object pose (4x4) of a scenario endpoint (``system.Endpoint``)."""
+    from .model import tool_pose
+    if endpoint.pose is not None:
+        x, y, yaw = endpoint.pose
+        c, s = math.cos(yaw), math.sin(yaw)
+        X = np.eye(4)
+        X[:2, :2] = [[c, -s], [s, c]]
+        X[0, 3], X[1, 3] = x, y
+        return X
+    a = chain.system.arm_names.index(endpoint.arm)
+    return object_pose(chain, a, tool_pose(chain.arms[a], np.array(endpoint.q)), endpoint.yaw)
+
+
+def scenario_branches(chain: Chain, scenario) -> list[int]:
+    """Elbow branch of each arm: the scenario's ``branches``, else the branch
+    of the start joints where the start is given by joints, else +1."""
+    out = []
+    for am in chain.arms:
+        name = am.spec.name
+        if name in scenario.branches:
+            out.append(int(scenario.branches[name]))
+        elif scenario.start.arm == name:
+            out.append(branch_of(am, np.array(scenario.start.q)))
+        else:
+            out.append(1)
+    return out

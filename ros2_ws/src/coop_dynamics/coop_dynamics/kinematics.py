@@ -1,0 +1,101 @@
+"""Kinematics of the object held by the arms (thesis 3.10-3.16, method.md sec. 2).
+
+Object twist V = (v_C, w) and acceleration A = (a_C, wdot) are world-frame
+6-vectors at the object's centre of mass C (m/s, rad/s; m/s^2, rad/s^2). A
+grasp E_a at offset r_a = p_Ea - p_C moves with the tool twist
+(v_C + w x r_a, w) and classical acceleration (a_C + wdot x r_a + w x (w x r_a), wdot);
+a point grasp keeps only the linear part. The arms' tool Jacobians and drifts
+are pinocchio's, in LOCAL_WORLD_ALIGNED at the tool point.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .model import ArmTerms, Chain, arm_terms
+
+SINGULAR_RCOND = 1e-6
+
+
+class SingularError(ValueError):
+    """A configuration where an arm's tool Jacobian (on the rows its grasp
+    fixes) loses rank: the arm cannot realise the grasp's motion there."""
+
+    def __init__(self, arm: str, sample: int, rcond: float, detail: str = ""):
+        super().__init__(f"arm {arm}, sample {sample}: singular configuration "
+                         f"(tool Jacobian condition 1/{1 / max(rcond, 1e-300):.3g}){detail}")
+        self.arm, self.sample, self.rcond = arm, sample, rcond
+
+
+def check_rank(arm: str, Jr: np.ndarray) -> None:
+    """Raise SingularError at the first sample where Jr (N, r, n) has a
+    reciprocal condition number below SINGULAR_RCOND (or is not full row rank)."""
+    s = np.linalg.svd(Jr, compute_uv=False)
+    r = Jr.shape[1]
+    if Jr.shape[2] < r:
+        raise SingularError(arm, 0, 0.0, f": {Jr.shape[2]} joints cannot realise {r} grasp constraints")
+    rcond = s[:, r - 1] / np.maximum(s[:, 0], 1e-300)
+    bad = np.flatnonzero(~(rcond > SINGULAR_RCOND))
+    if bad.size:
+        raise SingularError(arm, int(bad[0]), float(rcond[bad[0]]))
+
+
+def skew_cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross product of (N, 3) arrays."""
+    return np.cross(a, b)
+
+
+def object_motion(chain: Chain, terms: ArmTerms, Qd: np.ndarray, Qdd: np.ndarray):
+    """Object pose X (N,4,4), twist V (N,6) and acceleration A (N,6) from the
+    reference arm's terms (with drift) and joint rates."""
+    ref = chain.ref
+    T_O_E = chain.grasp_offsets[ref]
+    VE = np.einsum("nij,nj->ni", terms.J, Qd)
+    AE = np.einsum("nij,nj->ni", terms.J, Qdd) + terms.drift
+    X = terms.pose @ np.linalg.inv(T_O_E)
+    if chain.system.object_rotates:
+        w, wd = VE[:, 3:], AE[:, 3:]
+        r = X[:, :3, 3] - terms.pose[:, :3, 3]          # p_C - p_E
+        v = VE[:, :3] + np.cross(w, r)
+        a = AE[:, :3] + np.cross(wd, r) + np.cross(w, np.cross(w, r))
+    else:                                                # point mass at the grasp point
+        X = X.copy()
+        X[:, :3, :3] = np.eye(3)
+        X[:, :3, 3] = terms.pose[:, :3, 3] - T_O_E[:3, 3]
+        w = wd = np.zeros_like(VE[:, 3:])
+        v, a = VE[:, :3], AE[:, :3]
+    return X, np.hstack([v, w]), np.hstack([a, wd])
+
+
+def grasp_offsets_world(chain: Chain, X: np.ndarray) -> list[np.ndarray]:
+    """r_a = p_Ea - p_C in the world frame, (N, 3) per arm."""
+    return [np.einsum("nij,j->ni", X[:, :3, :3], T[:3, 3]) for T in chain.grasp_offsets]
+
+
+def tool_motion(chain: Chain, X: np.ndarray, V: np.ndarray, A: np.ndarray):
+    """Each arm's tool twist and classical acceleration (lists of (N, 6)) for
+    an object motion (X, V, A)."""
+    out = []
+    v, w, a, wd = V[:, :3], V[:, 3:], A[:, :3], A[:, 3:]
+    for r in grasp_offsets_world(chain, X):
+        VE = np.hstack([v + np.cross(w, r), w])
+        AE = np.hstack([a + np.cross(wd, r) + np.cross(w, np.cross(w, r)), wd])
+        out.append((VE, AE))
+    return out
+
+
+def joint_rates(chain: Chain, Qs: list[np.ndarray], X: np.ndarray, V: np.ndarray, A: np.ndarray):
+    """Joint velocities and accelerations of every arm (lists of (N, n_a))
+    that realise the object motion (X, V, A) with joints Qs. Also returns the
+    ArmTerms (pose, J, drift) at those rates. Raises SingularError."""
+    Qd, Qdd, terms = [], [], []
+    for am, rows, Q, (VE, AE) in zip(chain.arms, chain.grasp_rows, Qs, tool_motion(chain, X, V, A)):
+        t0 = arm_terms(am, Q, dynamics=False)
+        Jr = t0.J[:, rows, :]
+        check_rank(am.spec.name, Jr)
+        qd = np.linalg.solve(Jr, VE[:, rows, None])[..., 0]
+        t1 = arm_terms(am, Q, qd, dynamics=False)
+        qdd = np.linalg.solve(Jr, (AE - t1.drift)[:, rows, None])[..., 0]
+        Qd.append(qd)
+        Qdd.append(qdd)
+        terms.append(t1)
+    return Qd, Qdd, terms

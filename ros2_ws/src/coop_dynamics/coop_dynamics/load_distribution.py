@@ -1,0 +1,121 @@
+"""Load distribution: which contact wrenches the arms apply to the object.
+
+The object's Newton-Euler equations (thesis 3.08-3.09) about its centre of mass
+C, world frame: G w = W_obj, with w = (w_1, w_2) the wrenches each arm applies
+ON the object at its grasp point and G = [G_1 G_2] the grasp matrix,
+G_a = [[I, 0], [skew(r_a), I]], r_a = p_Ea - p_C (moment columns dropped for a
+point grasp; planar systems keep fx, fy, nz). G has more columns than rows, so
+the arms can squeeze the object without moving it (null(G)): the torques of a
+redundantly actuated closed chain are not unique, which is why the thesis's
+matrices (3.27)-(3.32) were singular. A rule must be chosen; every rule here
+states itself in the results:
+
+- ``torque_optimal`` (default): minimise sum_j (Gamma_j / Gamma_max,j)^2 over
+  both arms subject to G w = W_obj, with Gamma_a = tau0_a + J_a^T w_a. One
+  small KKT solve per sample; linear in (tau0, W_obj).
+- ``min_norm``: the weighted minimum-norm solution w = G^+ W_obj, minimising
+  sum |f|^2 + |n|^2 / L^2 with L the characteristic length of the grasp
+  (the largest |r_a|, 1 m if the grasps are at C). Linear; carries no
+  internal wrench by construction.
+- ``torque_qp``: any wrench inside the torque limits: the torque-optimal one if
+  it is within the limits, else the least-squares one under the bounds
+  (SLSQP), else the one with the smallest peak |Gamma|/Gamma_max (an LP,
+  HiGHS) and the sample is reported infeasible. Not linear.
+
+Every function works on N samples at once: G (N, r, m), A (N, n, m),
+b (N, n, k), W (N, r, k) for k right-hand sides.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import linprog, minimize
+
+from .kinematics import grasp_offsets_world
+from .model import Chain
+
+RULES = ("torque_optimal", "min_norm", "torque_qp")
+LINEAR_RULES = ("torque_optimal", "min_norm")
+
+
+def grasp_matrix(chain: Chain, X: np.ndarray) -> np.ndarray:
+    """G (N, r, m): object rows r (fx, fy[, fz], [moments]) by the stacked
+    grasp wrench components m, for object poses X (N, 4, 4)."""
+    N = len(X)
+    blocks = []
+    for r, rows in zip(grasp_offsets_world(chain, X), chain.grasp_rows):
+        Ga = np.zeros((N, 6, 6))
+        Ga[:, :3, :3] = np.eye(3)
+        Ga[:, 3:, 3:] = np.eye(3)
+        Ga[:, 3, 1], Ga[:, 3, 2] = -r[:, 2], r[:, 1]
+        Ga[:, 4, 0], Ga[:, 4, 2] = r[:, 2], -r[:, 0]
+        Ga[:, 5, 0], Ga[:, 5, 1] = -r[:, 1], r[:, 0]
+        blocks.append(Ga[:, chain.object_rows][:, :, rows])
+    return np.concatenate(blocks, axis=2)
+
+
+def wrench_weights(chain: Chain, X: np.ndarray) -> np.ndarray:
+    """Diagonal weights (m,) of the minimum-norm rule: 1 for forces, 1/L^2
+    for moments, L = the largest grasp offset |r_a| (1 m if all are zero)."""
+    L = max(float(np.linalg.norm(T[:3, 3])) for T in chain.grasp_offsets) or 1.0
+    w = []
+    for rows in chain.grasp_rows:
+        w.extend(1.0 if i < 3 else 1.0 / L**2 for i in rows)
+    return np.array(w)
+
+
+def min_norm(G: np.ndarray, W: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """w = Q^-1 G^T (G Q^-1 G^T)^-1 W with Q = diag(weights): (N, m, k)."""
+    Gi = G / weights[None, None, :]
+    return np.einsum("nrm,nrk->nmk", Gi, np.linalg.solve(np.einsum("nrm,nsm->nrs", Gi, G), W))
+
+
+def torque_optimal(G: np.ndarray, A: np.ndarray, b: np.ndarray, W: np.ndarray) -> np.ndarray:
+    """argmin_w ||A w + b||^2 subject to G w = W, by the KKT system. A holds
+    the normalised transposed Jacobians (N_a J_a^T blocks), b the normalised
+    free-arm torques. Returns w (N, m, k)."""
+    N, r, m = G.shape
+    K = np.zeros((N, m + r, m + r))
+    K[:, :m, :m] = np.einsum("nim,nik->nmk", A, A)
+    K[:, :m, m:] = np.transpose(G, (0, 2, 1))
+    K[:, m:, :m] = G
+    rhs = np.concatenate([-np.einsum("nim,nik->nmk", A, b), W], axis=1)
+    return np.linalg.solve(K, rhs)[:, :m, :]
+
+
+def _peak_lp(G, A, b, W):
+    """min t s.t. G w = W, -t <= A w + b <= t for one sample: (w, t)."""
+    r, m = G.shape
+    n = A.shape[0]
+    c = np.zeros(m + 1)
+    c[-1] = 1.0
+    A_ub = np.block([[A, -np.ones((n, 1))], [-A, -np.ones((n, 1))]])
+    b_ub = np.concatenate([-b, b])
+    res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=np.hstack([G, np.zeros((r, 1))]), b_eq=W,
+                  bounds=[(None, None)] * (m + 1), method="highs")
+    if res.status != 0:
+        raise ValueError(f"torque_qp: LP failed: {res.message}")
+    return res.x[:m], res.x[-1]
+
+
+def torque_qp(G: np.ndarray, A: np.ndarray, b: np.ndarray, W: np.ndarray):
+    """Torque-bounded distribution (one right-hand side: b (N, n), W (N, r)).
+    Returns w (N, m) and a boolean (N,) array: True where no wrench keeps every
+    |Gamma| <= Gamma_max."""
+    w = torque_optimal(G, A, b[..., None], W[..., None])[..., 0]
+    psi = np.einsum("nim,nm->ni", A, w) + b
+    infeasible = np.zeros(len(G), dtype=bool)
+    for k in np.flatnonzero(np.abs(psi).max(axis=1) > 1.0):
+        wk, t = _peak_lp(G[k], A[k], b[k], W[k])
+        if t > 1.0:
+            infeasible[k] = True
+            w[k] = wk
+            continue
+        cons = [{"type": "eq", "fun": lambda x, k=k: G[k] @ x - W[k], "jac": lambda x, k=k: G[k]},
+                {"type": "ineq", "fun": lambda x, k=k: 1.0 - np.abs(A[k] @ x + b[k])}]
+        res = minimize(lambda x, k=k: float(np.sum((A[k] @ x + b[k]) ** 2)), wk,
+                       jac=lambda x, k=k: 2.0 * A[k].T @ (A[k] @ x + b[k]),
+                       constraints=cons, method="SLSQP", options={"ftol": 1e-12, "maxiter": 200})
+        ok = res.success and np.abs(A[k] @ res.x + b[k]).max() <= 1.0 + 1e-9 \
+            and np.abs(G[k] @ res.x - W[k]).max() <= 1e-9 * (1 + np.abs(W[k]).max())
+        w[k] = res.x if ok else wk
+    return w, infeasible

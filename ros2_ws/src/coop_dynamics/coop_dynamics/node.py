@@ -1,0 +1,213 @@
+"""The dynamics node: closed-chain torques and contact forces of each plan.
+
+Subscribes (latched) to ``/coop/<arm>/joint_trajectory`` for the arms of every
+configured system and to ``/coop/plan_summary``; pairs the two trajectories of
+a plan by their header stamp (the plan's start time, identical for both arms),
+takes the plan id and scenario from the summary with that stamp, checks them,
+computes the closed-chain inverse dynamics and publishes
+``/coop/closed_chain_dynamics`` (latched) and per-sample streams:
+``/coop/<arm>/joint_states`` (JointState with effort), ``/coop/<arm>/grasp_wrench``
+and ``/coop/object/wrench`` (WrenchStamped), stamped at plan start + t.
+Bad input is published with STATUS_REJECTED and its reason; the node goes on.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import rclpy
+from geometry_msgs.msg import WrenchStamped
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Header
+from trajectory_msgs.msg import JointTrajectory
+
+from coop_msgs.msg import ClosedChainDynamics, PlanSummary
+
+from . import convert
+from .closed_chain import inverse_dynamics
+from .kinematics import SingularError
+from .load_distribution import RULES
+from .model import build_chain
+from .system import load_config
+
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL, history=HistoryPolicy.KEEP_LAST)
+SUMMARIES = QoSProfile(depth=20, reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.TRANSIENT_LOCAL, history=HistoryPolicy.KEEP_LAST)
+STREAM = QoSProfile(depth=2000, reliability=ReliabilityPolicy.RELIABLE,
+                    durability=DurabilityPolicy.VOLATILE, history=HistoryPolicy.KEEP_LAST)
+
+
+class DynamicsNode(Node):
+    def __init__(self):
+        super().__init__("coop_dynamics")
+        p = self._param
+        config_dir = p("config_dir", "", "Configuration directory (empty: $COOP_CONFIG_DIR or the repository's config/)")
+        self.default_scenario = p("scenario", "demo", "Scenario whose system is assumed when a plan has no summary")
+        self.rule = p("distribution_rule", "torque_optimal", f"Load-distribution rule: {', '.join(RULES)}")
+        self.timeout = p("pairing_timeout", 5.0, "s: an unpaired trajectory is rejected after this long")
+        self.summary_wait = p("summary_wait", 0.5, "s: how long a pair waits for its plan summary")
+        self.max_pending = p("max_pending", 16, "Most plans waiting for their partner trajectory")
+        self.closure_tolerance = p("closure_tolerance", 1e-6, "m / rad: largest closure gap accepted")
+        self.streams = p("publish_streams", True, "Publish the per-sample JointState / WrenchStamped streams")
+        if self.rule not in RULES:
+            raise SystemExit(f"distribution_rule {self.rule!r} unknown; use one of {', '.join(RULES)}")
+        self.config = load_config(config_dir or None)
+        if self.default_scenario not in self.config.scenarios:
+            raise SystemExit(f"scenario {self.default_scenario!r} unknown; known: {', '.join(self.config.scenarios)}")
+        self.chains = {name: build_chain(s) for name, s in self.config.systems.items()}
+        self.pending: dict[tuple, dict] = {}
+        self.summaries: dict[tuple, PlanSummary] = {}
+        self.pub = self.create_publisher(ClosedChainDynamics, "/coop/closed_chain_dynamics", LATCHED)
+        arms = sorted({a.name for s in self.config.systems.values() for a in s.arms})
+        self.stream_pubs = {}
+        for arm in arms:
+            self.create_subscription(JointTrajectory, f"/coop/{arm}/joint_trajectory",
+                                     lambda m, arm=arm: self.on_trajectory(arm, m), LATCHED)
+            self.stream_pubs[arm] = (self.create_publisher(JointState, f"/coop/{arm}/joint_states", STREAM),
+                                     self.create_publisher(WrenchStamped, f"/coop/{arm}/grasp_wrench", STREAM))
+        self.object_pub = self.create_publisher(WrenchStamped, "/coop/object/wrench", STREAM)
+        self.create_subscription(PlanSummary, "/coop/plan_summary", self.on_summary, SUMMARIES)
+        self.create_timer(0.1, self.on_timer)
+        self.get_logger().info(f"ready: arms {arms}, rule {self.rule}, systems {list(self.chains)}")
+
+    def _param(self, name, default, description):
+        return self.declare_parameter(name, default, ParameterDescriptor(description=description)).value
+
+    # --- input ---------------------------------------------------------------
+    def on_summary(self, msg: PlanSummary):
+        key = convert.stamp_key(msg.header.stamp)
+        self.summaries[key] = msg
+        while len(self.summaries) > 64:
+            self.summaries.pop(next(iter(self.summaries)))
+
+    def on_trajectory(self, arm: str, msg: JointTrajectory):
+        key = convert.stamp_key(msg.header.stamp)
+        entry = self.pending.get(key)
+        if entry is None:
+            if len(self.pending) >= self.max_pending:
+                oldest = min(self.pending, key=lambda k: self.pending[k]["since"])
+                self.reject(oldest, self.pending.pop(oldest), "dropped: too many unpaired plans waiting")
+            entry = self.pending[key] = {"since": time.monotonic(), "msgs": {}, "header": msg.header}
+        entry["msgs"][arm] = msg
+        if len(entry["msgs"]) >= 2:
+            self.try_complete(key)
+
+    def on_timer(self):
+        now = time.monotonic()
+        for key in list(self.pending):
+            entry = self.pending[key]
+            if len(entry["msgs"]) >= 2:
+                self.try_complete(key)
+            elif now - entry["since"] > self.timeout:
+                self.pending.pop(key)
+                self.reject(key, entry, f"unpaired: only {list(entry['msgs'])}'s trajectory arrived "
+                            f"within {self.timeout:.1f} s")
+
+    # --- pairing and computing ----------------------------------------------
+    def resolve(self, key, arms: set):
+        """(system name, scenario, plan id) of a pair, or None to wait for its summary."""
+        summary = self.summaries.get(key)
+        if summary is not None and summary.scenario in self.config.scenarios:
+            return self.config.scenarios[summary.scenario].system, summary.scenario, summary.plan_id
+        candidates = [n for n, s in self.config.systems.items() if set(s.arm_names) == arms]
+        if not candidates:
+            return "", "", ""
+        if time.monotonic() - self.pending[key]["since"] < self.summary_wait:
+            return None                  # the summary travels on another topic: give it time
+        default = self.config.scenarios[self.default_scenario]
+        system = default.system if default.system in candidates else candidates[0]
+        scenario = self.default_scenario if default.system == system else ""
+        return system, scenario, f"stamp-{key[0]}.{key[1]:09d}"
+
+    def try_complete(self, key):
+        entry = self.pending[key]
+        resolved = self.resolve(key, set(entry["msgs"]))
+        if resolved is None:
+            return
+        self.pending.pop(key)
+        system, scenario, plan_id = resolved
+        if not system:
+            self.reject(key, entry, f"no configured system has the arms {sorted(entry['msgs'])}")
+            return
+        try:
+            self.compute(entry, system, scenario, plan_id)
+        except (convert.TrajectoryError, SingularError, ValueError) as e:
+            self.reject(key, entry, str(e), plan_id, scenario)
+
+    def compute(self, entry, system, scenario, plan_id):
+        chain = self.chains[system]
+        arrays = []
+        for am in chain.arms:
+            try:
+                arrays.append(convert.trajectory_arrays(entry["msgs"][am.spec.name], am.spec.joint_names))
+            except convert.TrajectoryError as e:
+                raise convert.TrajectoryError(f"arm {am.spec.name}: {e}") from None
+        t = arrays[0][0]
+        for am, arr in zip(chain.arms[1:], arrays[1:]):
+            if len(arr[0]) != len(t) or np.abs(arr[0] - t).max() > 1e-9:
+                raise convert.TrajectoryError(f"arms sample different times ({len(t)} vs {len(arr[0])} points)")
+        dyn = inverse_dynamics(chain, [a[1] for a in arrays], [a[2] for a in arrays], [a[3] for a in arrays],
+                               rule=self.rule)
+        gap_p, gap_r = float(dyn.closure_position.max()), float(dyn.closure_orientation.max())
+        if max(gap_p, gap_r) > self.closure_tolerance:
+            k = int(np.argmax(np.maximum(dyn.closure_position, dyn.closure_orientation)))
+            raise convert.TrajectoryError(f"closure gap {gap_p:.3g} m / {gap_r:.3g} rad at sample {k} "
+                                          f"(t = {t[k]:.4f} s) exceeds {self.closure_tolerance:g}: the arms "
+                                          "do not hold one object")
+        header = Header(stamp=entry["header"].stamp, frame_id="world")
+        msg = convert.dynamics_message(header, plan_id, scenario, chain, t, dyn)
+        self.pub.publish(msg)
+        peaks = ", ".join(f"{am.spec.name} {np.abs(r).max():.3f}" for am, r in zip(chain.arms, dyn.ratio))
+        over = sum(len(dyn.over_limit(a)) for a in range(len(chain.arms)))
+        log = self.get_logger().warn if over else self.get_logger().info
+        log(f"plan {plan_id}: {len(t)} samples, rule {dyn.rule}, peak |torque|/limit {peaks}"
+            f"{f' ({over} samples OVER LIMIT)' if over else ''}, max internal force "
+            f"{dyn.max_internal_force:.3f} N, closure {gap_p:.2e} m / {gap_r:.2e} rad")
+        if self.streams:
+            self.publish_streams(chain, header.stamp, t, arrays, dyn)
+
+    def publish_streams(self, chain, stamp, t, arrays, dyn):
+        for k in range(len(t)):
+            h = Header(stamp=convert.add_time(stamp, float(t[k])), frame_id="world")
+            for a, am in enumerate(chain.arms):
+                js_pub, w_pub = self.stream_pubs[am.spec.name]
+                js_pub.publish(JointState(header=h, name=am.spec.joint_names,
+                                          position=arrays[a][1][k].tolist(), velocity=arrays[a][2][k].tolist(),
+                                          effort=dyn.tau[a][k].tolist()))
+                w_pub.publish(WrenchStamped(header=h, wrench=convert._wrenches(dyn.wrench[a][k:k + 1])[0]))
+            self.object_pub.publish(WrenchStamped(header=h, wrench=convert._wrenches(dyn.object_wrench[k:k + 1])[0]))
+
+    def reject(self, key, entry, reason, plan_id="", scenario=""):
+        summary = self.summaries.get(key)
+        plan_id = plan_id or (summary.plan_id if summary else f"stamp-{key[0]}.{key[1]:09d}")
+        msg = ClosedChainDynamics(header=Header(stamp=entry["header"].stamp, frame_id="world"),
+                                  plan_id=plan_id, scenario=scenario or (summary.scenario if summary else ""),
+                                  status=ClosedChainDynamics.STATUS_REJECTED, status_message=reason,
+                                  distribution_rule=self.rule, feasible=False)
+        self.pub.publish(msg)
+        self.get_logger().error(f"plan {plan_id} rejected: {reason}")
+
+
+def main(args=None):
+    rclpy.init(args=args)
+    try:
+        node = DynamicsNode()
+    except SystemExit as e:
+        print(f"coop_dynamics: {e}", flush=True)
+        rclpy.try_shutdown()
+        raise SystemExit(2)
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,396 @@
+"""The configuration of a cooperating-arms system: schema, loading, validation.
+
+A system file (``config/systems/<name>.yaml``) describes two arms, one object,
+the two grasps, gravity and the scenarios (start/goal transfers) run on them.
+Loading validates it against ``config/schema/system.schema.yaml`` (which rejects
+unknown keys, so typos fail) and then checks what a schema cannot say
+(consistent names, limits, grasps). Every error names the file, the key path
+and the reason, as ``ConfigError``.
+
+Everything here is plain data: numpy arrays and frozen dataclasses, no
+pinocchio, no rclpy. Units are SI; poses are 4x4 homogeneous matrices.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+import pathlib
+from typing import Any
+
+import jsonschema
+import numpy as np
+import yaml
+
+CRITERIA = ("min_time", "time_torque", "time_torque_power")
+MODES = ("dynamic", "kinematic")
+GRASP_CONSTRAINTS_PLANAR = {"rigid": 3, "point": 2}
+
+
+class ConfigError(ValueError):
+    """A configuration file is invalid; the message names file, key and reason."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Joint:
+    """One revolute joint: position range (rad), |velocity| (rad/s),
+    |acceleration| (rad/s^2, inf if not limited) and |torque| (N.m) limits."""
+    name: str
+    lower: float
+    upper: float
+    velocity: float
+    acceleration: float
+    effort: float
+
+
+@dataclasses.dataclass(frozen=True)
+class Link:
+    """A planar link: joint-to-joint length (m), centre of mass (x, y) in the
+    link frame (m, x along the link), mass (kg), inertia about the COM (kg.m^2)."""
+    length: float
+    com: tuple[float, float]
+    mass: float
+    izz: float
+
+
+@dataclasses.dataclass(frozen=True)
+class Arm:
+    """A serial arm. ``base``: T_W_B (4x4). ``tool``: the tool frame relative
+    to the end of the last link (4x4)."""
+    name: str
+    base: np.ndarray
+    links: tuple[Link, ...]
+    joints: tuple[Joint, ...]
+    tool: np.ndarray
+
+    @property
+    def n(self) -> int:
+        return len(self.joints)
+
+    @property
+    def joint_names(self) -> list[str]:
+        return [j.name for j in self.joints]
+
+    def limits(self, field: str) -> np.ndarray:
+        """One limit field of every joint as an array (e.g. 'effort')."""
+        return np.array([getattr(j, field) for j in self.joints], dtype=float)
+
+
+@dataclasses.dataclass(frozen=True)
+class RigidObject:
+    """The carried object: mass (kg) and inertia about its centre of mass C in
+    the object frame (3x3, kg.m^2). The object frame is at C."""
+    name: str
+    mass: float
+    inertia: np.ndarray
+
+
+@dataclasses.dataclass(frozen=True)
+class Grasp:
+    """Grasp of one arm: its tool frame E in the object frame (T_O_E, 4x4).
+    rigid: full pose fixed, transmits force and moment; point: only the tool
+    point's position fixed, transmits a force."""
+    arm: str
+    type: str
+    pose: np.ndarray
+
+
+@dataclasses.dataclass(frozen=True)
+class Endpoint:
+    """A scenario's start or goal, as written: an object pose (x, y, yaw) or
+    an arm's joint vector whose tool pose fixes the object (with yaw when that
+    arm's grasp is a point grasp and the object's rotation is controlled)."""
+    pose: tuple[float, float, float] | None = None
+    arm: str | None = None
+    q: tuple[float, ...] | None = None
+    yaw: float | None = None
+
+
+@dataclasses.dataclass(frozen=True)
+class Scenario:
+    """A transfer on a system and its default request settings."""
+    name: str
+    system: str
+    description: str
+    start: Endpoint
+    goal: Endpoint
+    criterion: str
+    mu: float
+    alpha: float
+    mode: str
+    knots: int
+    branches: dict[str, int]
+    reference: dict[str, Any]
+
+
+@dataclasses.dataclass(frozen=True)
+class System:
+    """Two arms holding one object. ``gravity``: world frame, m/s^2."""
+    name: str
+    description: str
+    planar: bool
+    gravity: np.ndarray
+    arms: tuple[Arm, ...]
+    object: RigidObject
+    grasps: tuple[Grasp, ...]
+    source: str
+
+    def arm(self, name: str) -> Arm:
+        for a in self.arms:
+            if a.name == name:
+                return a
+        raise KeyError(name)
+
+    def grasp(self, arm: str) -> Grasp:
+        for g in self.grasps:
+            if g.arm == arm:
+                return g
+        raise KeyError(arm)
+
+    @property
+    def arm_names(self) -> list[str]:
+        return [a.name for a in self.arms]
+
+    @property
+    def object_rotates(self) -> bool:
+        """False when every grasp is a point grasp at the centre of mass: the
+        object (a sphere held at its centre) is then a point mass whose spin is
+        free and unactuated, and its pose is its position only."""
+        return not all(g.type == "point" and np.allclose(g.pose[:3, 3], 0.0)
+                       for g in self.grasps)
+
+    @property
+    def object_dof(self) -> int:
+        """Dimension of the object's controlled pose (planar: 3 or 2)."""
+        if self.planar:
+            return 3 if self.object_rotates else 2
+        return 6 if self.object_rotates else 3
+
+
+@dataclasses.dataclass(frozen=True)
+class Config:
+    """Every system and scenario of a configuration directory."""
+    systems: dict[str, System]
+    scenarios: dict[str, Scenario]
+
+    def system_of(self, scenario: str) -> System:
+        return self.systems[self.scenarios[scenario].system]
+
+
+def planar_pose(x: float = 0.0, y: float = 0.0, yaw: float = 0.0) -> np.ndarray:
+    """4x4 pose of a planar frame: translation (x, y, 0) m, rotation yaw (rad) about z."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    T = np.eye(4)
+    T[:2, :2] = [[c, -s], [s, c]]
+    T[0, 3], T[1, 3] = x, y
+    return T
+
+
+def default_config_dir() -> pathlib.Path:
+    """$COOP_CONFIG_DIR, else the repository's config/ next to this workspace."""
+    env = os.environ.get("COOP_CONFIG_DIR")
+    if env:
+        return pathlib.Path(env)
+    here = pathlib.Path(__file__).resolve()
+    for parent in here.parents:
+        if (parent / "config" / "schema" / "system.schema.yaml").is_file():
+            return parent / "config"
+    raise ConfigError("cannot find the configuration directory: set COOP_CONFIG_DIR")
+
+
+def _schema(config_dir: pathlib.Path) -> dict:
+    path = config_dir / "schema" / "system.schema.yaml"
+    with open(path, encoding="utf-8") as f:
+        return yaml.safe_load(f)
+
+
+def _key(path) -> str:
+    out = ""
+    for p in path:
+        out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
+    return out or "<top>"
+
+
+def _schema_message(err: jsonschema.ValidationError) -> str:
+    if err.validator == "additionalProperties":
+        extra = sorted(set(err.instance) - set(err.schema.get("properties", {})))
+        allowed = ", ".join(sorted(err.schema.get("properties", {})))
+        return f"unknown key(s) {', '.join(map(repr, extra))}; allowed: {allowed}"
+    if err.validator == "required":
+        return err.message.replace("is a required property", "is required but missing")
+    if err.validator in ("exclusiveMinimum", "minimum"):
+        return f"{err.instance!r} is too small: must be {'>' if err.validator == 'exclusiveMinimum' else '>='} {err.validator_value}"
+    if err.validator == "oneOf" and isinstance(err.instance, (int, float)):
+        return f"{err.instance!r} is not valid: {err.schema.get('description', 'see the schema')}"
+    return err.message
+
+
+def _fail(source: str, key: str, reason: str):
+    raise ConfigError(f"{source}: {key}: {reason}")
+
+
+def load_system_file(path: str | os.PathLike, config_dir: pathlib.Path | None = None
+                     ) -> tuple[System, list[Scenario]]:
+    """Load, validate and build one system file and its scenarios."""
+    path = pathlib.Path(path)
+    config_dir = config_dir or default_config_dir()
+    source = str(path)
+    try:
+        with open(path, encoding="utf-8") as f:
+            doc = yaml.safe_load(f)
+    except OSError as e:
+        raise ConfigError(f"{source}: cannot read: {e.strerror}") from None
+    except yaml.YAMLError as e:
+        raise ConfigError(f"{source}: not valid YAML: {e}") from None
+    validator = jsonschema.Draft202012Validator(_schema(config_dir))
+    errors = sorted(validator.iter_errors(doc), key=lambda e: (len(e.path), list(map(str, e.path))))
+    if errors:
+        # the deepest error is the most specific one
+        err = max(errors, key=lambda e: len(e.path))
+        _fail(source, _key(err.absolute_path), _schema_message(err))
+    system = _build_system(doc["system"], source)
+    scenarios = [_build_scenario(s, i, system, source) for i, s in enumerate(doc["scenarios"])]
+    return system, scenarios
+
+
+def load_config(config_dir: str | os.PathLike | None = None) -> Config:
+    """Load every ``systems/*.yaml`` of a configuration directory."""
+    config_dir = pathlib.Path(config_dir) if config_dir else default_config_dir()
+    files = sorted((config_dir / "systems").glob("*.yaml"))
+    if not files:
+        raise ConfigError(f"{config_dir}/systems: no system file (*.yaml)")
+    systems: dict[str, System] = {}
+    scenarios: dict[str, Scenario] = {}
+    for f in files:
+        system, scen = load_system_file(f, config_dir)
+        if system.name in systems:
+            _fail(str(f), "system.name", f"{system.name!r} already defined in {systems[system.name].source}")
+        systems[system.name] = system
+        for s in scen:
+            if s.name in scenarios:
+                _fail(str(f), "scenarios", f"scenario {s.name!r} already defined in "
+                      f"{systems[scenarios[s.name].system].source}")
+            scenarios[s.name] = s
+    return Config(systems, scenarios)
+
+
+def _pose(d: dict | None) -> np.ndarray:
+    d = d or {}
+    return planar_pose(d.get("x", 0.0), d.get("y", 0.0), d.get("yaw", 0.0))
+
+
+def _build_arm(d: dict, i: int, source: str) -> Arm:
+    key = f"system.arms[{i}]"
+    if len(d["links"]) != len(d["joints"]):
+        _fail(source, key, f"{len(d['links'])} links but {len(d['joints'])} joints: a planar arm needs one joint per link")
+    joints = []
+    for k, j in enumerate(d["joints"]):
+        if not j["lower"] < j["upper"]:
+            _fail(source, f"{key}.joints[{k}]", f"lower {j['lower']} must be below upper {j['upper']}")
+        acc = j.get("acceleration")
+        joints.append(Joint(j["name"], float(j["lower"]), float(j["upper"]), float(j["velocity"]),
+                            math.inf if acc is None else float(acc), float(j["effort"])))
+    links = []
+    for k, l in enumerate(d["links"]):
+        com = l["com"]
+        com = (float(com), 0.0) if isinstance(com, (int, float)) else (float(com[0]), float(com[1]))
+        links.append(Link(float(l["length"]), com, float(l["mass"]), float(l["izz"])))
+    return Arm(d["name"], _pose(d["base"]), tuple(links), tuple(joints), _pose(d.get("tool")))
+
+
+def _object_inertia(d: dict, source: str) -> np.ndarray:
+    m = float(d["mass"])
+    if "inertia" in d:
+        i = d["inertia"]
+        I = np.array([[i["ixx"], i.get("ixy", 0.0), i.get("ixz", 0.0)],
+                      [i.get("ixy", 0.0), i["iyy"], i.get("iyz", 0.0)],
+                      [i.get("ixz", 0.0), i.get("iyz", 0.0), i["izz"]]], dtype=float)
+        ev = np.linalg.eigvalsh(I)
+        if ev[0] < -1e-12 or any(ev[k] > ev[(k + 1) % 3] + ev[(k + 2) % 3] + 1e-12 for k in range(3)):
+            _fail(source, "system.object.inertia", f"not a physical inertia (principal moments {ev.round(6).tolist()} "
+                  "must be >= 0 and satisfy the triangle inequality)")
+        return I
+    shape = d.get("shape")
+    if shape is None:
+        _fail(source, "system.object", "needs 'inertia' or 'shape'")
+    if "box" in shape:
+        a, b, c = shape["box"]
+        return m / 12.0 * np.diag([b * b + c * c, a * a + c * c, a * a + b * b])
+    r = shape["sphere"] / 2.0
+    return 0.4 * m * r * r * np.eye(3)
+
+
+def _build_system(d: dict, source: str) -> System:
+    if not d["planar"]:
+        _fail(source, "system.planar", "spatial systems are not supported yet (planar: true is accepted)")
+    arms = tuple(_build_arm(a, i, source) for i, a in enumerate(d["arms"]))
+    names = [a.name for a in arms]
+    if len(set(names)) != len(names):
+        _fail(source, "system.arms", f"arm names must be unique, got {names}")
+    jnames = [j.name for a in arms for j in a.joints]
+    dup = sorted({n for n in jnames if jnames.count(n) > 1})
+    if dup:
+        _fail(source, "system.arms", f"joint names must be unique across the system, repeated: {dup}")
+    grasps = []
+    for i, g in enumerate(d["grasps"]):
+        if g["arm"] not in names:
+            _fail(source, f"system.grasps[{i}].arm", f"unknown arm {g['arm']!r}; arms are {names}")
+        arm = arms[names.index(g["arm"])]
+        need = GRASP_CONSTRAINTS_PLANAR[g["type"]]
+        if arm.n < need:
+            _fail(source, f"system.grasps[{i}].type",
+                  f"a {g['type']} grasp fixes {need} coordinates in the plane but arm {arm.name!r} has only "
+                  f"{arm.n} joints: it cannot realise it (use type: point, or an arm with >= {need} joints)")
+        grasps.append(Grasp(g["arm"], g["type"], _pose(g["pose"])))
+    held = [g.arm for g in grasps]
+    if sorted(held) != sorted(names):
+        _fail(source, "system.grasps", f"each arm needs exactly one grasp; grasps name {held}, arms are {names}")
+    grasps.sort(key=lambda g: names.index(g.arm))
+    g = d["gravity"]
+    obj = d["object"]
+    system = System(d["name"], d.get("description", ""), True, np.array(g, dtype=float), arms,
+                    RigidObject(obj["name"], float(obj["mass"]), _object_inertia(obj, source)),
+                    tuple(grasps), source)
+    if system.planar and abs(g[0]) + abs(g[1]) > 0 and abs(g[2]) > 0:
+        _fail(source, "system.gravity", f"{g}: a planar system needs gravity in the plane (z = 0) or along z only")
+    return system
+
+
+def _endpoint(d: dict, key: str, system: System, source: str) -> Endpoint:
+    has_pose = any(k in d for k in ("x", "y"))
+    if "arm" in d or "q" in d:
+        if has_pose or "arm" not in d or "q" not in d:
+            _fail(source, key, "give either {x, y, yaw} or {arm, q[, yaw]}")
+        if d["arm"] not in system.arm_names:
+            _fail(source, f"{key}.arm", f"unknown arm {d['arm']!r}; arms are {system.arm_names}")
+        arm = system.arm(d["arm"])
+        if len(d["q"]) != arm.n:
+            _fail(source, f"{key}.q", f"arm {arm.name!r} has {arm.n} joints, got {len(d['q'])} values")
+        needs_yaw = system.grasp(arm.name).type == "point" and system.object_rotates
+        if needs_yaw and "yaw" not in d:
+            _fail(source, key, f"arm {arm.name!r} holds the object at a point, so its joints do not fix the "
+                  "object's orientation: add yaw")
+        return Endpoint(arm=arm.name, q=tuple(map(float, d["q"])), yaw=d.get("yaw"))
+    if not has_pose:
+        _fail(source, key, "give either {x, y, yaw} or {arm, q[, yaw]}")
+    return Endpoint(pose=(float(d.get("x", 0.0)), float(d.get("y", 0.0)), float(d.get("yaw", 0.0))))
+
+
+def _build_scenario(d: dict, i: int, system: System, source: str) -> Scenario:
+    key = f"scenarios[{i}]"
+    branches = dict(d.get("branches", {}))
+    for arm in branches:
+        if arm not in system.arm_names:
+            _fail(source, f"{key}.branches", f"unknown arm {arm!r}; arms are {system.arm_names}")
+    criterion = d.get("criterion", "min_time")
+    if criterion != "min_time" and "mu" not in d:
+        _fail(source, f"{key}.mu", f"criterion {criterion} needs mu in (0, 1)")
+    if criterion == "time_torque_power" and "alpha" not in d:
+        _fail(source, f"{key}.alpha", "criterion time_torque_power needs alpha in [0, 1]")
+    return Scenario(
+        name=d["name"], system=system.name, description=d.get("description", ""),
+        start=_endpoint(d["start"], f"{key}.start", system, source),
+        goal=_endpoint(d["goal"], f"{key}.goal", system, source),
+        criterion=criterion, mu=float(d.get("mu", 0.5)), alpha=float(d.get("alpha", 0.5)),
+        mode=d.get("mode", "dynamic"), knots=int(d.get("knots", 4)),
+        branches=branches, reference=dict(d.get("reference", {})))

@@ -1,0 +1,39 @@
+"""Shared fixtures: the configuration, chains, and smooth closed-chain trajectories."""
+import pathlib
+
+import numpy as np
+import pytest
+
+from coop_dynamics import trajectories
+from coop_dynamics.model import build_chain
+from coop_dynamics.system import load_config
+
+REPO = pathlib.Path(__file__).resolve().parents[4]
+CONFIG_DIR = REPO / "config"
+
+
+@pytest.fixture(scope="session")
+def config():
+    return load_config(CONFIG_DIR)
+
+
+planar_poses = trajectories.planar_poses
+pose_coords = trajectories.pose_coords
+
+# seed example 3: the straight line from start to goal passes within arm 2's
+# inner workspace limit; the planner routes around it, the tests go 40 % of the way
+REACH = {"seed_example3": 0.4}
+
+
+def smooth_trajectory(chain, scenario, reach=None, **kw):
+    return trajectories.smooth_trajectory(chain, scenario, reach=REACH.get(scenario.name, 1.0) if reach is None else reach, **kw)
+
+
+# one representative scenario per preset system
+PRESET_SCENARIOS = ["seed_example1", "seed_example2", "seed_example3", "demo"]
+
+
+@pytest.fixture(params=PRESET_SCENARIOS)
+def preset(request, config):
+    scenario = config.scenarios[request.param]
+    return build_chain(config.system_of(request.param)), scenario

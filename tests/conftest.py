@@ -1,0 +1,85 @@
+"""System-test fixtures: real node processes on this run's private ROS domain,
+and an rclpy client node to talk to them."""
+import os
+import pathlib
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+
+REPO = pathlib.Path(__file__).resolve().parents[1]
+
+
+def node_env():
+    env = dict(os.environ)
+    env.setdefault("ROS_DOMAIN_ID", "142")
+    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    env["COOP_CONFIG_DIR"] = str(REPO / "config")
+    env["PYTHONUNBUFFERED"] = "1"
+    return env
+
+
+class NodeProcess:
+    """A node started as its own process; its output goes to a log file."""
+
+    def __init__(self, module, log_dir, *ros_args):
+        self.log_path = pathlib.Path(log_dir) / f"{module.replace('.', '_')}.log"
+        self.log = open(self.log_path, "w")
+        cmd = [sys.executable, "-m", module]
+        if ros_args:
+            cmd += ["--ros-args", *ros_args]
+        self.proc = subprocess.Popen(cmd, env=node_env(), stdout=self.log, stderr=subprocess.STDOUT)
+
+    def output(self):
+        self.log.flush()
+        return self.log_path.read_text()
+
+    def wait_for(self, text, timeout=30.0):
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            if text in self.output():
+                return
+            if self.proc.poll() is not None:
+                raise RuntimeError(f"node exited ({self.proc.returncode}):\n{self.output()}")
+            time.sleep(0.05)
+        raise TimeoutError(f"{text!r} not seen in {timeout} s:\n{self.output()}")
+
+    def stop(self):
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGINT)
+            try:
+                self.proc.wait(10)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        self.log.close()
+
+
+@pytest.fixture(scope="session")
+def ros_client():
+    """An rclpy node spun in a background thread."""
+    os.environ.update({k: v for k, v in node_env().items() if k.startswith("ROS_")})
+    rclpy.init()
+    node = rclpy.create_node("coop_test_client")
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    thread = threading.Thread(target=executor.spin, daemon=True)
+    thread.start()
+    yield node
+    executor.shutdown()
+    node.destroy_node()
+    rclpy.try_shutdown()
+
+
+def wait_until(predicate, timeout=20.0, period=0.02):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if predicate():
+            return True
+        time.sleep(period)
+    return False

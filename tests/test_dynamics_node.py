@@ -1,0 +1,177 @@
+"""The dynamics node as a real process on a private DDS domain, fed with
+trajectories over real topics by an rclpy client."""
+import math
+import threading
+
+import numpy as np
+from builtin_interfaces.msg import Time
+import pytest
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+from coop_dynamics import convert, trajectories
+from coop_dynamics.closed_chain import inverse_dynamics
+from coop_dynamics.model import build_chain
+from coop_dynamics.system import load_config
+from coop_msgs.msg import ClosedChainDynamics, PlanSummary
+from conftest import REPO, NodeProcess, wait_until
+
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+SUMMARY = QoSProfile(depth=20, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+@pytest.fixture(scope="module")
+def dynamics_node(tmp_path_factory):
+    proc = NodeProcess("coop_dynamics.node", tmp_path_factory.mktemp("dyn"))
+    proc.wait_for("ready:")
+    yield proc
+    proc.stop()
+
+
+@pytest.fixture(scope="module")
+def io(ros_client, dynamics_node):
+    config = load_config(REPO / "config")
+    arms = sorted({a.name for s in config.systems.values() for a in s.arms})
+    pubs = {a: ros_client.create_publisher(JointTrajectory, f"/coop/{a}/joint_trajectory", LATCHED) for a in arms}
+    summary_pub = ros_client.create_publisher(PlanSummary, "/coop/plan_summary", SUMMARY)
+    received, lock = [], threading.Lock()
+
+    def on_msg(m):
+        with lock:
+            received.append(m)
+    ros_client.create_subscription(ClosedChainDynamics, "/coop/closed_chain_dynamics", on_msg, LATCHED)
+    states = []
+    ros_client.create_subscription(JointState, "/coop/left/joint_states", states.append, 2000)
+    assert wait_until(lambda: all(p.get_subscription_count() > 0 for p in pubs.values()), 20)
+    return config, pubs, summary_pub, received, states
+
+
+_stamp = [1000]
+
+
+def next_stamp():
+    """A fresh plan start time (pairs are keyed by stamp)."""
+    _stamp[0] += 1
+    return Time(sec=_stamp[0], nanosec=0)
+
+
+def make_pair(chain, scenario, stamp, N=60):
+    t, X, V, A, Qs, Qd, Qdd = trajectories.smooth_trajectory(chain, scenario, N=N, reach=0.4)
+    msgs = {}
+    for am, Q, qd, qdd in zip(chain.arms, Qs, Qd, Qdd):
+        m = JointTrajectory(joint_names=am.spec.joint_names)
+        m.header.stamp = stamp
+        for k in range(N):
+            m.points.append(JointTrajectoryPoint(positions=Q[k].tolist(), velocities=qd[k].tolist(),
+                                                 accelerations=qdd[k].tolist(),
+                                                 time_from_start=convert.s_to_duration(float(t[k]))))
+        msgs[am.spec.name] = m
+    return t, Qs, Qd, Qdd, msgs
+
+
+def send(io, scenario_name, msgs, stamp, plan_id):
+    config, pubs, summary_pub, received, _ = io
+    summary_pub.publish(PlanSummary(plan_id=plan_id, scenario=scenario_name, header=msgs[next(iter(msgs))].header))
+    for arm, m in msgs.items():
+        pubs[arm].publish(m)
+
+
+def result_for(io, plan_id, timeout=20):
+    received = io[3]
+    found = []
+    assert wait_until(lambda: bool(found.extend(m for m in list(received) if m.plan_id == plan_id) or found),
+                      timeout), f"no ClosedChainDynamics for {plan_id}; got {[m.plan_id for m in received]}"
+    return found[0]
+
+
+@pytest.mark.parametrize("scenario_name", ["demo", "seed_example1", "seed_example3"])
+def test_dynamics_node_publishes_the_closed_chain_dynamics(io, scenario_name):
+    config = io[0]
+    chain = build_chain(config.system_of(scenario_name))
+    stamp = next_stamp()
+    t, Qs, Qd, Qdd, msgs = make_pair(chain, config.scenarios[scenario_name], stamp)
+    send(io, scenario_name, msgs, stamp, f"plan-{scenario_name}")
+    msg = result_for(io, f"plan-{scenario_name}")
+    assert msg.status == ClosedChainDynamics.STATUS_OK, msg.status_message
+    assert msg.scenario == scenario_name and msg.distribution_rule == "torque_optimal"
+    expected = inverse_dynamics(chain, Qs, Qd, Qdd)
+    for a, arm in enumerate(msg.arms):
+        np.testing.assert_allclose(convert.effort_array(arm), expected.tau[a], rtol=1e-12, atol=1e-12)
+        internal = np.array([[w.force.x, w.force.y, w.torque.z] for w in arm.wrench_internal])
+        np.testing.assert_allclose(internal[:, :2], expected.internal[a][:, :2], atol=1e-12)
+    np.testing.assert_allclose(msg.time_from_start, t, atol=1e-9)
+    assert msg.max_closure_position_residual < 1e-9
+    assert msg.feasible == expected.feasible
+
+
+def test_per_sample_streams_are_stamped_from_plan_start(io):
+    config, states = io[0], io[4]
+    before = len(states)
+    chain = build_chain(config.system_of("demo"))
+    stamp = next_stamp()
+    t, *_, msgs = make_pair(chain, config.scenarios["demo"], stamp, N=30)
+    send(io, "demo", msgs, stamp, "plan-streams")
+    result_for(io, "plan-streams")
+    assert wait_until(lambda: len([s for s in states[before:] if s.header.stamp.sec >= stamp.sec]) >= 30)
+    mine = [s for s in states[before:] if s.header.stamp.sec >= stamp.sec][:30]
+    got = [s.header.stamp.sec - stamp.sec + s.header.stamp.nanosec * 1e-9 for s in mine]
+    np.testing.assert_allclose(got, t, atol=1e-8)
+    assert len(mine[0].effort) == 3
+
+
+def corrupt(kind, msgs, chain):
+    a0 = chain.arms[0].spec.name
+    m = msgs[a0]
+    if kind == "wrong joint names":
+        m.joint_names = ["elbow", "wrist", "shoulder"][:len(m.joint_names)]
+    elif kind == "NaN":
+        m.points[5].positions[0] = math.nan
+    elif kind == "non-monotonic time":
+        m.points[7].time_from_start = m.points[6].time_from_start
+    elif kind == "missing accelerations":
+        m.points[3].accelerations = []
+    elif kind == "different lengths":
+        del m.points[-1]
+    elif kind == "closure gap":
+        for p in m.points:
+            p.positions[0] += 0.01
+    return msgs
+
+
+REASONS = {
+    "wrong joint names": "joint names",
+    "NaN": "non-finite positions",
+    "non-monotonic time": "not strictly increasing",
+    "missing accelerations": "accelerations",
+    "different lengths": "different times",
+    "closure gap": "closure gap",
+}
+
+
+@pytest.mark.parametrize("kind", list(REASONS))
+def test_bad_trajectories_are_rejected_with_their_reason(io, kind):
+    config = io[0]
+    chain = build_chain(config.system_of("demo"))
+    stamp = next_stamp()
+    *_, msgs = make_pair(chain, config.scenarios["demo"], stamp, N=20)
+    send(io, "demo", corrupt(kind, msgs, chain), stamp, f"bad-{kind}")
+    msg = result_for(io, f"bad-{kind}")
+    assert msg.status == ClosedChainDynamics.STATUS_REJECTED
+    assert REASONS[kind] in msg.status_message, msg.status_message
+
+
+def test_unpaired_trajectory_expires_and_node_keeps_serving(io, dynamics_node):
+    config, pubs = io[0], io[1]
+    chain = build_chain(config.system_of("demo"))
+    stamp = next_stamp()
+    *_, msgs = make_pair(chain, config.scenarios["demo"], stamp, N=10)
+    send(io, "demo", {"left": msgs["left"]}, stamp, "lonely")
+    msg = result_for(io, "lonely", timeout=15)
+    assert msg.status == ClosedChainDynamics.STATUS_REJECTED and "unpaired" in msg.status_message
+    # still serving
+    stamp = next_stamp()
+    *_, msgs = make_pair(chain, config.scenarios["demo"], stamp, N=10)
+    send(io, "demo", msgs, stamp, "after-bad")
+    assert result_for(io, "after-bad").status == ClosedChainDynamics.STATUS_OK
+    assert dynamics_node.proc.poll() is None
