@@ -53,6 +53,10 @@ class DynamicsNode(Node):
         self.max_pending = p("max_pending", 16, "Most plans waiting for their partner trajectory")
         self.closure_tolerance = p("closure_tolerance", 1e-6, "m / rad: largest closure gap accepted")
         self.streams = p("publish_streams", True, "Publish the per-sample JointState / WrenchStamped streams")
+        traj_topic = p("trajectory_topic", "/coop/{arm}/joint_trajectory", "Per-arm trajectory input ({arm}: arm name)")
+        out_topic = p("dynamics_topic", "/coop/closed_chain_dynamics", "Closed-chain dynamics output (latched)")
+        summary_topic = p("summary_topic", "/coop/plan_summary", "Plan summaries (plan id and scenario per stamp)")
+        stream_ns = p("stream_namespace", "/coop", "Per-sample streams go under <ns>/<arm>/ and <ns>/object/")
         if self.rule not in RULES:
             raise SystemExit(f"distribution_rule {self.rule!r} unknown; use one of {', '.join(RULES)}")
         self.config = load_config(config_dir or None)
@@ -61,16 +65,17 @@ class DynamicsNode(Node):
         self.chains = {name: build_chain(s) for name, s in self.config.systems.items()}
         self.pending: dict[tuple, dict] = {}
         self.summaries: dict[tuple, PlanSummary] = {}
-        self.pub = self.create_publisher(ClosedChainDynamics, "/coop/closed_chain_dynamics", LATCHED)
+        self.pub = self.create_publisher(ClosedChainDynamics, out_topic, LATCHED)
         arms = sorted({a.name for s in self.config.systems.values() for a in s.arms})
         self.stream_pubs = {}
         for arm in arms:
-            self.create_subscription(JointTrajectory, f"/coop/{arm}/joint_trajectory",
+            self.create_subscription(JointTrajectory, traj_topic.format(arm=arm),
                                      lambda m, arm=arm: self.on_trajectory(arm, m), LATCHED)
-            self.stream_pubs[arm] = (self.create_publisher(JointState, f"/coop/{arm}/joint_states", STREAM),
-                                     self.create_publisher(WrenchStamped, f"/coop/{arm}/grasp_wrench", STREAM))
-        self.object_pub = self.create_publisher(WrenchStamped, "/coop/object/wrench", STREAM)
-        self.create_subscription(PlanSummary, "/coop/plan_summary", self.on_summary, SUMMARIES)
+            self.stream_pubs[arm] = (
+                self.create_publisher(JointState, f"{stream_ns}/{arm}/joint_states", STREAM),
+                self.create_publisher(WrenchStamped, f"{stream_ns}/{arm}/grasp_wrench", STREAM))
+        self.object_pub = self.create_publisher(WrenchStamped, f"{stream_ns}/object/wrench", STREAM)
+        self.create_subscription(PlanSummary, summary_topic, self.on_summary, SUMMARIES)
         self.create_timer(0.1, self.on_timer)
         self.get_logger().info(f"ready: arms {arms}, rule {self.rule}, systems {list(self.chains)}")
 

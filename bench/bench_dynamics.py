@@ -1,0 +1,51 @@
+"""Closed-chain inverse dynamics throughput, samples per second, per preset.
+
+For each preset system: a smooth 500-sample closed-chain trajectory, and the
+whole-trajectory inverse dynamics (pinocchio per sample, batched numpy for the
+grasp matrix and the load distribution) timed over several runs; the median
+is reported. Target (issue 3): >= 20,000 samples/s for planar presets.
+Writes bench/results/dynamics.json.
+"""
+import json
+import pathlib
+import statistics
+import time
+
+from coop_dynamics import trajectories
+from coop_dynamics.closed_chain import inverse_dynamics
+from coop_dynamics.model import build_chain
+from coop_dynamics.system import load_config
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+SCENARIOS = {"seed_example1": 1.0, "seed_example2": 1.0, "seed_example3": 0.4, "demo": 1.0}
+SAMPLES, RUNS = 500, 9
+
+
+def main():
+    config = load_config(ROOT / "config")
+    rows = []
+    for name, reach in SCENARIOS.items():
+        chain = build_chain(config.system_of(name))
+        _, _, _, _, Qs, Qd, Qdd = trajectories.smooth_trajectory(chain, config.scenarios[name], N=SAMPLES,
+                                                                 reach=reach)
+        for rule in ("torque_optimal", "min_norm"):
+            times = []
+            for _ in range(RUNS):
+                t0 = time.perf_counter()
+                inverse_dynamics(chain, Qs, Qd, Qdd, rule=rule)
+                times.append(time.perf_counter() - t0)
+            med = statistics.median(times)
+            rows.append({"scenario": name, "system": chain.system.name, "rule": rule, "samples": SAMPLES,
+                         "runs": RUNS, "median_s": med, "samples_per_s": SAMPLES / med,
+                         "spread": (max(times) - min(times)) / med})
+    print(f"{'scenario':<16}{'rule':<16}{'samples':>8}{'median ms':>11}{'samples/s':>11}{'spread':>8}")
+    for r in rows:
+        print(f"{r['scenario']:<16}{r['rule']:<16}{r['samples']:>8}{r['median_s'] * 1e3:>11.2f}"
+              f"{r['samples_per_s']:>11.0f}{r['spread']:>8.2f}")
+    out = ROOT / "bench" / "results" / "dynamics.json"
+    out.write_text(json.dumps(rows, indent=2) + "\n")
+    print(f"wrote {out.relative_to(ROOT)}")
+
+
+if __name__ == "__main__":
+    main()

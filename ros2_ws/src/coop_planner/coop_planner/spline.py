@@ -1,0 +1,64 @@
+"""Cubic splines in normalised time lambda in [0, 1] with moving knots.
+
+K interior knots sit at fixed lambda_k = k / (K + 1); their values are the
+decision variables, the start and goal values are fixed (thesis 5.1.2,
+appendix E). Clamped: zero end velocities. With ``zero_end_acceleration`` two
+auxiliary knots at lambda_1 / 2 and (lambda_K + 1) / 2 take the values that
+also make the end accelerations zero (the spline is linear in its values, so
+they come from one 2 x 2 solve per coordinate). Built on scipy's CubicSpline.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+def knot_lambdas(K: int) -> np.ndarray:
+    """The K + 2 knot abscissae 0, 1/(K+1), ..., 1."""
+    return np.linspace(0.0, 1.0, K + 2)
+
+
+def _spline(lam, y):
+    """Clamped (zero first derivative at both ends) spline through (lam, y)."""
+    zero = np.zeros(y.shape[1:])
+    return CubicSpline(lam, y, axis=0, bc_type=((1, zero), (1, zero)))
+
+
+def moving_knot_spline(start, goal, knots, zero_end_acceleration: bool = False) -> CubicSpline:
+    """Spline through start (d,), the interior knot values knots (K, d) and
+    goal (d,), with zero end velocities (and accelerations if asked)."""
+    start, goal = np.atleast_1d(np.asarray(start, float)), np.atleast_1d(np.asarray(goal, float))
+    knots = np.asarray(knots, float).reshape(-1, start.size)
+    lam = knot_lambdas(len(knots))
+    y = np.vstack([start, knots, goal])
+    if not zero_end_acceleration:
+        return _spline(lam, y)
+    la, lb = lam[1] / 2.0, (lam[-2] + 1.0) / 2.0
+    lam_x = np.concatenate([[0.0, la], lam[1:-1], [lb, 1.0]])
+
+    def with_aux(a, b):
+        return _spline(lam_x, np.vstack([y[:1], a, y[1:-1], b, y[-1:]]))
+    zero = np.zeros_like(start)
+    base = with_aux(zero, zero)
+    # sensitivities of the end accelerations to a unit auxiliary value
+    # (the same for every coordinate: the spline is linear in its values)
+    e = np.zeros((len(lam_x), 1))
+    ea, eb = e.copy(), e.copy()
+    ea[1], eb[-2] = 1.0, 1.0
+    sa, sb = _spline(lam_x, ea), _spline(lam_x, eb)
+    M = np.array([[sa(0.0, 2)[0], sb(0.0, 2)[0]], [sa(1.0, 2)[0], sb(1.0, 2)[0]]])
+    rhs = -np.vstack([base(0.0, 2), base(1.0, 2)])
+    a, b = np.linalg.solve(M, rhs)
+    return with_aux(a, b)
+
+
+def evaluate(spline: CubicSpline, lam: np.ndarray):
+    """Values, first and second derivatives with respect to lambda: three (N, d) arrays."""
+    return spline(lam), spline(lam, 1), spline(lam, 2)
+
+
+def dense_grid(K: int, per_segment: int) -> np.ndarray:
+    """A lambda grid with ``per_segment`` intervals in each knot segment: it
+    contains every knot (where the piecewise-linear second derivative peaks)."""
+    lam = knot_lambdas(K)
+    parts = [np.linspace(lam[i], lam[i + 1], per_segment + 1)[:-1] for i in range(len(lam) - 1)]
+    return np.concatenate(parts + [[1.0]])
