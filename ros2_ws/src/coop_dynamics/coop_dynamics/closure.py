@@ -191,3 +191,44 @@ def scenario_branches(chain: Chain, scenario) -> list[int]:
         else:
             out.append(1)
     return out
+
+
+def ik_numeric(am: ArmModel, grasp_type: str, T_W_E: np.ndarray, q0: np.ndarray, planar: bool = True,
+               tol: float = 1e-12, max_iter: int = 200) -> np.ndarray:
+    """Joint angles (N, n) putting the tool at T_W_E (N, 4, 4) for any arm, by
+    damped least squares on pinocchio's kinematics. Each sample starts from the
+    previous solution (from q0 for the first), so the solution follows one
+    branch continuously; for a redundant arm each step is the minimum-norm
+    one (closest to the previous sample). A rigid grasp matches the full pose
+    (pinocchio log6, LOCAL frame), a point grasp the tool point's position.
+    Raises IKError('unreachable') when a sample does not converge."""
+    import pinocchio as pin
+    from .model import ROWS
+    m, d, fid = am.model, am.data, am.tool
+    rows = ROWS[(planar, grasp_type)]
+    T_W_E = np.asarray(T_W_E, dtype=float).reshape(-1, 4, 4)
+    Q = np.empty((len(T_W_E), am.n))
+    q = np.array(q0, dtype=float)
+    for k, T in enumerate(T_W_E):
+        target = pin.SE3(T[:3, :3], T[:3, 3])
+        err = np.inf
+        for _ in range(max_iter):
+            pin.framesForwardKinematics(m, d, q)
+            M = d.oMf[fid]
+            if grasp_type == "rigid":
+                e = pin.log6(M.actInv(target)).vector[rows]
+                J = pin.computeFrameJacobian(m, d, q, fid, pin.ReferenceFrame.LOCAL)[rows]
+            else:
+                e = (target.translation - M.translation)[rows]
+                J = pin.computeFrameJacobian(m, d, q, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[rows]
+            err = float(np.linalg.norm(e))
+            if err < tol:
+                break
+            lam2 = 1e-10 + min(err, 1.0) * 1e-4
+            q = q + J.T @ np.linalg.solve(J @ J.T + lam2 * np.eye(len(rows)), e)
+        if err >= tol:
+            raise IKError(am.spec.name, k, "unreachable",
+                          f"numeric IK did not converge (residual {err:.3g} after {max_iter} iterations): "
+                          "the pose is out of reach or needs a branch switch")
+        Q[k] = q
+    return _fit_range(am, Q)

@@ -70,3 +70,34 @@ def test_closure_residual_sees_a_gap(config):
     Qs[1] = Qs[1] + np.array([[0.0, 0.0, 1e-3]])
     pos, rot = closure_residual(chain, [arm_terms(am, Q, dynamics=False).pose for am, Q in zip(chain.arms, Qs)])
     assert rot[0] == pytest.approx(1e-3, rel=1e-6)
+
+
+@pytest.mark.parametrize("n,grasp", [(2, "point"), (3, "rigid")])
+def test_numeric_ik_agrees_with_closed_form_along_a_path(n, grasp):
+    from coop_dynamics.closure import ik_numeric
+    am = planar_arm(n, tool=planar_pose(0.05, 0.02, 0.4))
+    q_path = np.linspace([0.3, 1.2, -0.4][:n], [0.9, 0.6, 0.5][:n], 25)
+    T = np.array([tool_pose(am, q) for q in q_path])
+    closed = ik_arm(am, grasp, T, branch=1)
+    numeric = ik_numeric(am, grasp, T, q0=q_path[0] + 0.05)
+    np.testing.assert_allclose(numeric, closed, atol=1e-9)
+
+
+def test_numeric_ik_redundant_arm_follows_the_path_continuously():
+    """A 3-joint arm holding a point is redundant in the plane: the numeric IK
+    reaches every point and moves the joints continuously (minimum-norm steps)."""
+    from coop_dynamics.closure import ik_numeric
+    am = planar_arm(3)
+    pts = np.array([planar_pose(0.6 + 0.2 * s, 0.1 + 0.3 * s) for s in np.linspace(0, 1, 40)])
+    Q = ik_numeric(am, "point", pts, q0=np.array([0.2, 0.5, 0.5]))
+    got = np.array([tool_pose(am, q)[:2, 3] for q in Q])
+    np.testing.assert_allclose(got, pts[:, :2, 3], atol=1e-10)
+    assert np.abs(np.diff(Q, axis=0)).max() < 0.1
+
+
+def test_numeric_ik_unreachable_names_arm_and_sample():
+    from coop_dynamics.closure import ik_numeric
+    am = planar_arm(3)
+    pts = np.array([planar_pose(0.8, 0.0), planar_pose(3.0, 0.0)])
+    with pytest.raises(IKError, match=r"arm a, sample 1: numeric IK did not converge"):
+        ik_numeric(am, "point", pts, q0=np.array([0.1, 0.2, 0.3]))
