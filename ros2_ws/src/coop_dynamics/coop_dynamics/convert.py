@@ -69,7 +69,8 @@ def trajectory_arrays(msg, joint_names: list[str]):
     return t, Q, Qd, Qdd
 
 
-def _wrenches(W: np.ndarray) -> list[Wrench]:
+def wrenches(W: np.ndarray) -> list[Wrench]:
+    """geometry_msgs/Wrench messages of (N, 6) wrenches (force N, torque N.m)."""
     out = []
     for w in W:
         m = Wrench()
@@ -92,11 +93,11 @@ def dynamics_message(header, plan_id: str, scenario: str, chain, t: np.ndarray, 
         arm.effort_limit = lim.tolist()
         arm.peak_ratio = np.abs(dyn.ratio[a]).max(axis=0).tolist()
         arm.over_limit_samples = dyn.over_limit(a).astype(int).tolist()
-        arm.wrench = _wrenches(dyn.wrench[a])
-        arm.wrench_manipulating = _wrenches(dyn.manipulating[a])
-        arm.wrench_internal = _wrenches(dyn.internal[a])
+        arm.wrench = wrenches(dyn.wrench[a])
+        arm.wrench_manipulating = wrenches(dyn.manipulating[a])
+        arm.wrench_internal = wrenches(dyn.internal[a])
         msg.arms.append(arm)
-    msg.object_wrench = _wrenches(dyn.object_wrench)
+    msg.object_wrench = wrenches(dyn.object_wrench)
     msg.max_abs_effort_ratio = float(dyn.peak_ratio)
     msg.max_internal_force = float(dyn.max_internal_force)
     msg.max_closure_position_residual = float(dyn.closure_position.max())

@@ -39,11 +39,6 @@ def check_rank(arm: str, Jr: np.ndarray) -> None:
         raise SingularError(arm, int(bad[0]), float(rcond[bad[0]]))
 
 
-def skew_cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise cross product of (N, 3) arrays."""
-    return np.cross(a, b)
-
-
 def object_motion(chain: Chain, terms: ArmTerms, Qd: np.ndarray, Qdd: np.ndarray):
     """Object pose X (N,4,4), twist V (N,6) and acceleration A (N,6) from the
     reference arm's terms (with drift) and joint rates."""

@@ -176,6 +176,8 @@ class DynamicsNode(Node):
             self.publish_streams(chain, header.stamp, t, arrays, dyn)
 
     def publish_streams(self, chain, stamp, t, arrays, dyn):
+        grasp = [convert.wrenches(w) for w in dyn.wrench]
+        obj = convert.wrenches(dyn.object_wrench)
         for k in range(len(t)):
             h = Header(stamp=convert.add_time(stamp, float(t[k])), frame_id="world")
             for a, am in enumerate(chain.arms):
@@ -183,8 +185,8 @@ class DynamicsNode(Node):
                 js_pub.publish(JointState(header=h, name=am.spec.joint_names,
                                           position=arrays[a][1][k].tolist(), velocity=arrays[a][2][k].tolist(),
                                           effort=dyn.tau[a][k].tolist()))
-                w_pub.publish(WrenchStamped(header=h, wrench=convert._wrenches(dyn.wrench[a][k:k + 1])[0]))
-            self.object_pub.publish(WrenchStamped(header=h, wrench=convert._wrenches(dyn.object_wrench[k:k + 1])[0]))
+                w_pub.publish(WrenchStamped(header=h, wrench=grasp[a][k]))
+            self.object_pub.publish(WrenchStamped(header=h, wrench=obj[k]))
 
     def reject(self, key, entry, reason, plan_id="", scenario=""):
         summary = self.summaries.get(key)
