@@ -94,12 +94,12 @@ def _blocks(chain: Chain, J: list[np.ndarray]) -> np.ndarray:
     return A
 
 
-def _distribute(chain, rule, X, J, b, W):
+def _distribute(chain, rule, X, J, b, W, split: bool = True):
     """Wrenches (N, m, k) for normalised free-arm torques b (N, n, k) and
-    object wrenches W (N, r, k); also the manipulating part and QP flags."""
+    object wrenches W (N, r, k); also the manipulating part (None unless
+    ``split`` or the rule needs it) and QP flags."""
     G = ld.grasp_matrix(chain, X)
-    weights = ld.wrench_weights(chain, X)
-    manip = ld.min_norm(G, W, weights)
+    manip = ld.min_norm(G, W, ld.wrench_weights(chain, X)) if split or rule == "min_norm" else None
     A = _blocks(chain, J)
     infeasible = np.zeros(len(X), dtype=bool)
     if rule == "torque_optimal":
@@ -170,6 +170,6 @@ def torque_split(chain: Chain, Qs, Qps, Qpps, terms, X, Vp, Ap, rule: str = "tor
     W = np.stack([object_wrench(chain, X, Vp, Ap, gravity=zero)[:, chain.object_rows],
                   object_wrench(chain, X, np.zeros_like(Vp), np.zeros_like(Ap))[:, chain.object_rows]],
                  axis=2)
-    w, _, Ablk, _ = _distribute(chain, rule, X, [t.J for t in terms], b, W)
+    w, _, Ablk, _ = _distribute(chain, rule, X, [t.J for t in terms], b, W, split=False)
     psi = np.einsum("nim,nmk->nik", Ablk, w) + b
     return psi[..., 0], psi[..., 1]

@@ -13,6 +13,7 @@ pinocchio, no rclpy. Units are SI; poses are 4x4 homogeneous matrices.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import os
 import pathlib
@@ -198,7 +199,9 @@ def default_config_dir() -> pathlib.Path:
     raise ConfigError("cannot find the configuration directory: set COOP_CONFIG_DIR")
 
 
+@functools.lru_cache(maxsize=8)
 def _schema(config_dir: pathlib.Path) -> dict:
+    """The system schema of a configuration directory (read once)."""
     path = config_dir / "schema" / "system.schema.yaml"
     with open(path, encoding="utf-8") as f:
         return yaml.safe_load(f)
@@ -242,7 +245,7 @@ def load_system_file(path: str | os.PathLike, config_dir: pathlib.Path | None = 
         raise ConfigError(f"{source}: cannot read: {e.strerror}") from None
     except yaml.YAMLError as e:
         raise ConfigError(f"{source}: not valid YAML: {e}") from None
-    validator = jsonschema.Draft202012Validator(_schema(config_dir))
+    validator = jsonschema.Draft202012Validator(_schema(pathlib.Path(config_dir).resolve()))
     errors = sorted(validator.iter_errors(doc), key=lambda e: (len(e.path), list(map(str, e.path))))
     if errors:
         # the deepest error is the most specific one
