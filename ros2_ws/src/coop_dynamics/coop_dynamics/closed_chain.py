@@ -21,8 +21,8 @@ import numpy as np
 
 from . import load_distribution as ld
 from .closure import closure_residual
-from .kinematics import check_rank, object_motion
-from .model import Chain, arm_terms
+from .kinematics import check_rank, cross, object_motion
+from .model import Chain, arm_terms, arm_torques
 
 
 @dataclasses.dataclass
@@ -76,7 +76,7 @@ def object_wrench(chain: Chain, X: np.ndarray, V: np.ndarray, A: np.ndarray,
     I_W = R @ obj.inertia @ np.transpose(R, (0, 2, 1))
     w, wd = V[:, 3:], A[:, 3:]
     F = obj.mass * (A[:, :3] - g)
-    M = np.einsum("nij,nj->ni", I_W, wd) + np.cross(w, np.einsum("nij,nj->ni", I_W, w))
+    M = np.einsum("nij,nj->ni", I_W, wd) + cross(w, np.einsum("nij,nj->ni", I_W, w))
     return np.hstack([F, M])
 
 
@@ -161,10 +161,10 @@ def torque_split(chain: Chain, Qs, Qps, Qpps, terms, X, Vp, Ap, rule: str = "tor
         raise ValueError(f"rule {rule!r} is not linear: no H/T^2 + G split (use {' or '.join(ld.LINEAR_RULES)})")
     tau_h, tau_g = [], []
     for am, Q, Qp, Qpp in zip(chain.arms, Qs, Qps, Qpps):
-        t = arm_terms(am, Q, Qp, Qpp)
+        tau, grav = arm_torques(am, Q, Qp, Qpp)
         lim = am.spec.limits("effort")
-        tau_h.append((t.tau - t.grav) / lim)
-        tau_g.append(t.grav / lim)
+        tau_h.append((tau - grav) / lim)
+        tau_g.append(grav / lim)
     b = np.stack([np.concatenate(tau_h, axis=1), np.concatenate(tau_g, axis=1)], axis=2)
     zero = np.zeros(3)
     W = np.stack([object_wrench(chain, X, Vp, Ap, gravity=zero)[:, chain.object_rows],

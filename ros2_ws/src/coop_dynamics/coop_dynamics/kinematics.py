@@ -11,9 +11,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from .model import ArmTerms, Chain, arm_terms
+from .model import ArmTerms, Chain, arm_drift, arm_terms
 
 SINGULAR_RCOND = 1e-6
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross product of (N, 3) arrays (np.cross costs ~40 us of
+    axis bookkeeping per call, which the planner's hot path feels)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
 
 
 class SingularError(ValueError):
@@ -50,8 +60,8 @@ def object_motion(chain: Chain, terms: ArmTerms, Qd: np.ndarray, Qdd: np.ndarray
     if chain.system.object_rotates:
         w, wd = VE[:, 3:], AE[:, 3:]
         r = X[:, :3, 3] - terms.pose[:, :3, 3]          # p_C - p_E
-        v = VE[:, :3] + np.cross(w, r)
-        a = AE[:, :3] + np.cross(wd, r) + np.cross(w, np.cross(w, r))
+        v = VE[:, :3] + cross(w, r)
+        a = AE[:, :3] + cross(wd, r) + cross(w, cross(w, r))
     else:                                                # point mass at the grasp point
         X = X.copy()
         X[:, :3, :3] = np.eye(3)
@@ -72,8 +82,8 @@ def tool_motion(chain: Chain, X: np.ndarray, V: np.ndarray, A: np.ndarray):
     out = []
     v, w, a, wd = V[:, :3], V[:, 3:], A[:, :3], A[:, 3:]
     for r in grasp_offsets_world(chain, X):
-        VE = np.hstack([v + np.cross(w, r), w])
-        AE = np.hstack([a + np.cross(wd, r) + np.cross(w, np.cross(w, r)), wd])
+        VE = np.hstack([v + cross(w, r), w])
+        AE = np.hstack([a + cross(wd, r) + cross(w, cross(w, r)), wd])
         out.append((VE, AE))
     return out
 
@@ -88,9 +98,9 @@ def joint_rates(chain: Chain, Qs: list[np.ndarray], X: np.ndarray, V: np.ndarray
         Jr = t0.J[:, rows, :]
         check_rank(am.spec.name, Jr)
         qd = np.linalg.solve(Jr, VE[:, rows, None])[..., 0]
-        t1 = arm_terms(am, Q, qd, dynamics=False)
-        qdd = np.linalg.solve(Jr, (AE - t1.drift)[:, rows, None])[..., 0]
+        drift = arm_drift(am, np.ascontiguousarray(Q, dtype=float), qd)
+        qdd = np.linalg.solve(Jr, (AE - drift)[:, rows, None])[..., 0]
         Qd.append(qd)
         Qdd.append(qdd)
-        terms.append(t1)
+        terms.append(ArmTerms(t0.pose, t0.J, drift, None, None))
     return Qd, Qdd, terms

@@ -119,6 +119,32 @@ def arm_terms(am: ArmModel, Q: np.ndarray, Qd: np.ndarray | None = None,
     return ArmTerms(pose, J, drift, tau, grav)
 
 
+def arm_drift(am: ArmModel, Q: np.ndarray, Qd: np.ndarray) -> np.ndarray:
+    """Tool classical acceleration at zero joint acceleration, Jdot qd (N, 6),
+    LOCAL_WORLD_ALIGNED: the cheap second pass of ``kinematics.joint_rates``."""
+    m, d, fid = am.model, am.data, am.tool
+    N, n = Q.shape
+    out = np.empty((N, 6))
+    zero = np.zeros(n)
+    for k in range(N):
+        pin.forwardKinematics(m, d, Q[k], Qd[k], zero)
+        out[k] = pin.getFrameClassicalAcceleration(m, d, fid, LWA).vector
+    return out
+
+
+def arm_torques(am: ArmModel, Q: np.ndarray, Qd: np.ndarray, Qdd: np.ndarray):
+    """Free-arm inverse dynamics M qdd + h and gravity torques g(q), two
+    (N, n) arrays (N.m): the planner's hot path needs no kinematics here."""
+    m, d = am.model, am.data
+    Q, Qd, Qdd = (np.ascontiguousarray(a, dtype=float) for a in (Q, Qd, Qdd))
+    tau = np.empty(Q.shape)
+    grav = np.empty(Q.shape)
+    for k in range(len(Q)):
+        tau[k] = pin.rnea(m, d, Q[k], Qd[k], Qdd[k])
+        grav[k] = pin.computeGeneralizedGravity(m, d, Q[k])
+    return tau, grav
+
+
 # Rows of a 6D twist/wrench (linear x, y, z, angular x, y, z) that a grasp or
 # the object uses: planar systems only have in-plane components.
 ROWS = {

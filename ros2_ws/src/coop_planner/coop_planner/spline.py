@@ -62,3 +62,12 @@ def dense_grid(K: int, per_segment: int) -> np.ndarray:
     lam = knot_lambdas(K)
     parts = [np.linspace(lam[i], lam[i + 1], per_segment + 1)[:-1] for i in range(len(lam) - 1)]
     return np.concatenate(parts + [[1.0]])
+
+
+def basis(K: int, lam: np.ndarray, zero_end_acceleration: bool = False):
+    """The spline is linear in its values y = (start, K knots, goal): returns
+    B0, B1, B2 (N, K + 2) with c = B0 @ y, c' = B1 @ y, c'' = B2 @ y on the
+    grid lam (for the search's hot path: one matrix product per shape)."""
+    eye = np.eye(K + 2)
+    sp = moving_knot_spline(eye[0], eye[-1], eye[1:-1], zero_end_acceleration)
+    return evaluate(sp, lam)

@@ -1,0 +1,290 @@
+"""The planner: a request in, a sampled closed-chain plan out (no rclpy).
+
+``Planner.plan`` validates a request (every way it can be wrong has a
+``PlanningError`` code, named as in coop_msgs/PlanError), builds the
+``ClosedChainProblem`` of its scenario, runs the ``Search``, fixes T on a
+final grid ten times denser than the search grid, and samples the result at
+the requested period (always including t = T).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+
+import numpy as np
+
+from coop_dynamics.closure import closure_residual, endpoint_pose, scenario_branches
+from coop_dynamics.model import arm_terms, build_chain
+from coop_dynamics.system import Config, planar_pose
+
+from .criteria import NAMES as CRITERIA
+from .problem import ClosedChainProblem, PlanningError, ShapeError
+from .search import Options, Search
+from .spline import dense_grid
+from .timescale import Timing
+
+MODES = ("dynamic", "kinematic")
+LIMITS = {"knots": (1, 12), "max_iterations": (1, 100000), "max_seconds": (0.0, 600.0),
+          "sample_period": (1e-4, 1.0)}
+FINAL_DENSITY = 10        # final grid = FINAL_DENSITY x the search grid's samples per segment
+
+
+@dataclasses.dataclass
+class PlanRequest:
+    """A request, as the service carries it. None = the default. Poses are
+    (position (3,) m, quaternion (x, y, z, w)) of the object's centre of
+    mass in the world frame."""
+    scenario: str = ""
+    start: tuple | None = None
+    goal: tuple | None = None
+    criterion: str | None = None
+    mu: float | None = None
+    alpha: float | None = None
+    mode: str | None = None
+    knots: int | None = None
+    max_iterations: int | None = None
+    max_seconds: float | None = None
+    seed: int = 0
+    sample_period: float | None = None
+
+
+@dataclasses.dataclass
+class Defaults:
+    """The node's defaults (ROS parameters): scenario, budget, output period (s)."""
+    scenario: str = "demo"
+    max_iterations: int = 200
+    max_seconds: float = 10.0
+    sample_period: float = 0.01
+    per_segment: int = 8
+    starts: int = 3
+    random_candidates: int = 12
+
+
+@dataclasses.dataclass
+class Plan:
+    """A planned transfer. t: (M,) sample times (s), t[-1] = T; per arm
+    (system order) Q, Qd, Qdd: (M, n_a) rad, rad/s, rad/s^2; object: (M, 4, 4)
+    poses of the object's centre of mass, world frame; timing: bounds and
+    binding of T on the final grid; partial: the budget ran out or the
+    search was cancelled before it converged."""
+    scenario: str
+    system: str
+    criterion: str
+    mu: float
+    alpha: float
+    mode: str
+    knots: int
+    seed: int
+    arm_names: list[str]
+    joint_names: list[list[str]]
+    t: np.ndarray
+    Q: list[np.ndarray]
+    Qd: list[np.ndarray]
+    Qdd: list[np.ndarray]
+    object: np.ndarray
+    knot_values: np.ndarray
+    start: np.ndarray
+    goal: np.ndarray
+    T: float
+    cost: float
+    timing: Timing
+    partial: bool
+    stop_reason: str
+    iterations: int
+    evaluations: int
+    feasible_evaluations: int
+    starts: int
+    wall_time: float
+    closure_position: float
+    closure_orientation: float
+
+
+def _finite(label: str, v) -> None:
+    v = np.asarray(v, dtype=float)
+    if not np.all(np.isfinite(v)):
+        raise PlanningError("NON_FINITE", f"{label} contains NaN or an infinite number: {v.tolist()}; "
+                            "every number must be finite")
+
+
+def _in(label: str, v, lo, hi, code: str, lo_open=False, hi_open=False) -> None:
+    ok = (v > lo if lo_open else v >= lo) and (v < hi if hi_open else v <= hi)
+    if not ok:
+        interval = f"{'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
+        raise PlanningError(code, f"{label} = {v:g} is out of range; accepted: {interval}")
+
+
+def planar_endpoint(label: str, pose) -> np.ndarray:
+    """The 4x4 pose of a (position, quaternion xyzw) for a planar system, or
+    PlanningError NON_FINITE / BAD_QUATERNION / NOT_PLANAR."""
+    p, q = np.asarray(pose[0], float), np.asarray(pose[1], float)
+    _finite(f"{label} position", p)
+    _finite(f"{label} orientation", q)
+    n = float(np.linalg.norm(q))
+    if abs(n - 1.0) > 1e-6:
+        raise PlanningError("BAD_QUATERNION", f"{label} orientation quaternion has norm {n:.6g}; "
+                            "it must be a unit quaternion (norm 1 within 1e-6), e.g. w = 1 for no rotation")
+    if abs(p[2]) > 1e-9 or math.hypot(q[0], q[1]) > 1e-9:
+        raise PlanningError("NOT_PLANAR", f"{label} pose has z = {p[2]:g} m and roll/pitch part "
+                            f"(qx, qy) = ({q[0]:g}, {q[1]:g}); this system is planar: z = 0 and a "
+                            "rotation about z only (qx = qy = 0)")
+    return planar_pose(p[0], p[1], 2.0 * math.atan2(q[2], q[3]))
+
+
+class Planner:
+    """Plans requests on a configuration (``coop_dynamics.system.Config``)."""
+
+    def __init__(self, config: Config, defaults: Defaults | None = None):
+        self.config, self.defaults = config, defaults or Defaults()
+        self._chains: dict = {}
+
+    def chain(self, system: str):
+        if system not in self._chains:
+            self._chains[system] = build_chain(self.config.systems[system])
+        return self._chains[system]
+
+    # -- request -> settings ----------------------------------------------------
+    def settings(self, req: PlanRequest) -> dict:
+        """The request with every default filled in, validated (PlanningError)."""
+        d = self.defaults
+        name = req.scenario or d.scenario
+        if name not in self.config.scenarios:
+            raise PlanningError("UNKNOWN_SCENARIO", f"unknown scenario {name!r}; scenarios: "
+                                f"{', '.join(sorted(self.config.scenarios))}")
+        sc = self.config.scenarios[name]
+        s = {"scenario": sc, "seed": int(req.seed)}
+        for key in ("mu", "alpha", "max_seconds", "sample_period"):
+            v = getattr(req, key)
+            if v is not None:
+                _finite(key, v)
+        s["criterion"] = req.criterion or sc.criterion
+        if s["criterion"] not in CRITERIA:
+            raise PlanningError("BAD_CRITERION", f"unknown criterion {s['criterion']!r}; criteria: {', '.join(CRITERIA)}")
+        s["mu"] = sc.mu if req.mu is None else float(req.mu)
+        _in("mu", s["mu"], 0.0, 1.0, "BAD_CRITERION", lo_open=True, hi_open=True)
+        s["alpha"] = sc.alpha if req.alpha is None else float(req.alpha)
+        _in("alpha", s["alpha"], 0.0, 1.0, "BAD_CRITERION")
+        s["mode"] = req.mode or sc.mode
+        if s["mode"] not in MODES:
+            raise PlanningError("BAD_MODE", f"unknown mode {s['mode']!r}; modes: {', '.join(MODES)}")
+        s["knots"] = sc.knots if req.knots is None else int(req.knots)
+        _in("knots", s["knots"], *LIMITS["knots"], "BAD_KNOTS")
+        s["max_iterations"] = d.max_iterations if req.max_iterations is None else int(req.max_iterations)
+        _in("max_iterations", s["max_iterations"], *LIMITS["max_iterations"], "BAD_BUDGET")
+        s["max_seconds"] = d.max_seconds if req.max_seconds is None else float(req.max_seconds)
+        _in("max_seconds", s["max_seconds"], *LIMITS["max_seconds"], "BAD_BUDGET", lo_open=True)
+        s["sample_period"] = d.sample_period if req.sample_period is None else float(req.sample_period)
+        _in("sample_period", s["sample_period"], *LIMITS["sample_period"], "BAD_SAMPLE_PERIOD")
+        chain = self.chain(sc.system)
+        if (req.start is None) != (req.goal is None):
+            raise PlanningError("NON_FINITE", "give both start and goal poses, or neither")
+        if req.start is None:
+            s["start"], s["goal"] = endpoint_pose(chain, sc.start), endpoint_pose(chain, sc.goal)
+        else:
+            s["start"], s["goal"] = planar_endpoint("start", req.start), planar_endpoint("goal", req.goal)
+        return s
+
+    # -- planning -----------------------------------------------------------------
+    def plan(self, req: PlanRequest, progress=None) -> Plan:
+        """Plan a request. Raises PlanningError with the reason when the
+        request is invalid or no feasible shape is found."""
+        t0 = time.monotonic()
+        s = self.settings(req)
+        sc = s["scenario"]
+        chain = self.chain(sc.system)
+        search = self._search(s, progress)
+        problem = search.p
+        problem.check_endpoints(s["mode"] == "dynamic")
+        res = search.run()
+        if res.timing is None:
+            if res.stop_reason == "cancelled":
+                raise PlanningError("CANCELLED", "cancelled before any feasible shape was found")
+            raise PlanningError("INFEASIBLE", "no feasible trajectory shape found "
+                                f"({res.evaluations} shapes tried): {search.first_reason or 'unknown'}")
+        final = _final_timing(search, res.knots)
+        T = final.T
+        if s["sample_period"] > T:
+            raise PlanningError("SAMPLE_PERIOD_TOO_LONG",
+                                f"sample_period = {s['sample_period']:g} s is longer than the planned "
+                                f"transfer T = {T:.4f} s; accepted: at most T")
+        t = sample_times(T, s["sample_period"])
+        out = search.shape(res.knots, t / T)
+        Q = problem.arm_joints(out.Q)
+        pos, rot = closure_residual(chain, [arm_terms(am, q, dynamics=False).pose
+                                            for am, q in zip(chain.arms, Q)])
+        return Plan(
+            scenario=sc.name, system=sc.system, criterion=s["criterion"], mu=s["mu"], alpha=s["alpha"],
+            mode=s["mode"], knots=s["knots"], seed=s["seed"], arm_names=chain.system.arm_names,
+            joint_names=[am.spec.joint_names for am in chain.arms], t=t, Q=Q,
+            Qd=problem.arm_joints(out.Qp / T), Qdd=problem.arm_joints(out.Qpp / T ** 2),
+            object=out.X, knot_values=res.knots, start=s["start"], goal=s["goal"], T=T, cost=final.cost,
+            timing=final, partial=res.stop_reason != "converged", stop_reason=res.stop_reason,
+            iterations=res.iterations, evaluations=res.evaluations,
+            feasible_evaluations=res.feasible_evaluations, starts=res.starts,
+            wall_time=time.monotonic() - t0, closure_position=float(pos.max()),
+            closure_orientation=float(rot.max()))
+
+
+    def _search(self, s: dict, progress=None) -> Search:
+        sc, d = s["scenario"], self.defaults
+        chain = self.chain(sc.system)
+        problem = ClosedChainProblem(chain, s["start"], s["goal"], scenario_branches(chain, sc))
+        opts = Options(criterion=s["criterion"], mu=s["mu"], alpha=s["alpha"],
+                       torque_limits=s["mode"] == "dynamic", knots=s["knots"], per_segment=d.per_segment,
+                       random_candidates=d.random_candidates, starts=d.starts,
+                       max_iterations=s["max_iterations"], max_seconds=s["max_seconds"], seed=s["seed"])
+        return Search(problem, opts, progress)
+
+    def resample(self, plan: Plan, t: np.ndarray):
+        """The plan's shape at other times t (s, within [0, T]): per arm Q, Qd,
+        Qdd lists and object poses (M, 4, 4) (for checks on denser grids)."""
+        sc = self.config.scenarios[plan.scenario]
+        s = {"scenario": sc, "start": plan.start, "goal": plan.goal, "criterion": plan.criterion,
+             "mu": plan.mu, "alpha": plan.alpha, "mode": plan.mode, "knots": plan.knots,
+             "max_iterations": 1, "max_seconds": 1.0, "seed": plan.seed}
+        search = self._search(s)
+        out = search.shape(plan.knot_values, np.asarray(t) / plan.T)
+        p, T = search.p, plan.T
+        return p.arm_joints(out.Q), p.arm_joints(out.Qp / T), p.arm_joints(out.Qpp / T ** 2), out.X
+
+
+def _final_timing(search: Search, knots: np.ndarray, rounds: int = 3, near: float = 0.98) -> Timing:
+    """T of the chosen shape on the final grid (FINAL_DENSITY x denser than
+    the search grid), refined where the limits are nearly active: around the
+    sample where each joint's velocity, acceleration or torque ratio peaks at
+    the current T (ratios above ``near``), 20 more samples between its
+    neighbours, ``rounds`` times. The peaks between samples are then found to
+    about (h / 400)^2 of the grid step h, so the limits hold on any grid."""
+    lam = dense_grid(search.o.knots, search.o.per_segment * FINAL_DENSITY)
+    p = search.p
+    for r in range(rounds + 1):
+        try:
+            s = search.shape(knots, lam)
+        except ShapeError as e:
+            raise PlanningError("INFEASIBLE", f"the best shape fails on the final grid: {e}") from None
+        t = search.timing(s)
+        if not t.feasible:
+            raise PlanningError("INFEASIBLE", f"the best shape fails on the final grid: {t.reason}")
+        if r == rounds:
+            return t
+        T = t.T
+        ratios = [np.abs(s.Qp) / (p.qd_max * T), np.abs(s.Qpp) / (p.qdd_max * T * T)]
+        if search.o.torque_limits:
+            ratios.append(np.abs(s.H / (T * T) + s.G))
+        extra = []
+        for R in ratios:
+            for j in np.flatnonzero(R.max(axis=0) > near):
+                k = int(np.argmax(R[:, j]))
+                extra.append(np.linspace(lam[max(k - 1, 0)], lam[min(k + 1, len(lam) - 1)], 22)[1:-1])
+        if not extra:
+            return t
+        lam = np.unique(np.concatenate([lam] + extra))
+    return t
+
+
+def sample_times(T: float, period: float) -> np.ndarray:
+    """0, period, 2 period, ... < T, and T itself (s): strictly increasing."""
+    n = int(math.floor(T / period * (1 + 1e-12)))
+    t = np.arange(n + 1) * period
+    t = t[t < T - 1e-9 * max(T, 1.0)]
+    return np.append(t, T)

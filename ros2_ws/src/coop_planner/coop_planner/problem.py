@@ -1,0 +1,210 @@
+"""What the planner plans: the closed chain's independent coordinates and
+what a shape of them means for the joints.
+
+The independent coordinates are the object's pose (method.md sec. 5): planar
+(x, y, yaw) in m and rad, world frame, or (x, y) for a point-mass object (a
+sphere held at its centre, whose spin is free). A shape c(lambda) of them
+gives both arms' joints by closed-form IK on every grid sample (one elbow
+branch per arm, fixed along the path, so the joints are continuous), their
+lambda-derivatives by the grasp Jacobians, and with the closed-chain dynamics
+the normalised torques psi = H / T^2 + G. Why the object pose and not one
+arm's joints (the thesis's choice): it treats the arms alike, fixes the
+object's path exactly, and the closure then holds to machine precision.
+
+A problem also validates a request's endpoints (reach, joint limits, static
+load) and proposes initial shapes. ``PlanningError`` carries a code named as
+in ``coop_msgs/PlanError``.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from coop_dynamics.closed_chain import torque_split
+from coop_dynamics.closure import IKError, object_pose, solve_ik
+from coop_dynamics.kinematics import SingularError, joint_rates
+from coop_dynamics.model import Chain, tool_pose
+from coop_dynamics.trajectories import planar_poses
+
+
+class PlanningError(ValueError):
+    """A request or a shape that cannot be planned. ``code``: the name of a
+    ``coop_msgs/PlanError`` constant (e.g. 'UNREACHABLE')."""
+
+    def __init__(self, code: str, message: str):
+        super().__init__(message)
+        self.code = code
+
+
+class ShapeError(ValueError):
+    """A shape that no transfer time can run: an arm cannot follow it (out of
+    reach, beyond a joint range, singular) or the torques cannot fit."""
+
+    def __init__(self, kind: str, message: str):
+        super().__init__(message)
+        self.kind = kind
+
+
+@dataclasses.dataclass
+class JointSamples:
+    """One shape on a lambda grid (N samples). Joint arrays are both arms'
+    joints stacked (N, n_total), rad and rad per unit lambda (q', q'');
+    H, G: normalised torque split (None in kinematic mode); X: object poses
+    (N, 4, 4); c: object coordinates (N, d)."""
+    lam: np.ndarray
+    c: np.ndarray
+    X: np.ndarray
+    Q: np.ndarray
+    Qp: np.ndarray
+    Qpp: np.ndarray
+    H: np.ndarray | None = None
+    G: np.ndarray | None = None
+
+
+def pose_coords(X: np.ndarray, rotates: bool) -> np.ndarray:
+    """Planar coordinates (x, y[, yaw]) of an object pose (4x4)."""
+    c = [X[0, 3], X[1, 3]]
+    if rotates:
+        c.append(math.atan2(X[1, 0], X[0, 0]))
+    return np.array(c)
+
+
+class ClosedChainProblem:
+    """The transfer of one object between two planar poses by a closed chain.
+
+    chain: the built chain; start, goal: object poses (4x4, world frame);
+    branches: elbow branch per arm; rule: a linear load-distribution rule
+    (``coop_dynamics.load_distribution.LINEAR_RULES``)."""
+
+    def __init__(self, chain: Chain, start: np.ndarray, goal: np.ndarray, branches: list[int],
+                 rule: str = "torque_optimal"):
+        self.chain, self.branches, self.rule = chain, list(branches), rule
+        self.rotates = chain.system.object_rotates
+        self.start = pose_coords(start, self.rotates)
+        self.goal = pose_coords(goal, self.rotates)
+        if self.rotates:       # turn the short way
+            d = self.goal[2] - self.start[2]
+            self.goal[2] = self.start[2] + math.atan2(math.sin(d), math.cos(d))
+        self.dim = len(self.start)
+        arms = chain.arms
+        self.joint_names = [j.name for am in arms for j in am.spec.joints]
+        self.arm_slices, i = [], 0
+        for am in arms:
+            self.arm_slices.append(slice(i, i + am.n))
+            i += am.n
+        self.qd_max = np.concatenate([am.spec.limits("velocity") for am in arms])
+        self.qdd_max = np.concatenate([am.spec.limits("acceleration") for am in arms])
+        self.lower, self.upper = self._knot_box()
+
+    # -- coordinates -> joints ------------------------------------------------
+    def poses(self, c: np.ndarray) -> np.ndarray:
+        """Object poses (N, 4, 4) of coordinates (N, d)."""
+        full = np.zeros((len(c), 3))
+        full[:, :self.dim] = c
+        return planar_poses(full)
+
+    def _twists(self, cp: np.ndarray) -> np.ndarray:
+        V = np.zeros((len(cp), 6))
+        V[:, :2] = cp[:, :2]
+        if self.rotates:
+            V[:, 5] = cp[:, 2]
+        return V
+
+    def samples(self, lam, c, cp, cpp, dynamic: bool = True) -> JointSamples:
+        """Joints, their lambda-derivatives and (if ``dynamic``) the torque
+        split of the object coordinates c, c', c'' (N, d) on grid lam.
+        Raises ShapeError."""
+        X = self.poses(c)
+        Vp, Ap = self._twists(cp), self._twists(cpp)
+        try:
+            Qs = solve_ik(self.chain, X, self.branches)
+            Qp, Qpp, terms = joint_rates(self.chain, Qs, X, Vp, Ap)
+        except IKError as e:
+            raise ShapeError(e.kind, str(e)) from None
+        except SingularError as e:
+            raise ShapeError("singular", str(e)) from None
+        out = JointSamples(lam, c, X, np.hstack(Qs), np.hstack(Qp), np.hstack(Qpp))
+        if dynamic:
+            out.H, out.G = torque_split(self.chain, Qs, Qp, Qpp, terms, X, Vp, Ap, self.rule)
+        return out
+
+    # -- knot bounds and initial shapes ---------------------------------------
+    def _knot_box(self):
+        """Knot values are bounded by the workspace: the box around both
+        bases that each arm's reach (plus its grasp offset) allows, and a yaw
+        within half a turn of the start and goal."""
+        lo, hi = np.full(2, -np.inf), np.full(2, np.inf)
+        for am, g in zip(self.chain.arms, self.chain.system.grasps):
+            reach = sum(l.length for l in am.spec.links) + float(np.linalg.norm(am.spec.tool[:2, 3]))
+            reach += float(np.linalg.norm(g.pose[:2, 3]))
+            base = am.spec.base[:2, 3]
+            lo, hi = np.maximum(lo, base - reach), np.minimum(hi, base + reach)
+        if self.rotates:
+            a, b = sorted((self.start[2], self.goal[2]))
+            lo, hi = np.append(lo, a - math.pi / 2), np.append(hi, b + math.pi / 2)
+        return lo, hi
+
+    def straight(self, K: int) -> np.ndarray:
+        """Knot values (K, d) on the straight line from start to goal."""
+        s = np.linspace(0.0, 1.0, K + 2)[1:-1, None]
+        return self.start + s * (self.goal - self.start)
+
+    def joint_interpolations(self, K: int) -> list[np.ndarray]:
+        """Knot values (K, d) of the object path that each arm's straight
+        joint-space interpolation between its start and goal joints gives
+        (the thesis's own construction, 5.2), where that path exists."""
+        ends = [solve_ik(self.chain, self.poses(np.array([e])), self.branches)
+                for e in (self.start, self.goal)]
+        s = np.linspace(0.0, 1.0, K + 2)[1:-1]
+        out = []
+        for a, am in enumerate(self.chain.arms):
+            q0, q1 = ends[0][a][0], ends[1][a][0]
+            knots = []
+            for sk in s:
+                yaw = self.start[2] + sk * (self.goal[2] - self.start[2]) if self.rotates else None
+                X = object_pose(self.chain, a, tool_pose(am, q0 + sk * (q1 - q0)), yaw)
+                knots.append(pose_coords(X, self.rotates))
+            out.append(np.array(knots))
+        return out
+
+    # -- endpoint checks ------------------------------------------------------
+    def check_endpoints(self, dynamic: bool) -> None:
+        """Raise PlanningError when the start or goal is out of reach, beyond
+        a joint range, or (dynamic) needs more than the torque limits to hold
+        still, or when start equals goal."""
+        if np.allclose(self.start, self.goal, rtol=0.0, atol=1e-9):
+            raise PlanningError("START_EQUALS_GOAL",
+                                "start and goal are the same pose (to 1e-9 m / rad): nothing to plan")
+        for label, e in (("start", self.start), ("goal", self.goal)):
+            c = np.array([e])
+            try:
+                Qs = solve_ik(self.chain, self.poses(c), self.branches)
+            except IKError as err:
+                code = "JOINT_LIMIT" if err.kind == "joint_limit" else "UNREACHABLE"
+                raise PlanningError(code, f"{label} pose {_fmt(e)}: {err}") from None
+            if dynamic:
+                zero = np.zeros((1, self.dim))
+                try:
+                    s = self.samples(np.zeros(1), c, zero, zero, dynamic=True)
+                except ShapeError as err:
+                    raise PlanningError("UNREACHABLE", f"{label} pose {_fmt(e)}: {err}") from None
+                j = int(np.argmax(np.abs(s.G[0])))
+                if abs(s.G[0, j]) > 1.0:
+                    lim = np.concatenate([am.spec.limits("effort") for am in self.chain.arms])
+                    raise PlanningError(
+                        "STATIC_OVERLOAD",
+                        f"{label} pose {_fmt(e)}: holding the object still needs "
+                        f"{abs(s.G[0, j]) * lim[j]:.2f} N.m at joint {self.joint_names[j]} "
+                        f"(limit {lim[j]:.2f} N.m, rule {self.rule})")
+            del Qs
+
+    def arm_joints(self, Q: np.ndarray) -> list[np.ndarray]:
+        """Split stacked joint columns (N, n_total) per arm."""
+        return [Q[:, s] for s in self.arm_slices]
+
+
+def _fmt(c) -> str:
+    return "(" + ", ".join(f"{v:.4f}" for v in c) + ")"
+

@@ -1,0 +1,196 @@
+"""The planner against its promises: limits on a denser grid (checked by the
+closed-chain inverse dynamics, independently of the H / T^2 + G split),
+exact endpoints at rest, closure, determinism, closed-form T, and the
+specific reasons of infeasible requests."""
+import dataclasses
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from coop_dynamics.closed_chain import inverse_dynamics
+from coop_dynamics.closure import closure_residual
+from coop_dynamics.model import arm_terms
+from coop_planner import criteria
+from coop_planner.planner import FINAL_DENSITY, Defaults, Planner, PlanRequest, PlanningError
+
+# (scenario, request overrides): every preset, both modes, all criteria
+CASES = [
+    ("demo", {}),
+    ("demo", {"mode": "kinematic"}),
+    ("vertical_3r_time_torque", {}),
+    ("demo", {"criterion": "time_torque_power", "mu": 0.3, "alpha": 0.4}),
+    ("seed_example1", {}),
+    ("seed_example1_dynamic", {}),
+    ("seed_example2", {}),
+    ("seed_example3", {}),
+]
+IDS = [f"{s}-{'-'.join(f'{k}={v}' for k, v in kw.items()) or 'default'}" for s, kw in CASES]
+
+
+def dense_times(plan):
+    """A time grid ten times denser than the planner's final grid."""
+    segments = plan.knots + 1
+    per_segment = Defaults().per_segment * FINAL_DENSITY * 10
+    return np.linspace(0.0, plan.T, segments * per_segment + 1)
+
+
+@pytest.mark.parametrize("scenario,kw", CASES, ids=IDS)
+def test_limits_hold_on_a_ten_times_denser_grid(planner, plan_of, scenario, kw):
+    plan = plan_of(scenario, **kw)
+    chain = planner.chain(plan.system)
+    t = dense_times(plan)
+    Q, Qd, Qdd, _ = planner.resample(plan, t)
+    tol = 1e-9
+    for am, q, qd, qdd in zip(chain.arms, Q, Qd, Qdd):
+        spec = am.spec
+        assert np.all(q >= spec.limits("lower") - tol) and np.all(q <= spec.limits("upper") + tol)
+        assert np.max(np.abs(qd) / spec.limits("velocity")) <= 1 + tol
+        assert np.max(np.abs(qdd) / spec.limits("acceleration")) <= 1 + tol
+    dyn = inverse_dynamics(chain, Q, Qd, Qdd)
+    if plan.mode == "dynamic":
+        assert dyn.peak_ratio <= 1 + tol, f"peak |torque|/limit {dyn.peak_ratio}"
+    # some limit is active: the plan is not needlessly slow (minimum time) ...
+    if plan.criterion == "min_time":
+        peaks = [max(np.max(np.abs(qd) / am.spec.limits("velocity")),
+                     np.max(np.abs(qdd) / am.spec.limits("acceleration"))) for am, qd, qdd in zip(chain.arms, Qd, Qdd)]
+        if plan.mode == "dynamic":
+            peaks.append(dyn.peak_ratio)
+        assert max(peaks) > 1 - 1e-4
+
+
+@pytest.mark.parametrize("scenario,kw", CASES, ids=IDS)
+def test_endpoints_exact_at_rest_and_closure(planner, plan_of, scenario, kw):
+    plan = plan_of(scenario, **kw)
+    chain = planner.chain(plan.system)
+    assert plan.t[0] == 0.0 and plan.t[-1] == plan.T and np.all(np.diff(plan.t) > 0)
+    np.testing.assert_allclose(plan.object[0], plan.start, atol=1e-12)
+    np.testing.assert_allclose(plan.object[-1], plan.goal, atol=1e-12)
+    for qd in plan.Qd:
+        np.testing.assert_allclose(qd[[0, -1]], 0.0, atol=1e-10)
+    t = dense_times(plan)
+    Q, _, _, X = planner.resample(plan, t)
+    poses = [arm_terms(am, q, dynamics=False).pose for am, q in zip(chain.arms, Q)]
+    pos, rot = closure_residual(chain, poses)
+    assert pos.max() < 1e-9 and rot.max() < 1e-9
+    # each tool is where the object's pose puts its grasp
+    for P, T_O_E in zip(poses, chain.grasp_offsets):
+        np.testing.assert_allclose(P[:, :3, 3], (X @ T_O_E)[:, :3, 3], atol=1e-9)
+
+
+@pytest.mark.parametrize("scenario,kw", [c for c in CASES if c[1].get("criterion", "") or c[0].endswith("torque")])
+def test_closed_form_T_is_the_minimum_of_F_over_I_ad(plan_of, scenario, kw):
+    plan = plan_of(scenario, **kw)
+    tm = plan.timing
+    scan = np.linspace(tm.T_lo, min(tm.T_hi, 4 * tm.T_lo), 40001)
+    F = np.array([criteria.value(plan.criterion, tm.S, T) for T in scan])
+    assert plan.cost <= F.min() + 1e-12
+    assert abs(scan[np.argmin(F)] - plan.T) <= 2 * (scan[1] - scan[0])
+
+
+def test_same_request_and_seed_give_a_bitwise_identical_plan(config):
+    a = Planner(config).plan(PlanRequest(scenario="demo", seed=3))
+    b = Planner(config).plan(PlanRequest(scenario="demo", seed=3))
+    assert a.T == b.T and np.array_equal(a.knot_values, b.knot_values)
+    for x, y in zip(a.Q + a.Qd + a.Qdd, b.Q + b.Qd + b.Qdd):
+        assert np.array_equal(x, y)
+
+
+def test_bitwise_identical_across_processes(plan_of):
+    code = ("import sys; from coop_dynamics.system import load_config; "
+            "from coop_planner.planner import Planner, PlanRequest; "
+            "p = Planner(load_config(sys.argv[1])).plan(PlanRequest(scenario='seed_example1')); "
+            "print(p.T.hex(), *[q.tobytes().hex() for q in p.Q])")
+    from conftest import CONFIG_DIR
+    out = subprocess.run([sys.executable, "-c", code, str(CONFIG_DIR)], capture_output=True, text=True,
+                         check=True).stdout.split()
+    plan = plan_of("seed_example1")
+    assert out == [plan.T.hex()] + [q.tobytes().hex() for q in plan.Q]
+
+
+def test_search_converges_across_seeds(config):
+    Ts = [Planner(config).plan(PlanRequest(scenario="seed_example1", seed=s)).T for s in range(3)]
+    assert (max(Ts) - min(Ts)) / min(Ts) < 5e-3
+
+
+def _with_system(config, name, **changes):
+    """A copy of the configuration with system ``name`` changed."""
+    systems = dict(config.systems)
+    systems[name] = dataclasses.replace(systems[name], **changes)
+    return dataclasses.replace(config, systems=systems)
+
+
+def _code(planner, **kw):
+    with pytest.raises(PlanningError) as e:
+        planner.plan(PlanRequest(**kw))
+    return e.value.code, str(e.value)
+
+
+def test_goal_out_of_reach_is_rejected_with_its_reason(planner):
+    code, msg = _code(planner, scenario="demo", start=((0.0, 0.4, 0.0), (0, 0, 0, 1)),
+                      goal=((0.0, 1.5, 0.0), (0, 0, 0, 1)))
+    assert code == "UNREACHABLE" and "goal" in msg and "reach" in msg
+
+
+def test_start_beyond_a_joint_range_is_rejected(config):
+    arm = config.systems["vertical_3r"].arms[0]
+    joints = list(arm.joints)
+    joints[0] = dataclasses.replace(joints[0], lower=-0.5, upper=0.5)
+    arms = (dataclasses.replace(arm, joints=tuple(joints)),) + config.systems["vertical_3r"].arms[1:]
+    code, msg = _code(Planner(_with_system(config, "vertical_3r", arms=arms)), scenario="demo")
+    assert code == "JOINT_LIMIT" and "start" in msg and "left_joint1" in msg
+
+
+def test_static_overload_is_rejected(config):
+    obj = dataclasses.replace(config.systems["vertical_3r"].object, mass=60.0)
+    code, msg = _code(Planner(_with_system(config, "vertical_3r", object=obj)), scenario="demo")
+    assert code == "STATIC_OVERLOAD" and "start" in msg and "N.m" in msg
+    # the same load is fine when the torque limits are not enforced
+    Planner(_with_system(config, "vertical_3r", object=obj)).plan(PlanRequest(scenario="demo", mode="kinematic"))
+
+
+@pytest.mark.parametrize("kw,code", [
+    ({"scenario": "nope"}, "UNKNOWN_SCENARIO"),
+    ({"mu": 1.0}, "BAD_CRITERION"),
+    ({"alpha": -0.1}, "BAD_CRITERION"),
+    ({"mu": math.nan}, "NON_FINITE"),
+    ({"criterion": "fastest"}, "BAD_CRITERION"),
+    ({"mode": "quick"}, "BAD_MODE"),
+    ({"knots": 0}, "BAD_KNOTS"),
+    ({"knots": 13}, "BAD_KNOTS"),
+    ({"max_iterations": 0}, "BAD_BUDGET"),
+    ({"max_seconds": 0.0}, "BAD_BUDGET"),
+    ({"max_seconds": math.inf}, "NON_FINITE"),
+    ({"sample_period": 2.0}, "BAD_SAMPLE_PERIOD"),
+    ({"sample_period": 0.9}, "SAMPLE_PERIOD_TOO_LONG"),
+    ({"start": ((0, 0.4, 0), (0, 0, 0, 2)), "goal": ((0.1, 0.5, 0), (0, 0, 0, 1))}, "BAD_QUATERNION"),
+    ({"start": ((0, 0.4, 0), (0, 0, 0, 0)), "goal": ((0.1, 0.5, 0), (0, 0, 0, 1))}, "BAD_QUATERNION"),
+    ({"start": ((0, 0.4, 0.1), (0, 0, 0, 1)), "goal": ((0.1, 0.5, 0), (0, 0, 0, 1))}, "NOT_PLANAR"),
+    ({"start": ((0, 0.4, 0), (0.6, 0, 0, 0.8)), "goal": ((0.1, 0.5, 0), (0, 0, 0, 1))}, "NOT_PLANAR"),
+    ({"start": ((0, 0.4, 0), (0, 0, 0, 1)), "goal": ((0, 0.4, 0), (0, 0, 0, 1))}, "START_EQUALS_GOAL"),
+])
+def test_bad_requests_have_specific_codes(planner, kw, code):
+    got, msg = _code(planner, **{"scenario": "demo", **kw})
+    assert got == code, msg
+    assert len(msg) > 20
+
+
+def test_budget_exhaustion_returns_the_best_plan_marked_partial(planner):
+    plan = planner.plan(PlanRequest(scenario="demo", max_iterations=2))
+    assert plan.partial and plan.stop_reason == "max_iterations"
+    full = planner.plan(PlanRequest(scenario="demo"))
+    assert not full.partial and full.T <= plan.T + 1e-12
+
+
+def test_progress_reports_and_cancels(planner):
+    seen = []
+
+    def progress(p):
+        seen.append(p)
+        return len(seen) < 3
+    plan = planner.plan(PlanRequest(scenario="demo"), progress=progress)
+    assert len(seen) == 3 and plan.partial and plan.stop_reason == "cancelled"
+    assert all(math.isfinite(p.best_T) for p in seen)
+    assert [p.iteration for p in seen] == [1, 2, 3]
