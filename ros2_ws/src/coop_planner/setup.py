@@ -17,4 +17,7 @@ setup(
     description="Optimal transfer planning for two cooperating arms.",
     license="Apache-2.0",
     tests_require=["pytest"],
+    entry_points={"console_scripts": [
+        "planner_node = coop_planner.node:main",
+    ]},
 )

@@ -168,10 +168,14 @@ class DynamicsNode(Node):
         self.pub.publish(msg)
         peaks = ", ".join(f"{am.spec.name} {np.abs(r).max():.3f}" for am, r in zip(chain.arms, dyn.ratio))
         over = sum(len(dyn.over_limit(a)) for a in range(len(chain.arms)))
-        log = self.get_logger().warn if over else self.get_logger().info
-        log(f"plan {plan_id}: {len(t)} samples, rule {dyn.rule}, peak |torque|/limit {peaks}"
-            f"{f' ({over} samples OVER LIMIT)' if over else ''}, max internal force "
-            f"{dyn.max_internal_force:.3f} N, closure {gap_p:.2e} m / {gap_r:.2e} rad")
+        line = (f"plan {plan_id}: {len(t)} samples, rule {dyn.rule}, peak |torque|/limit {peaks}"
+                f"{f' ({over} samples OVER LIMIT)' if over else ''}, max internal force "
+                f"{dyn.max_internal_force:.3f} N, closure {gap_p:.2e} m / {gap_r:.2e} rad")
+        # (rclpy fixes the severity of each call site: one call per severity)
+        if over:
+            self.get_logger().warn(line)
+        else:
+            self.get_logger().info(line)
         if self.streams:
             self.publish_streams(chain, header.stamp, t, arrays, dyn)
 

@@ -1,0 +1,137 @@
+"""Plans to ROS messages and service requests to planner requests (message
+types only, no rclpy node: tested with plain pytest)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import Point, Pose, PoseStamped, Quaternion
+from nav_msgs.msg import Path
+from std_msgs.msg import Header
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+from coop_dynamics.convert import add_time, s_to_duration
+from coop_msgs.msg import PlanError, PlanSummary, SearchStats, TimeBounds
+from coop_msgs.srv import PlanTransfer
+
+from .planner import Plan, PlanRequest
+
+CRITERIA = {PlanTransfer.Request.CRITERION_MIN_TIME: "min_time",
+            PlanTransfer.Request.CRITERION_TIME_TORQUE: "time_torque",
+            PlanTransfer.Request.CRITERION_TIME_TORQUE_POWER: "time_torque_power"}
+CRITERION_CODES = {v: k for k, v in CRITERIA.items()}
+MODES = {PlanTransfer.Request.MODE_DYNAMIC: "dynamic", PlanTransfer.Request.MODE_KINEMATIC: "kinematic"}
+MODE_CODES = {v: k for k, v in MODES.items()}
+BINDINGS = {"none": TimeBounds.BINDING_NONE, "velocity": TimeBounds.BINDING_VELOCITY,
+            "acceleration": TimeBounds.BINDING_ACCELERATION, "torque": TimeBounds.BINDING_TORQUE,
+            "criterion": TimeBounds.BINDING_CRITERION, "torque_upper": TimeBounds.BINDING_TORQUE_UPPER}
+MAX_NAME = 64
+
+
+class RequestError(ValueError):
+    """A request field the planner cannot even read (code as in PlanError)."""
+
+    def __init__(self, code: str, message: str):
+        super().__init__(message)
+        self.code = code
+
+
+def error_code(name: str) -> int:
+    """The PlanError constant of a code name ('UNREACHABLE' -> 5)."""
+    return int(getattr(PlanError, name, PlanError.INTERNAL_ERROR))
+
+
+def _pose_tuple(p: Pose):
+    return ((p.position.x, p.position.y, p.position.z),
+            (p.orientation.x, p.orientation.y, p.orientation.z, p.orientation.w))
+
+
+def plan_request(req) -> PlanRequest:
+    """A PlanTransfer service request (or action goal) as a PlanRequest:
+    0 (and alpha -1) mean "the default". Raises RequestError for an unknown
+    criterion or mode constant or an unreadable scenario name."""
+    if len(req.scenario) > MAX_NAME:
+        raise RequestError("UNKNOWN_SCENARIO", f"scenario name of {len(req.scenario)} characters; "
+                           f"names are at most {MAX_NAME} characters")
+    if req.criterion and req.criterion not in CRITERIA:
+        raise RequestError("BAD_CRITERION", f"criterion = {req.criterion} is not a criterion; accepted: "
+                           + ", ".join(f"{k} ({v})" for k, v in CRITERIA.items()) + ", 0 (default)")
+    if req.mode and req.mode not in MODES:
+        raise RequestError("BAD_MODE", f"mode = {req.mode} is not a mode; accepted: "
+                           + ", ".join(f"{k} ({v})" for k, v in MODES.items()) + ", 0 (default)")
+    return PlanRequest(
+        scenario=req.scenario,
+        start=_pose_tuple(req.start) if req.use_custom_poses else None,
+        goal=_pose_tuple(req.goal) if req.use_custom_poses else None,
+        criterion=CRITERIA.get(req.criterion), mode=MODES.get(req.mode),
+        mu=None if req.mu == 0.0 else req.mu,
+        alpha=None if req.alpha == -1.0 else req.alpha,
+        knots=req.knots or None, max_iterations=req.max_iterations or None,
+        max_seconds=None if req.max_seconds == 0.0 else req.max_seconds,
+        seed=req.seed, sample_period=None if req.sample_period == 0.0 else req.sample_period)
+
+
+def pose_msg(X: np.ndarray) -> Pose:
+    """A planar 4x4 pose as geometry_msgs/Pose (rotation about z)."""
+    yaw = math.atan2(X[1, 0], X[0, 0])
+    return Pose(position=Point(x=float(X[0, 3]), y=float(X[1, 3]), z=float(X[2, 3])),
+                orientation=Quaternion(z=math.sin(yaw / 2), w=math.cos(yaw / 2)))
+
+
+def trajectories(plan: Plan, stamp: Time, frame_id: str = "world") -> list[JointTrajectory]:
+    """One JointTrajectory per arm (system order), header stamp = plan start:
+    positions, velocities, accelerations at every sample, time_from_start
+    strictly increasing, the last point at T."""
+    out = []
+    durations = [s_to_duration(float(t)) for t in plan.t]
+    for names, Q, Qd, Qdd in zip(plan.joint_names, plan.Q, plan.Qd, plan.Qdd):
+        pts = [JointTrajectoryPoint(positions=q.tolist(), velocities=qd.tolist(), accelerations=qdd.tolist(),
+                                    time_from_start=d)
+               for q, qd, qdd, d in zip(Q, Qd, Qdd, durations)]
+        out.append(JointTrajectory(header=Header(stamp=stamp, frame_id=frame_id), joint_names=list(names),
+                                   points=pts))
+    return out
+
+
+def object_path(plan: Plan, stamp: Time, frame_id: str = "world") -> Path:
+    """The object's pose at every sample (stamps at plan start + t)."""
+    return Path(header=Header(stamp=stamp, frame_id=frame_id),
+                poses=[PoseStamped(header=Header(stamp=add_time(stamp, float(t)), frame_id=frame_id),
+                                   pose=pose_msg(X)) for t, X in zip(plan.t, plan.object)])
+
+
+def bounds(plan: Plan) -> TimeBounds:
+    tm = plan.timing
+    return TimeBounds(t_velocity=tm.t_v.value, t_acceleration=tm.t_a.value, t_torque_lower=tm.t_l.value,
+                      t_torque_upper=tm.t_r.value, binding=BINDINGS[tm.binding], binding_detail=tm.binding_detail)
+
+
+def stats(plan: Plan) -> SearchStats:
+    return SearchStats(iterations=plan.iterations, evaluations=plan.evaluations,
+                       feasible_evaluations=plan.feasible_evaluations, starts=plan.starts,
+                       wall_time=plan.wall_time, seed=plan.seed, stop_reason=plan.stop_reason)
+
+
+def summary(stamp: Time, plan_id: str, req: PlanRequest, plan: Plan | None, code: str, message: str,
+            frame_id: str = "world", scenario: str = "") -> PlanSummary:
+    """The PlanSummary of a request, successful (plan given) or not."""
+    msg = PlanSummary(header=Header(stamp=stamp, frame_id=frame_id), plan_id=plan_id,
+                      scenario=scenario or req.scenario[:MAX_NAME], success=plan is not None,
+                      error_code=error_code(code), message=message)
+    if plan is not None:
+        msg.scenario = plan.scenario
+        msg.criterion = CRITERION_CODES[plan.criterion]
+        msg.mu, msg.alpha, msg.mode = plan.mu, plan.alpha, MODE_CODES[plan.mode]
+        msg.start, msg.goal = pose_msg(plan.start), pose_msg(plan.goal)
+        msg.partial, msg.transfer_time, msg.criterion_value = plan.partial, plan.T, plan.cost
+        msg.bounds, msg.stats, msg.arm_names = bounds(plan), stats(plan), list(plan.arm_names)
+    return msg
+
+
+def one_line(plan: Plan) -> str:
+    """The log line / response message of a successful plan."""
+    tm = plan.timing
+    return (f"{plan.scenario} ({plan.criterion}, {plan.mode}): T = {plan.T:.4f} s, bound by {tm.binding}"
+            f"{' (' + tm.binding_detail + ')' if tm.binding_detail else ''}; {plan.iterations} iterations, "
+            f"{plan.evaluations} shapes, {plan.wall_time:.2f} s{', PARTIAL: ' + plan.stop_reason if plan.partial else ''}")

@@ -1,0 +1,215 @@
+"""The planning node: requests in over a service or an action, plans out on
+latched topics.
+
+- service ``~/plan_transfer`` (coop_msgs/srv/PlanTransfer), introspected
+  (contents), and action ``~/plan_transfer`` (coop_msgs/action/PlanTransfer:
+  feedback per iteration; cancel returns the best plan so far, partial);
+- on success, latched: ``<ns>/<arm>/joint_trajectory`` (trajectory_msgs/
+  JointTrajectory, both stamped with the plan's start time),
+  ``<ns>/object_path`` (nav_msgs/Path); after every request that was
+  planned or rejected: ``<ns>/plan_summary`` (coop_msgs/PlanSummary).
+- One request at a time: one that arrives while another is being planned is
+  answered at once with BUSY. Budgets bound every request's time.
+"""
+from __future__ import annotations
+
+import threading
+import time
+import traceback
+import uuid
+
+import rclpy
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
+from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_services_default
+from rclpy.service_introspection import ServiceIntrospectionState
+from nav_msgs.msg import Path
+from trajectory_msgs.msg import JointTrajectory
+
+from coop_dynamics.system import ConfigError, load_config
+from coop_msgs.action import PlanTransfer as PlanTransferAction
+from coop_msgs.msg import PlanError, PlanSummary
+from coop_msgs.srv import PlanTransfer
+
+from . import messages
+from .planner import LIMITS, Defaults, Planner, PlanningError, PlanRequest
+
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL, history=HistoryPolicy.KEEP_LAST)
+# summaries keep a short history so that a late joiner also gets the summary
+# of the latched plan when failed requests came after it
+SUMMARIES = QoSProfile(depth=20, reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.TRANSIENT_LOCAL, history=HistoryPolicy.KEEP_LAST)
+
+
+class PlannerNode(Node):
+    def __init__(self):
+        super().__init__("coop_planner")
+        p = self._param
+        config_dir = p("config_dir", "", "Configuration directory (empty: $COOP_CONFIG_DIR or the repository's config/)")
+        d = Defaults(
+            scenario=p("default_scenario", "demo", "Scenario planned when a request names none"),
+            max_iterations=p("default_max_iterations", 200, "Search iterations when a request gives 0",
+                             IntegerRange(from_value=1, to_value=100000, step=1)),
+            max_seconds=p("default_max_seconds", 10.0, "s: search wall-time budget when a request gives 0",
+                          FloatingPointRange(from_value=0.01, to_value=600.0)),
+            sample_period=p("sample_period", 0.01, "s: output sample period when a request gives 0",
+                            FloatingPointRange(from_value=LIMITS["sample_period"][0],
+                                               to_value=LIMITS["sample_period"][1])),
+            per_segment=p("search_grid", 8, "Search grid intervals per knot segment (the final grid has 10x)",
+                          IntegerRange(from_value=2, to_value=64, step=1)),
+            starts=p("search_starts", 3, "Shapes polished by SLSQP (multi-start)",
+                     IntegerRange(from_value=1, to_value=16, step=1)))
+        self.frame_id = p("frame_id", "world", "Frame of the object path and the trajectories' headers")
+        ns = p("topic_namespace", "/coop", "Outputs go to <ns>/<arm>/joint_trajectory, <ns>/object_path, <ns>/plan_summary")
+        introspection = p("service_introspection", True, "Publish the service's requests and responses (contents)")
+        try:
+            self.config = load_config(config_dir or None)
+        except ConfigError as e:
+            raise SystemExit(f"configuration: {e}") from None
+        if d.scenario not in self.config.scenarios:
+            raise SystemExit(f"default_scenario {d.scenario!r} unknown; known: {', '.join(sorted(self.config.scenarios))}")
+        self.planner = Planner(self.config, d)
+        self.lock = threading.Lock()
+        self.count = 0
+        arms = sorted({a.name for s in self.config.systems.values() for a in s.arms})
+        self.traj_pubs = {a: self.create_publisher(JointTrajectory, f"{ns}/{a}/joint_trajectory", LATCHED)
+                          for a in arms}
+        self.path_pub = self.create_publisher(Path, f"{ns}/object_path", LATCHED)
+        self.summary_pub = self.create_publisher(PlanSummary, f"{ns}/plan_summary", SUMMARIES)
+        group = ReentrantCallbackGroup()
+        self.srv = self.create_service(PlanTransfer, "~/plan_transfer", self.on_service, callback_group=group)
+        if introspection:
+            self.srv.configure_introspection(self.get_clock(), qos_profile_services_default,
+                                             ServiceIntrospectionState.CONTENTS)
+        self.action = ActionServer(self, PlanTransferAction, "~/plan_transfer", self.on_goal_execute,
+                                   goal_callback=lambda _: GoalResponse.ACCEPT,
+                                   cancel_callback=lambda _: CancelResponse.ACCEPT, callback_group=group)
+        for name in sorted(self.config.systems):    # build the models now, not on the first request
+            self.planner.chain(name)
+        self.get_logger().info(f"ready: service and action {self.resolve_service_name('~/plan_transfer')}, default scenario "
+                               f"{d.scenario}, scenarios {sorted(self.config.scenarios)}")
+
+    def _param(self, name, default, description, value_range=None):
+        desc = ParameterDescriptor(description=description, read_only=True)
+        if isinstance(value_range, IntegerRange):
+            desc.integer_range = [value_range]
+        elif isinstance(value_range, FloatingPointRange):
+            desc.floating_point_range = [value_range]
+        return self.declare_parameter(name, default, desc).value
+
+    # -- one request ---------------------------------------------------------------
+    def serve(self, req, progress=None) -> dict:
+        """Plan a service request / action goal; publish; return the response
+        fields. Never raises."""
+        if not self.lock.acquire(blocking=False):
+            return {"success": False, "error_code": PlanError.BUSY,
+                    "message": "busy: another request is being planned; policy: requests are not queued, "
+                               "retry when it is answered"}
+        try:
+            return self._plan_locked(req, progress)
+        finally:
+            self.lock.release()
+
+    def _plan_locked(self, req, progress) -> dict:
+        log = self.get_logger()
+        self.count += 1
+        plan_id = f"plan-{self.count:05d}-{uuid.uuid4().hex[:8]}"
+        stamp = self.get_clock().now().to_msg()
+        preq = None
+        try:
+            preq = messages.plan_request(req)
+            log.info(f"{plan_id}: planning {preq.scenario or self.planner.defaults.scenario!r}")
+            plan = self.planner.plan(preq, self._progress(plan_id, progress))
+        except (PlanningError, messages.RequestError) as e:
+            return self._failed(plan_id, stamp, preq, e.code, str(e))
+        except Exception as e:        # a bug: say so, keep serving
+            log.error(f"{plan_id}: internal error\n{traceback.format_exc()}")
+            return self._failed(plan_id, stamp, preq, "INTERNAL_ERROR", f"internal error: {type(e).__name__}: {e}")
+        stamp = self.get_clock().now().to_msg()         # the plan starts when it is published
+        trajs = messages.trajectories(plan, stamp, self.frame_id)
+        path = messages.object_path(plan, stamp, self.frame_id)
+        line = messages.one_line(plan)
+        self.summary_pub.publish(messages.summary(stamp, plan_id, preq, plan, "OK", line, self.frame_id))
+        for arm, traj in zip(plan.arm_names, trajs):
+            self.traj_pubs[arm].publish(traj)
+        self.path_pub.publish(path)
+        if plan.partial:            # (rclpy fixes each call site's severity)
+            log.warn(f"{plan_id}: {line}")
+        else:
+            log.info(f"{plan_id}: {line}")
+        return {"success": True, "error_code": PlanError.OK, "message": line, "plan_id": plan_id,
+                "partial": plan.partial, "transfer_time": plan.T, "criterion_value": plan.cost,
+                "arm_names": list(plan.arm_names), "trajectories": trajs, "object_path": path,
+                "bounds": messages.bounds(plan), "stats": messages.stats(plan)}
+
+    def _failed(self, plan_id, stamp, preq, code, message) -> dict:
+        self.get_logger().error(f"{plan_id}: {code}: {message}")
+        scenario = preq.scenario if preq else ""
+        self.summary_pub.publish(messages.summary(stamp, plan_id, preq or PlanRequest(scenario=scenario),
+                                                  None, code, message, self.frame_id))
+        return {"success": False, "error_code": messages.error_code(code), "message": message, "plan_id": plan_id}
+
+    def _progress(self, plan_id, inner):
+        """Log progress about once a second; forward to the action's feedback."""
+        last = [time.monotonic()]
+
+        def progress(p):
+            now = time.monotonic()
+            if now - last[0] > 1.0:
+                last[0] = now
+                self.get_logger().info(f"{plan_id}: iteration {p.iteration}, {p.evaluations} shapes, "
+                                       f"best T {p.best_T:.4f} s, {p.elapsed:.1f} s")
+            return inner(p) if inner is not None else True
+        return progress
+
+    # -- service and action ------------------------------------------------------
+    def on_service(self, request, response):
+        for k, v in self.serve(request).items():
+            setattr(response, k, v)
+        return response
+
+    def on_goal_execute(self, goal_handle):
+        def progress(p):
+            fb = PlanTransferAction.Feedback(iteration=p.iteration, evaluations=p.evaluations,
+                                             best_transfer_time=p.best_T, best_cost=p.best_cost,
+                                             elapsed=p.elapsed)
+            goal_handle.publish_feedback(fb)
+            return not goal_handle.is_cancel_requested
+        out = self.serve(goal_handle.request, progress)
+        result = PlanTransferAction.Result()
+        for k, v in out.items():
+            setattr(result, k, v)
+        if goal_handle.is_cancel_requested:
+            goal_handle.canceled()
+        elif out["success"]:
+            goal_handle.succeed()
+        else:
+            goal_handle.abort()
+        return result
+
+
+def main(args=None):
+    rclpy.init(args=args)
+    try:
+        node = PlannerNode()
+    except SystemExit as e:
+        print(f"coop_planner: {e}", flush=True)
+        rclpy.try_shutdown()
+        raise SystemExit(2)
+    executor = MultiThreadedExecutor(num_threads=4)
+    executor.add_node(node)
+    try:
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,173 @@
+"""The recorder node: every topic of the suite into a rosbag2-layout MCAP bag.
+
+Discovers topics by polling the ROS graph, subscribes to each new one raw
+(rclpy hands over the CDR bytes: no deserialising, no hand-made CDR) with a
+QoS that matches its publishers (transient-local where they all are, so
+latched messages published before the recorder saw the topic still arrive),
+and writes them through ``bag.BagWriter``. SIGINT / SIGTERM close the bag
+cleanly; the chunk in progress is flushed every ``flush_period`` s, so after
+a SIGKILL the file is readable up to the last flush. A write error (disk
+full, directory not writable) is logged and the recorder exits with status 1.
+"""
+from __future__ import annotations
+
+import datetime
+import importlib
+import pathlib
+import re
+import sys
+
+import rclpy
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from .bag import BagWriter, qos_dict
+from .definitions import DefinitionError
+
+
+def message_class(msgtype: str):
+    """The Python class of 'pkg/kind/Name' (service events and action
+    feedback messages included), or None if its package is not installed."""
+    pkg, kind, name = msgtype.split("/")
+    try:
+        module = importlib.import_module(f"{pkg}.{kind}")
+    except ImportError:
+        return None
+    if kind == "action" and "_" in name:
+        base, _, part = name.rpartition("_")
+        impl = getattr(getattr(module, base, None), "Impl", None)
+        return getattr(impl, part, None)
+    return getattr(module, name, None)
+
+
+def utc_stamp() -> str:
+    return datetime.datetime.now(datetime.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
+
+
+class RecorderNode(Node):
+    def __init__(self):
+        super().__init__("coop_recorder")
+        p = self._param
+        out = p("output_dir", "runs", "Directory the bag directory is created in")
+        name = p("bag_name", "", "Bag directory name (empty: the UTC start time, e.g. 20261213T101500Z)")
+        self.include = [re.compile(x) for x in p("include", [".*"], "Regular expressions: topics to record")]
+        self.exclude = [re.compile(x) for x in p("exclude", [""], "Regular expressions: topics not to record ('' = none)") if x]
+        period = p("discovery_period", 0.5, "s: how often the graph is polled for new topics")
+        flush = p("flush_period", 1.0, "s: how often the chunk in progress is written out")
+        self.bag_dir = pathlib.Path(out) / (name or utc_stamp())
+        self.failed = None
+        self.bag = BagWriter(self.bag_dir)
+        self.subs = {}
+        self.skipped = set()
+        self.create_timer(period, self.discover)
+        self.create_timer(flush, self.flush)
+        self.discover()
+        self.get_logger().info(f"ready: recording to {self.bag_dir}")
+
+    def _param(self, name, default, description):
+        return self.declare_parameter(name, default, ParameterDescriptor(description=description, read_only=True)).value
+
+    def wanted(self, topic: str) -> bool:
+        return (any(r.fullmatch(topic) for r in self.include)
+                and not any(r.fullmatch(topic) for r in self.exclude))
+
+    def discover(self):
+        for topic, types in self.get_topic_names_and_types():
+            if topic in self.subs or topic in self.skipped or not self.wanted(topic):
+                continue
+            pubs = self.get_publishers_info_by_topic(topic)
+            if not pubs:
+                continue                     # only subscribers so far: nothing to record yet
+            msgtype = types[0]
+            cls = message_class(msgtype)
+            if cls is None:
+                self.skipped.add(topic)
+                self.get_logger().warn(f"not recording {topic}: type {msgtype} is not installed")
+                continue
+            qos, offered = self._qos(pubs)
+            try:
+                type_hash = str(pubs[0].topic_type_hash)
+                self.bag.add_topic(topic, msgtype, offered, "" if type_hash == "INVALID" else type_hash)
+            except DefinitionError as e:
+                self.skipped.add(topic)
+                self.get_logger().warn(f"not recording {topic}: no definition of {msgtype}: {e}")
+                continue
+            except OSError as e:
+                return self.fail(e)
+            self.subs[topic] = self.create_subscription(cls, topic, lambda m, t=topic: self.on_message(t, m),
+                                                        qos, raw=True)
+            self.get_logger().info(f"recording {topic} [{msgtype}]"
+                                   f"{' (latched)' if qos.durability == DurabilityPolicy.TRANSIENT_LOCAL else ''}")
+
+    @staticmethod
+    def _qos(pubs):
+        """A subscription QoS that matches every publisher, and the offered profiles."""
+        latched = all(p.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in pubs)
+        reliable = all(p.qos_profile.reliability == ReliabilityPolicy.RELIABLE for p in pubs)
+        depth = max([p.qos_profile.depth for p in pubs] + [100])
+        qos = QoSProfile(depth=depth, history=HistoryPolicy.KEEP_LAST,
+                         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+        offered = [qos_dict("keep_last", p.qos_profile.depth, p.qos_profile.reliability.name.lower(),
+                            p.qos_profile.durability.name.lower()) for p in pubs]
+        return qos, offered
+
+    def on_message(self, topic: str, data: bytes):
+        if self.failed:
+            return
+        try:
+            self.bag.write(topic, data, self.get_clock().now().nanoseconds)
+        except OSError as e:
+            self.fail(e)
+
+    def flush(self):
+        if self.failed:
+            return
+        try:
+            self.bag.flush()
+        except OSError as e:
+            self.fail(e)
+
+    def fail(self, e: OSError):
+        self.failed = e
+        self.get_logger().fatal(f"recording to {self.bag_dir} failed: {e.strerror or e} "
+                                f"({type(e).__name__}); the recorder stops, the other nodes are not affected")
+        rclpy.try_shutdown()
+
+    def close(self) -> int:
+        """Close the bag; the exit status (1 after a write error)."""
+        if self.failed:
+            return 1
+        try:
+            self.bag.close()
+        except OSError as e:
+            print(f"coop_recorder: closing {self.bag_dir} failed: {e}", file=sys.stderr, flush=True)
+            return 1
+        counts = {t.name: t.count for t in self.bag.topics.values()}
+        print(f"coop_recorder: closed {self.bag_dir}: {sum(counts.values())} messages on "
+              f"{len(counts)} topics", flush=True)
+        return 0
+
+
+def main(args=None):
+    rclpy.init(args=args)
+    try:
+        node = RecorderNode()
+    except (OSError, FileExistsError) as e:
+        print(f"coop_recorder: cannot record: {e}", file=sys.stderr, flush=True)
+        rclpy.try_shutdown()
+        sys.exit(1)
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    status = node.close()
+    node.destroy_node()
+    rclpy.try_shutdown()
+    sys.exit(status)
+
+
+if __name__ == "__main__":
+    main()
