@@ -10,6 +10,7 @@ CRITERION ?=
 help:
 	@echo "make demo   set up, then plan -> dynamics -> recording on the default scenario"
 	@echo "make test   set up, then run every test (colcon test + tests/)"
+	@echo "make up     set up, then run the three nodes until Ctrl-C (on ROS_DOMAIN_ID)"
 	@echo "make bench  set up, then run the benchmarks (tables + bench/results/*.json)"
 	@echo "make setup  only set up (.venv with pinned packages, build ros2_ws)"
 	@echo "make clean  remove the build and the venv"
@@ -22,6 +23,9 @@ test: setup
 
 demo: setup
 	@scripts/demo.sh $(SCENARIO) $(CRITERION)
+
+up: setup
+	@scripts/up.sh
 
 bench: setup
 	@scripts/bench.sh

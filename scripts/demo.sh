@@ -1,13 +1,17 @@
 #!/usr/bin/env bash
-# The main job: plan -> dynamics -> recording on the default scenario.
-# The planner (issue 4/5) and the recorder (issue 6) are not built yet, so this
-# only sets up and builds, and says so. It will never run a stand-in.
-set -euo pipefail
+# The main job: recorder + dynamics + planning nodes on a private ROS domain,
+# three requests (or the one given: scenario [criterion]), a summary table,
+# the recording in runs/<UTC time>/ and its report. Exit status non-zero on
+# any failure, with the reason.
+set -eo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-cat <<MSG
-[demo] The workspace is set up and built (coop_msgs, coop_dynamics).
-[demo] The main job needs the planning node and the recorder, which are not
-[demo] built yet: nothing is planned or recorded. What works today:
-[demo]   source env.sh && python -m coop_dynamics.node      # the dynamics node
-[demo]   make test                                           # its physics and node tests
-MSG
+# shellcheck source=/dev/null
+source "$ROOT/env.sh"
+export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-$(( (RANDOM % 100) + 100 ))}"
+export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+args=()
+[ -n "${1:-}" ] && args+=(--scenario "$1")
+[ -n "${2:-}" ] && args+=(--criterion "$2")
+cd "$ROOT"
+echo "[demo] ROS_DOMAIN_ID=$ROS_DOMAIN_ID"
+exec python -m coop_bringup.demo "${args[@]}"

@@ -1,0 +1,30 @@
+# ROS parameters of the coop nodes (ros2 launch coop_bringup coop.launch.py
+# loads this file; every parameter is declared with a description: see
+# `ros2 param describe /coop_planner <name>`). Values here are the defaults.
+coop_planner:
+  ros__parameters:
+    default_scenario: demo
+    default_max_iterations: 200      # SLSQP iterations over all starts
+    default_max_seconds: 10.0        # s, wall-time budget of one request
+    sample_period: 0.01              # s, output sample period
+    search_grid: 8                   # grid intervals per knot segment (final grid: 10x)
+    search_starts: 3                 # multi-start count
+    frame_id: world
+    topic_namespace: /coop
+    service_introspection: true
+coop_dynamics:
+  ros__parameters:
+    scenario: demo
+    distribution_rule: torque_optimal   # torque_optimal | min_norm | torque_qp
+    pairing_timeout: 5.0
+    summary_wait: 0.5
+    max_pending: 16
+    closure_tolerance: 1.0e-6
+    publish_streams: true
+coop_recorder:
+  ros__parameters:
+    output_dir: runs
+    include: [".*"]
+    exclude: [""]
+    discovery_period: 0.5
+    flush_period: 1.0

@@ -1,0 +1,1 @@
+../../../../config/coop.params.yaml

@@ -1,0 +1,185 @@
+"""The main job: recorder, dynamics and planning nodes as real processes,
+requests over the real action (with progress), the closed-chain dynamics of
+every plan, a clean stop, a summary table, and the report of the recording.
+
+    python -m coop_bringup.demo [--scenario S --criterion C] [--max-iterations N]
+
+Exits non-zero with the reason if any step fails.
+"""
+from __future__ import annotations
+
+import argparse
+import datetime
+import math
+import pathlib
+import sys
+import threading
+import time
+
+CRITERIA = {"default": 0, "min_time": 1, "time_torque": 2, "time_torque_power": 3}
+DEFAULT_REQUESTS = [("demo", "min_time"), ("demo", "time_torque"), ("seed_example1", "default")]
+
+
+class DemoError(RuntimeError):
+    pass
+
+
+def _client(domain_ready_timeout=30.0):
+    import rclpy
+    from rclpy.action import ActionClient
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from coop_msgs.action import PlanTransfer
+    from coop_msgs.msg import ClosedChainDynamics
+    ctx = rclpy.Context()              # its own context: callers may have rclpy running already
+    rclpy.init(context=ctx)
+    node = rclpy.create_node("coop_demo_client", context=ctx)
+    dyn, lock = {}, threading.Lock()
+
+    def on_dyn(m):
+        with lock:
+            dyn[m.plan_id] = m
+    node.create_subscription(ClosedChainDynamics, "/coop/closed_chain_dynamics", on_dyn,
+                             QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                                        durability=DurabilityPolicy.TRANSIENT_LOCAL))
+    action = ActionClient(node, PlanTransfer, "/coop_planner/plan_transfer")
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(node)
+    threading.Thread(target=ex.spin, daemon=True).start()
+    if not action.wait_for_server(timeout_sec=domain_ready_timeout):
+        raise DemoError("the planning action /coop_planner/plan_transfer did not appear")
+    return ctx, node, action, dyn, ex
+
+
+def _wait(pred, timeout):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if pred():
+            return True
+        time.sleep(0.02)
+    return False
+
+
+def request_plan(action, scenario: str, criterion: str, max_iterations: int, out=print):
+    """Send one goal, print progress, return the result."""
+    from coop_msgs.action import PlanTransfer
+    goal = PlanTransfer.Goal(scenario=scenario, criterion=CRITERIA[criterion], max_iterations=max_iterations)
+    last = [0.0]
+
+    def feedback(fb):
+        f = fb.feedback
+        if time.monotonic() - last[0] > 0.25:
+            last[0] = time.monotonic()
+            out(f"    iteration {f.iteration:4d}  shapes {f.evaluations:5d}  best T {f.best_transfer_time:.4f} s  "
+                f"{f.elapsed:5.2f} s")
+    t0 = time.monotonic()
+    send = action.send_goal_async(goal, feedback_callback=feedback)
+    if not _wait(send.done, 20) or not send.result().accepted:
+        raise DemoError(f"{scenario}: the goal was not accepted")
+    res = send.result().get_result_async()
+    if not _wait(res.done, 120):
+        raise DemoError(f"{scenario}: no result within 120 s")
+    result = res.result().result
+    return result, time.monotonic() - t0
+
+
+def run(scenario=None, criterion=None, max_iterations=0, runs_dir="runs", out=print) -> dict:
+    """Run the whole pipeline; returns paths and rows. Raises DemoError."""
+    from .processes import NodeProcess, wait_recorded
+    stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
+    runs = pathlib.Path(runs_dir).resolve()
+    bag_dir = runs / stamp
+    logs = runs / f"{stamp}_logs"
+    logs.mkdir(parents=True, exist_ok=True)
+    requests = [(scenario or "demo", criterion or "default")] if (scenario or criterion) else DEFAULT_REQUESTS
+    out(f"== starting the recorder, the dynamics node and the planning node (logs: {logs})")
+    procs = {"recorder": NodeProcess("recorder", logs, ["-p", f"output_dir:={runs}", "-p", f"bag_name:={stamp}"])}
+    rows, client = [], None
+    try:
+        procs["recorder"].wait_for("ready:")
+        procs["dynamics"] = NodeProcess("dynamics", logs)
+        procs["planner"] = NodeProcess("planner", logs)
+        for name in ("dynamics", "planner"):
+            procs[name].wait_for("ready:")
+        wait_recorded(procs["recorder"])
+        client = _client()
+        _, _, action, dyn, _ = client
+        for sc, cr in requests:
+            out(f"== planning {sc} ({cr})")
+            result, wall = request_plan(action, sc, cr, max_iterations, out)
+            if not result.success:
+                raise DemoError(f"{sc} ({cr}): planning failed with code {result.error_code}: {result.message}")
+            out(f"   {result.message}")
+            if not _wait(lambda: result.plan_id in dyn, 30):
+                raise DemoError(f"{sc}: no closed-chain dynamics for {result.plan_id} within 30 s")
+            d = dyn[result.plan_id]
+            if d.status != 0:
+                raise DemoError(f"{sc}: the dynamics node rejected {result.plan_id}: {d.status_message}")
+            rows.append({"scenario": sc, "criterion": cr, "result": result, "dynamics": d, "wall": wall})
+        time.sleep(1.0)        # let the recorder take the last per-sample streams
+    finally:
+        if client is not None:
+            client[4].shutdown()
+            client[1].destroy_node()
+            client[0].try_shutdown()        # the client's own context
+        status = {n: procs[n].stop() for n in ("planner", "dynamics") if n in procs}
+        status["recorder"] = procs["recorder"].stop()
+    bad = {n: s for n, s in status.items() if s not in (0, -2, 130)}
+    if bad:
+        raise DemoError(f"nodes exited with errors: {bad} (logs in {logs})")
+    if not (bag_dir / "metadata.yaml").is_file():
+        raise DemoError(f"the recording {bag_dir} was not closed (no metadata.yaml)")
+    from coop_record.report import report
+    summary = report(bag_dir, bag_dir / "report")
+    return {"rows": rows, "bag": bag_dir, "report": summary, "logs": logs}
+
+
+BINDING = ["none", "velocity", "acceleration", "torque", "criterion", "torque_upper"]
+
+
+def table(rows) -> str:
+    head = ("scenario", "criterion", "mode", "T (s)", "T_v", "T_a", "T_l", "T_r", "binding", "peak |tau|/limit per arm",
+            "max internal (N)", "closure (m)", "plan (s)")
+    lines = [head]
+    for r in rows:
+        res, d = r["result"], r["dynamics"]
+        b = res.bounds
+        peaks = " ".join(f"{a.arm} {max(a.peak_ratio):.3f}" for a in d.arms)
+        mode = "kinematic" if "kinematic" in res.message.split(":")[0] else "dynamic"
+        lines.append((r["scenario"], r["criterion"], mode, f"{res.transfer_time:.4f}", f"{b.t_velocity:.4f}",
+                      f"{b.t_acceleration:.4f}", f"{b.t_torque_lower:.4f}",
+                      "inf" if math.isinf(b.t_torque_upper) else f"{b.t_torque_upper:.4f}",
+                      BINDING[b.binding], peaks, f"{d.max_internal_force:.2f}",
+                      f"{d.max_closure_position_residual:.1e}", f"{res.stats.wall_time:.2f}"))
+    widths = [max(len(str(l[i])) for l in lines) for i in range(len(head))]
+    fmt = lambda l: "  ".join(str(v).ljust(w) for v, w in zip(l, widths))
+    return "\n".join([fmt(lines[0]), "  ".join("-" * w for w in widths)] + [fmt(l) for l in lines[1:]])
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description="Run the coop pipeline once and report")
+    ap.add_argument("--scenario", default=None)
+    ap.add_argument("--criterion", default=None, choices=sorted(CRITERIA))
+    ap.add_argument("--max-iterations", type=int, default=0, help="search budget (0: the node's default)")
+    ap.add_argument("--runs-dir", default="runs")
+    args = ap.parse_args(argv)
+    t0 = time.monotonic()
+    try:
+        res = run(args.scenario, args.criterion, args.max_iterations, args.runs_dir)
+    except (DemoError, RuntimeError, TimeoutError) as e:
+        print(f"demo FAILED: {e}", file=sys.stderr, flush=True)
+        return 1
+    print()
+    print(table(res["rows"]))
+    print("(kinematic mode, as in the thesis's examples, limits velocities and accelerations only: its "
+          "torques may exceed their limits, which the dynamics node reports)")
+    print()
+    print(f"recording (rosbag2 / MCAP): {res['bag']}")
+    print(f"report (plots + summary):   {res['report']}")
+    print(f"node logs:                  {res['logs']}")
+    print(f"done in {time.monotonic() - t0:.1f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,68 @@
+"""The suite's nodes as child processes, each logging to a file."""
+from __future__ import annotations
+
+import os
+import pathlib
+import signal
+import subprocess
+import sys
+import time
+
+NODES = {"recorder": "coop_record.recorder", "dynamics": "coop_dynamics.node", "planner": "coop_planner.node"}
+
+
+class NodeProcess:
+    """A node started as its own process (``python -m module --ros-args ...``)."""
+
+    def __init__(self, name: str, log_dir: pathlib.Path, ros_args=(), env=None):
+        self.name = name
+        self.log_path = pathlib.Path(log_dir) / f"{name}.log"
+        self.log = open(self.log_path, "w")
+        cmd = [sys.executable, "-m", NODES.get(name, name), "--ros-args"]
+        params = pathlib.Path(os.environ.get("COOP_ROOT", ".")) / "config" / "coop.params.yaml"
+        if params.is_file():
+            cmd += ["--params-file", str(params)]
+        cmd += list(ros_args)
+        e = dict(os.environ if env is None else env)
+        e["PYTHONUNBUFFERED"] = "1"
+        self.proc = subprocess.Popen(cmd, env=e, stdout=self.log, stderr=subprocess.STDOUT)
+
+    def output(self) -> str:
+        if not self.log.closed:
+            self.log.flush()
+        return self.log_path.read_text()
+
+    def wait_for(self, text: str, timeout: float = 60.0) -> None:
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            if text in self.output():
+                return
+            if self.proc.poll() is not None:
+                raise RuntimeError(f"{self.name} exited with status {self.proc.returncode}; its log:\n"
+                                   + self.output()[-3000:])
+            time.sleep(0.05)
+        raise TimeoutError(f"{self.name}: {text!r} not seen within {timeout:.0f} s; its log:\n" + self.output()[-3000:])
+
+    def stop(self, timeout: float = 15.0) -> int:
+        """SIGINT, then SIGKILL if it does not exit; returns the exit status."""
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGINT)
+            try:
+                self.proc.wait(timeout)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        self.log.close()
+        return self.proc.returncode
+
+
+# topics whose first messages must not be missed: requests wait until the
+# recorder has subscribed to them (graph discovery takes a few seconds)
+KEY_TOPICS = ("/coop/plan_summary", "/coop/object_path", "/coop/closed_chain_dynamics",
+              "/coop_planner/plan_transfer/_service_event", "/coop_planner/plan_transfer/_action/feedback")
+
+
+def wait_recorded(recorder: NodeProcess, topics=KEY_TOPICS, timeout: float = 60.0) -> None:
+    """Wait until the recorder's log says it records each topic."""
+    for t in topics:
+        recorder.wait_for(f"recording {t} ", timeout)

@@ -1,0 +1,55 @@
+"""``make up``: the three nodes in the foreground until Ctrl-C, on the ROS
+domain of ROS_DOMAIN_ID; Ctrl-C stops them cleanly and closes the recording."""
+from __future__ import annotations
+
+import argparse
+import datetime
+import pathlib
+import signal
+import sys
+import time
+
+from .processes import NodeProcess, wait_recorded
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description="Run the coop suite until Ctrl-C")
+    ap.add_argument("--runs-dir", default="runs")
+    ap.add_argument("--no-record", action="store_true")
+    args = ap.parse_args(argv)
+    stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
+    runs = pathlib.Path(args.runs_dir).resolve()
+    logs = runs / f"{stamp}_logs"
+    logs.mkdir(parents=True, exist_ok=True)
+    procs = []
+    if not args.no_record:
+        procs.append(NodeProcess("recorder", logs, ["-p", f"output_dir:={runs}", "-p", f"bag_name:={stamp}"]))
+    procs += [NodeProcess("dynamics", logs), NodeProcess("planner", logs)]
+    signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt()))
+    try:
+        for p in procs:
+            p.wait_for("ready:")
+        if not args.no_record:
+            wait_recorded(procs[0])
+        print(f"coop is up (logs: {logs}{'' if args.no_record else f', recording: {runs / stamp}'}); "
+              "call it from another shell after `source env.sh`, e.g.\n"
+              "  ros2 service call /coop_planner/plan_transfer coop_msgs/srv/PlanTransfer '{}'\n"
+              "Ctrl-C stops it.", flush=True)
+        while all(p.proc.poll() is None for p in procs):
+            time.sleep(0.2)
+        dead = [p.name for p in procs if p.proc.poll() is not None]
+        print(f"coop: {', '.join(dead)} exited; stopping the rest", file=sys.stderr)
+        status = 1
+    except KeyboardInterrupt:
+        status = 0
+    except (RuntimeError, TimeoutError) as e:
+        print(f"coop: {e}", file=sys.stderr)
+        status = 1
+    for p in reversed(procs):          # the recorder last, so it sees everything
+        p.stop()
+    print(f"coop stopped{'' if args.no_record else f'; recording: {runs / stamp}'}")
+    return status
+
+
+if __name__ == "__main__":
+    sys.exit(main())

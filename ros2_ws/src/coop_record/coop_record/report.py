@@ -1,0 +1,235 @@
+"""A recording turned into PNG plots and a markdown summary (no rclpy).
+
+    python -m coop_record.report <bag directory or .mcap> [-o <folder>]
+
+Per successful plan in the recording (one PlanSummary, both arms'
+trajectories with its stamp, the ClosedChainDynamics with its plan id): the
+object path with the arms drawn at several instants; joint positions,
+velocities and accelerations against their limits; joint torques against
+their limits; contact forces (manipulating and internal parts); the bounds
+on T. Limits and link lengths come from the configuration
+(``$COOP_CONFIG_DIR`` or ``--config``). Exit status 2 with a one-line reason
+when the recording cannot be read.
+"""
+from __future__ import annotations
+
+import argparse
+import pathlib
+import sys
+
+import numpy as np
+
+from .reading import RecordingError, decoded
+
+TOPICS_FIXED = {"/coop/plan_summary", "/coop/closed_chain_dynamics", "/coop/object_path"}
+
+
+def _stamp(h) -> tuple[int, int]:
+    return (h.stamp.sec, h.stamp.nanosec)
+
+
+def collect(path, arm_names: set[str]):
+    """Plans of a recording: list of dicts with summary, trajectories (by arm)
+    and dynamics (or None)."""
+    topics = TOPICS_FIXED | {f"/coop/{a}/joint_trajectory" for a in arm_names}
+    summaries, trajs, dyns, paths = [], {}, {}, {}
+    for topic, _, m in decoded(path, topics):
+        if topic == "/coop/plan_summary":
+            if m.success and all(s.plan_id != m.plan_id for s in summaries):
+                summaries.append(m)
+        elif topic == "/coop/closed_chain_dynamics":
+            dyns[m.plan_id] = m
+        elif topic == "/coop/object_path":
+            paths[_stamp(m.header)] = m
+        else:
+            trajs.setdefault(_stamp(m.header), {})[topic.split("/")[2]] = m
+    plans = []
+    for s in summaries:
+        t = trajs.get(_stamp(s.header), {})
+        if all(a in t for a in s.arm_names):
+            plans.append({"summary": s, "trajectories": [t[a] for a in s.arm_names],
+                          "dynamics": dyns.get(s.plan_id), "path": paths.get(_stamp(s.header))})
+    return plans
+
+
+def _arrays(traj):
+    t = np.array([p.time_from_start.sec + 1e-9 * p.time_from_start.nanosec for p in traj.points])
+    Q = np.array([p.positions for p in traj.points])
+    Qd = np.array([p.velocities for p in traj.points])
+    Qdd = np.array([p.accelerations for p in traj.points])
+    return t, Q, Qd, Qdd
+
+
+def _wrench_xy(ws):
+    return np.array([[w.force.x, w.force.y, w.torque.z] for w in ws])
+
+
+def plot_plan(plan, system, out: pathlib.Path) -> list[str]:
+    """Write the figures of one plan into ``out``; returns the file names."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from coop_dynamics.model import arm_terms, build_chain
+
+    s, dyn = plan["summary"], plan["dynamics"]
+    chain = build_chain(system)
+    data = [_arrays(tr) for tr in plan["trajectories"]]
+    files = []
+
+    def save(fig, name):
+        fig.tight_layout()
+        fig.savefig(out / name, dpi=110)
+        plt.close(fig)
+        files.append(name)
+
+    # 1. the object path and the arms at several instants
+    fig, ax = plt.subplots(figsize=(6.5, 5.5))
+    colours = ["tab:blue", "tab:red", "tab:green"]
+    for a, (am, (t, Q, _, _)) in enumerate(zip(chain.arms, data)):
+        for k in np.linspace(0, len(t) - 1, 6).astype(int):
+            pts = [am.spec.base[:2, 3]]
+            q_acc = 0.0
+            for j, link in enumerate(am.spec.links):
+                q_acc += Q[k, j]
+                base_yaw = np.arctan2(am.spec.base[1, 0], am.spec.base[0, 0])
+                ang = base_yaw + q_acc
+                pts.append(pts[-1] + link.length * np.array([np.cos(ang), np.sin(ang)]))
+            pts = np.array(pts)
+            alpha = 0.25 + 0.75 * k / max(len(t) - 1, 1)
+            ax.plot(pts[:, 0], pts[:, 1], "-o", color=colours[a % 3], alpha=alpha, ms=3,
+                    label=f"{am.spec.name} (t = 0 .. T)" if k == 0 else None)
+        tool = arm_terms(am, Q, dynamics=False).pose[:, :2, 3]
+        ax.plot(tool[:, 0], tool[:, 1], ":", color=colours[a % 3], lw=1)
+    tools = [arm_terms(am, d[1], dynamics=False).pose[:, :2, 3] for am, d in zip(chain.arms, data)]
+    for k in np.linspace(0, len(data[0][0]) - 1, 6).astype(int):
+        seg = np.array([tp[k] for tp in tools])
+        ax.plot(seg[:, 0], seg[:, 1], color="0.3", lw=4, alpha=0.5,
+                label="object between the grasps" if k == 0 else None)
+    if plan.get("path") is not None:
+        obj = np.array([[p.pose.position.x, p.pose.position.y] for p in plan["path"].poses])
+        ax.plot(obj[:, 0], obj[:, 1], "k-", lw=2, label="object centre of mass")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(f"{s.scenario}: object path and arms, T = {s.transfer_time:.3f} s")
+    ax.legend(fontsize=8)
+    save(fig, "path_and_arms.png")
+
+    # 2. joint positions, velocities, accelerations against their limits
+    for a, (am, (t, Q, Qd, Qdd)) in enumerate(zip(chain.arms, data)):
+        fig, axes = plt.subplots(3, 1, figsize=(7, 7.5), sharex=True)
+        spec = am.spec
+        for ax, X, field, unit, title in ((axes[0], Q, None, "rad", "position"),
+                                          (axes[1], Qd, "velocity", "rad/s", "velocity"),
+                                          (axes[2], Qdd, "acceleration", "rad/s²", "acceleration")):
+            for j, joint in enumerate(spec.joints):
+                line, = ax.plot(t, X[:, j], label=joint.name)
+                lim = spec.limits(field)[j] if field else None
+                if lim is not None and np.isfinite(lim):
+                    ax.axhline(lim, color=line.get_color(), ls="--", lw=0.8)
+                    ax.axhline(-lim, color=line.get_color(), ls="--", lw=0.8)
+            ax.set_ylabel(f"{title} ({unit})")
+            ax.grid(alpha=0.3)
+        axes[0].set_title(f"{spec.name}: joints (dashed: limits)")
+        axes[0].legend(fontsize=8, ncol=3)
+        axes[-1].set_xlabel("t (s)")
+        save(fig, f"joints_{spec.name}.png")
+
+    if dyn is not None and dyn.status == 0:
+        td = np.array(dyn.time_from_start)
+        # 3. torques against limits
+        fig, axes = plt.subplots(len(dyn.arms), 1, figsize=(7, 3.2 * len(dyn.arms)), sharex=True)
+        for ax, arm in zip(np.atleast_1d(axes), dyn.arms):
+            n = len(arm.joint_names)
+            E = np.array(arm.effort).reshape(-1, n)
+            for j, name in enumerate(arm.joint_names):
+                line, = ax.plot(td, E[:, j], label=name)
+                ax.axhline(arm.effort_limit[j], color=line.get_color(), ls="--", lw=0.8)
+                ax.axhline(-arm.effort_limit[j], color=line.get_color(), ls="--", lw=0.8)
+            ax.set_ylabel("torque (N·m)")
+            ax.set_title(f"{arm.arm}: joint torques (dashed: limits), rule {dyn.distribution_rule}")
+            ax.legend(fontsize=8, ncol=3)
+            ax.grid(alpha=0.3)
+        np.atleast_1d(axes)[-1].set_xlabel("t (s)")
+        save(fig, "torques.png")
+        # 4. contact forces: manipulating and internal
+        fig, axes = plt.subplots(len(dyn.arms), 1, figsize=(7, 3.2 * len(dyn.arms)), sharex=True)
+        for ax, arm in zip(np.atleast_1d(axes), dyn.arms):
+            M, I = _wrench_xy(arm.wrench_manipulating), _wrench_xy(arm.wrench_internal)
+            for c, lab in ((0, "f_x"), (1, "f_y")):
+                ax.plot(td, M[:, c], label=f"{lab} manipulating")
+                ax.plot(td, I[:, c], ls="--", label=f"{lab} internal")
+            ax.set_ylabel("force on the object (N)")
+            ax.set_title(f"{arm.arm}: grasp force, world frame")
+            ax.legend(fontsize=8, ncol=2)
+            ax.grid(alpha=0.3)
+        np.atleast_1d(axes)[-1].set_xlabel("t (s)")
+        save(fig, "contact_forces.png")
+
+    # 5. the bounds on T
+    b = s.bounds
+    fig, ax = plt.subplots(figsize=(6, 3.2))
+    names = ["T_v (velocity)", "T_a (acceleration)", "T_l (torque)", "T (planned)"]
+    vals = [b.t_velocity, b.t_acceleration, b.t_torque_lower, s.transfer_time]
+    ax.barh(names, vals, color=["tab:blue", "tab:orange", "tab:green", "black"])
+    if np.isfinite(b.t_torque_upper):
+        ax.axvline(b.t_torque_upper, color="tab:red", ls="--", label="T_r (torque upper)")
+        ax.legend(fontsize=8)
+    ax.set_xlabel("s")
+    ax.set_title("Bounds on the transfer time of the chosen shape")
+    save(fig, "time_bounds.png")
+    return files
+
+
+BINDING = ["none", "velocity", "acceleration", "torque", "criterion", "torque_upper"]
+CRITERIA = ["default", "min_time", "time_torque", "time_torque_power"]
+
+
+def report(bag, out: pathlib.Path, config_dir=None) -> pathlib.Path:
+    """Write the report of a recording into ``out``; returns summary.md's path."""
+    from coop_dynamics.system import load_config
+    config = load_config(config_dir)
+    arms = {a.name for s in config.systems.values() for a in s.arms}
+    plans = collect(bag, arms)
+    out.mkdir(parents=True, exist_ok=True)
+    lines = [f"# Report of {bag}", "", f"{len(plans)} plan(s).", "",
+             "| plan | scenario | criterion | T (s) | T_v | T_a | T_l | binding | peak torque/limit | max internal force (N) | closure (m) |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    sections = []
+    for i, plan in enumerate(plans):
+        s, d = plan["summary"], plan["dynamics"]
+        folder = out / f"{i + 1:02d}_{s.scenario}_{CRITERIA[s.criterion]}"
+        folder.mkdir(exist_ok=True)
+        files = plot_plan(plan, config.system_of(s.scenario), folder) if s.scenario in config.scenarios else []
+        b = s.bounds
+        dyn = (f"{d.max_abs_effort_ratio:.3f} | {d.max_internal_force:.2f} | {d.max_closure_position_residual:.1e}"
+               if d is not None and d.status == 0 else "- | - | -")
+        lines.append(f"| {s.plan_id} | {s.scenario} | {CRITERIA[s.criterion]} | {s.transfer_time:.4f} | "
+                     f"{b.t_velocity:.4f} | {b.t_acceleration:.4f} | {b.t_torque_lower:.4f} | "
+                     f"{BINDING[b.binding]} | {dyn} |")
+        sections += ["", f"## {s.plan_id}: {s.scenario}", "", s.message, ""]
+        sections += [f"![{f}]({folder.name}/{f})" for f in files]
+    path = out / "summary.md"
+    path.write_text("\n".join(lines + sections) + "\n")
+    return path
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description="Plots and a markdown summary of a coop recording")
+    ap.add_argument("bag", help="rosbag2 directory (metadata.yaml + .mcap) or .mcap file")
+    ap.add_argument("-o", "--output", help="report folder (default: <bag>/report)")
+    ap.add_argument("--config", help="configuration directory (default: $COOP_CONFIG_DIR or config/)")
+    args = ap.parse_args(argv)
+    bag = pathlib.Path(args.bag)
+    out = pathlib.Path(args.output) if args.output else (bag if bag.is_dir() else bag.parent) / "report"
+    try:
+        path = report(bag, out, args.config)
+    except RecordingError as e:
+        print(f"report: {e}", file=sys.stderr)
+        return 2
+    print(f"report: {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

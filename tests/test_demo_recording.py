@@ -1,0 +1,144 @@
+"""The demo pipeline (the same code `make demo` runs, smaller budget) and its
+recording, read back by readers nobody here wrote (rosbags, mcap,
+mcap-ros2-support); a recorder killed with SIGKILL; damaged files."""
+import os
+import pathlib
+import signal
+import subprocess
+import sys
+import time
+from collections import Counter
+
+import pytest
+import yaml
+
+from coop_bringup import demo
+from coop_bringup.processes import NodeProcess
+
+
+@pytest.fixture(scope="module")
+def demo_run(tmp_path_factory):
+    return demo.run(max_iterations=15, runs_dir=tmp_path_factory.mktemp("runs"), out=lambda *_: None)
+
+
+def test_demo_pipeline_plans_computes_and_reports(demo_run):
+    rows = demo_run["rows"]
+    assert [(r["scenario"], r["criterion"]) for r in rows] == demo.DEFAULT_REQUESTS
+    for r in rows:
+        assert r["result"].success and r["dynamics"].status == 0
+        assert r["dynamics"].plan_id == r["result"].plan_id
+    # dynamic plans respect their torque limits, on the dynamics node's own computation
+    for r in rows[:2]:
+        assert r["dynamics"].feasible and r["dynamics"].max_abs_effort_ratio <= 1 + 1e-9
+    text = demo.table(rows)
+    assert "demo" in text and "seed_example1" in text
+    report = demo_run["report"]
+    assert report.is_file() and report.read_text().count("| plan-") == 3
+    pngs = sorted(p.name for p in report.parent.rglob("*.png"))
+    assert pngs.count("torques.png") == 3 and pngs.count("path_and_arms.png") == 3
+
+
+def test_bag_layout_and_metadata(demo_run):
+    bag = demo_run["bag"]
+    meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert meta["storage_identifier"] == "mcap" and meta["version"] == 9
+    topics = {t["topic_metadata"]["name"]: t for t in meta["topics_with_message_count"]}
+    for name in ("/coop/left/joint_trajectory", "/coop/right/joint_trajectory", "/coop/object_path",
+                 "/coop/plan_summary", "/coop/closed_chain_dynamics", "/coop/left/joint_states",
+                 "/coop/object/wrench", "/rosout", "/parameter_events",
+                 "/coop_planner/plan_transfer/_action/feedback", "/coop_planner/plan_transfer/_action/status"):
+        assert name in topics, name
+    latched = topics["/coop/plan_summary"]["topic_metadata"]["offered_qos_profiles"][0]
+    assert latched["durability"] == "transient_local"
+    assert (bag / meta["relative_file_paths"][0]).is_file()
+
+
+def test_rosbags_reads_every_message_with_the_stored_definitions(demo_run):
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys.msg import normalize_msgtype
+    bag = demo_run["bag"]
+    meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    expected = {t["topic_metadata"]["name"]: t["message_count"] for t in meta["topics_with_message_count"]}
+    counts = Counter()
+    with AnyReader([bag]) as reader:          # no default typestore: only the file's definitions
+        for conn, _, raw in reader.messages():
+            # rosbags 0.11 files service types under pkg/srv/msg/X (its normalisation)
+            name = normalize_msgtype(conn.msgtype) if "/srv/" in conn.msgtype else conn.msgtype
+            reader.deserialize(raw, name)
+            counts[conn.topic] += 1
+    assert dict(counts) == {k: v for k, v in expected.items() if v}
+    rows = demo_run["rows"]
+    # what was published: one trajectory per arm and plan, one summary and dynamics per plan,
+    # one per-sample JointState per sample
+    assert counts["/coop/plan_summary"] == 3 and counts["/coop/closed_chain_dynamics"] == 3
+    assert counts["/coop/left/joint_trajectory"] == 2 and counts["/coop/arm1/joint_trajectory"] == 1
+    n_demo = sum(len(r["dynamics"].time_from_start) for r in rows[:2])
+    assert counts["/coop/left/joint_states"] == n_demo
+    assert counts["/coop/object/wrench"] == sum(len(r["dynamics"].time_from_start) for r in rows)
+
+
+def test_mcap_readers_see_chunks_summary_and_decode(demo_run):
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    path = next(demo_run["bag"].glob("*.mcap"))
+    with open(path, "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        summary = reader.get_summary()
+        assert summary is not None and summary.statistics.chunk_count >= 1
+        assert summary.chunk_indexes and reader.get_header().profile == "ros2"
+        schemas = {s.name: s for s in summary.schemas.values()}
+        assert schemas["coop_msgs/msg/ClosedChainDynamics"].encoding == "ros2msg"
+        decoded = 0
+        topics = [c.topic for c in summary.channels.values() if c.topic.startswith("/coop/")]
+        for _, channel, _, msg in reader.iter_decoded_messages(topics=topics):
+            decoded += 1
+            if channel.topic == "/coop/closed_chain_dynamics":
+                assert msg.status == 0 and msg.arms
+    assert decoded > 100
+
+
+def test_sigkill_leaves_a_readable_bag_up_to_the_last_chunk(tmp_path, ros_client):
+    from rclpy.qos import QoSProfile
+    from std_msgs.msg import String
+    from rclpy.serialization import deserialize_message
+    from coop_record.reading import RecordingError, raw_messages
+    pub = ros_client.create_publisher(String, "/coop_test/kill", QoSProfile(depth=100))
+    rec = NodeProcess("recorder", tmp_path, ["-p", f"output_dir:={tmp_path}", "-p", "bag_name:=killed",
+                                              "-p", "include:=['/coop_test/.*']", "-p", "flush_period:=0.2"])
+    rec.wait_for("ready:")
+    rec.wait_for("recording /coop_test/kill", 20)
+    time.sleep(0.5)
+    for i in range(50):
+        pub.publish(String(data=f"m{i}"))
+        time.sleep(0.01)
+    time.sleep(1.0)                       # several flush periods
+    rec.proc.send_signal(signal.SIGKILL)
+    rec.proc.wait()
+    bag = tmp_path / "killed"
+    assert not (bag / "metadata.yaml").exists()       # no clean close
+    with pytest.raises(RecordingError):   # a plain read says the file is cut short
+        list(raw_messages(bag / "killed_0.mcap"))
+    got = [m for m in raw_messages(bag / "killed_0.mcap", recover=True) if m[0] == "/coop_test/kill"]
+    assert len(got) == 50                 # everything flushed before the kill
+    assert [deserialize_message(m[3], String).data for m in got] == [f"m{i}" for i in range(50)]
+
+
+def test_unwritable_output_fails_with_a_clear_message(tmp_path):
+    blocker = tmp_path / "a_file"          # a file where the output directory should be
+    blocker.write_text("")
+    rec = NodeProcess("recorder", tmp_path, ["-p", f"output_dir:={blocker}"])
+    assert rec.proc.wait(30) == 1
+    rec.stop()
+    assert "cannot record" in rec.output()
+
+
+@pytest.mark.parametrize("content", [b"", b"not an mcap file at all", None])
+def test_report_on_damaged_files_says_why(tmp_path, demo_run, content):
+    path = tmp_path / "bad.mcap"
+    if content is None:               # truncated real recording
+        real = next(demo_run["bag"].glob("*.mcap")).read_bytes()
+        content = real[: len(real) // 3]
+    path.write_bytes(content)
+    r = subprocess.run([sys.executable, "-m", "coop_record.report", str(path)], capture_output=True, text=True)
+    assert r.returncode == 2
+    assert "Traceback" not in r.stderr and "report:" in r.stderr
