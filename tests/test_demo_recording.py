@@ -142,3 +142,51 @@ def test_report_on_damaged_files_says_why(tmp_path, demo_run, content):
     r = subprocess.run([sys.executable, "-m", "coop_record.report", str(path)], capture_output=True, text=True)
     assert r.returncode == 2
     assert "Traceback" not in r.stderr and "report:" in r.stderr
+
+
+def test_replay_into_a_fresh_dynamics_node_gives_the_recorded_dynamics(demo_run, ros_client, tmp_path):
+    """The recorded trajectories and summaries, replayed, make a new dynamics
+    node compute exactly what the recorded one published."""
+    import numpy as np
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from coop_msgs.msg import ClosedChainDynamics
+    from rclpy.serialization import deserialize_message
+    from coop_record.reading import raw_messages
+    bag = demo_run["bag"]
+    recorded = {m.plan_id: m for m in (deserialize_message(r[3], ClosedChainDynamics)
+                                       for r in raw_messages(bag, {"/coop/closed_chain_dynamics"}))}
+    assert len(recorded) == 3
+    got = {}
+    ros_client.create_subscription(
+        ClosedChainDynamics, "/coop/closed_chain_dynamics", lambda m: got.setdefault(m.plan_id, m),
+        QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE))
+    dyn = NodeProcess("dynamics", tmp_path)
+    try:
+        dyn.wait_for("ready:")
+        r = subprocess.run([sys.executable, "-m", "coop_record.replay", str(bag), "--rate", "5", "--delay", "2",
+                            "--hold", "3", "--topics", r"/coop/\w+/joint_trajectory", "/coop/plan_summary"],
+                           capture_output=True, text=True, timeout=120)
+        assert r.returncode == 0, r.stderr
+        assert "done" in r.stdout
+        deadline = time.monotonic() + 20
+        while len(got) < 3 and time.monotonic() < deadline:
+            time.sleep(0.05)
+    finally:
+        dyn.stop()
+    assert set(got) == set(recorded)
+    for pid, m in got.items():
+        ref = recorded[pid]
+        assert m.status == ref.status == 0
+        assert (m.header.stamp.sec, m.header.stamp.nanosec) == (ref.header.stamp.sec, ref.header.stamp.nanosec)
+        for a, b in zip(m.arms, ref.arms):
+            assert np.array_equal(np.array(a.effort), np.array(b.effort))
+            assert [w.force.x for w in a.wrench_internal] == [w.force.x for w in b.wrench_internal]
+        assert m.max_internal_force == ref.max_internal_force
+
+
+@pytest.mark.parametrize("content", [b"", b"\x89MCAP0\r\n garbage"])
+def test_replay_on_damaged_files_says_why(tmp_path, content):
+    path = tmp_path / "bad.mcap"
+    path.write_bytes(content)
+    r = subprocess.run([sys.executable, "-m", "coop_record.replay", str(path)], capture_output=True, text=True)
+    assert r.returncode == 2 and "replay:" in r.stderr and "Traceback" not in r.stderr
