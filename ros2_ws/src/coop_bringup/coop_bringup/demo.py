@@ -83,8 +83,10 @@ def request_plan(action, scenario: str, criterion: str, max_iterations: int, out
     return result, time.monotonic() - t0
 
 
-def run(scenario=None, criterion=None, max_iterations=0, runs_dir="runs", out=print) -> dict:
-    """Run the whole pipeline; returns paths and rows. Raises DemoError."""
+def run(scenario=None, criterion=None, max_iterations=0, runs_dir="runs", out=print, before_stop=None) -> dict:
+    """Run the whole pipeline; returns paths and rows. Raises DemoError.
+    ``before_stop(procs)``: called with the node processes before they stop
+    (benchmarks read their CPU time there)."""
     from .processes import NodeProcess, wait_recorded
     stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
     runs = pathlib.Path(runs_dir).resolve()
@@ -118,6 +120,8 @@ def run(scenario=None, criterion=None, max_iterations=0, runs_dir="runs", out=pr
             rows.append({"scenario": sc, "criterion": cr, "result": result, "dynamics": d, "wall": wall})
         time.sleep(1.0)        # let the recorder take the last per-sample streams
     finally:
+        if before_stop is not None:
+            before_stop(procs)
         if client is not None:
             client[4].shutdown()
             client[1].destroy_node()

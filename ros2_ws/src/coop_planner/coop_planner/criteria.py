@@ -22,27 +22,44 @@ import numpy as np
 NAMES = ("min_time", "time_torque", "time_torque_power")
 
 
-def _integral(lam: np.ndarray, f: np.ndarray) -> float:
-    """int_0^1 sum_j f(lambda, j) d lambda, trapezoidal rule."""
-    return float(np.trapezoid(np.sum(f, axis=1), lam))
+def integrands(name: str, H, G, P=None, mu: float = 0.5, alpha: float = 0.5):
+    """The S coefficients as constants plus integrals over lambda:
+    S = const + int_0^1 dens(lambda) d lambda, dens (N, len(S)) summed over
+    joints (the search differentiates them sample by sample)."""
+    if name == "min_time":
+        return np.array([1.0]), np.zeros((len(H) if H is not None else 0, 1))
+    if name == "time_torque":
+        dens = np.stack([(1 - mu) / 2 * np.sum(G * G, axis=1), (1 - mu) / 2 * np.sum(H * H, axis=1),
+                         (1 - mu) * np.sum(H * G, axis=1)], axis=1)
+        return np.array([mu, 0.0, 0.0]), dens
+    if name == "time_torque_power":
+        P2 = P * P
+        dens = np.stack([alpha * (1 - mu) / 2 * np.sum(G * G, axis=1),
+                         (1 - mu) * (1 - alpha) / 2 * np.sum(P2 * H * H, axis=1),
+                         (1 - mu) * (alpha / 2 * np.sum(H * H, axis=1) + (1 - alpha) * np.sum(P2 * H * G, axis=1)),
+                         (1 - mu) * (alpha * np.sum(H * G, axis=1) + (1 - alpha) / 2 * np.sum(P2 * G * G, axis=1))],
+                        axis=1)
+        return np.array([mu, 0.0, 0.0, 0.0]), dens
+    raise ValueError(f"unknown criterion {name!r}; criteria: {', '.join(NAMES)}")
+
+
+def trapezoid_weights(lam: np.ndarray) -> np.ndarray:
+    """w with int f = sum_k w_k f_k (trapezoidal rule on the grid lam)."""
+    d = np.diff(lam)
+    w = np.zeros(len(lam))
+    w[:-1] += d / 2
+    w[1:] += d / 2
+    return w
 
 
 def coefficients(name: str, lam, H, G, P=None, mu: float = 0.5, alpha: float = 0.5) -> np.ndarray:
     """The S coefficients of a criterion: F(T) = sum_i S_i T^(e_i) with
-    exponents EXPONENTS[name]. H, G, P: (N, n) arrays on the grid lam."""
+    exponents EXPONENTS[name]. H, G, P: (N, n) arrays on the grid lam;
+    integrals over lambda by the trapezoidal rule."""
+    const, dens = integrands(name, H, G, P, mu, alpha)
     if name == "min_time":
-        return np.array([1.0])
-    if name == "time_torque":
-        return np.array([mu + (1 - mu) / 2 * _integral(lam, G * G),
-                         (1 - mu) / 2 * _integral(lam, H * H),
-                         (1 - mu) * _integral(lam, H * G)])
-    if name == "time_torque_power":
-        P2 = P * P
-        return np.array([mu + alpha * (1 - mu) / 2 * _integral(lam, G * G),
-                         (1 - mu) * (1 - alpha) / 2 * _integral(lam, P2 * H * H),
-                         (1 - mu) * (alpha / 2 * _integral(lam, H * H) + (1 - alpha) * _integral(lam, P2 * H * G)),
-                         (1 - mu) * (alpha * _integral(lam, H * G) + (1 - alpha) / 2 * _integral(lam, P2 * G * G))])
-    raise ValueError(f"unknown criterion {name!r}; criteria: {', '.join(NAMES)}")
+        return const
+    return const + trapezoid_weights(lam) @ dens
 
 
 EXPONENTS = {"min_time": (1,), "time_torque": (1, -3, -1), "time_torque_power": (1, -5, -3, -1)}

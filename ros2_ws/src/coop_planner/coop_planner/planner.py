@@ -201,14 +201,14 @@ class Planner:
                 raise PlanningError("CANCELLED", "cancelled before any feasible shape was found")
             raise PlanningError("INFEASIBLE", "no feasible trajectory shape found "
                                 f"({res.evaluations} shapes tried): {search.first_reason or 'unknown'}")
-        final = _final_timing(search, res.knots)
+        knots, final = _final_choice(search, [res.knots] + res.alternatives)
         T = final.T
         if s["sample_period"] > T:
             raise PlanningError("SAMPLE_PERIOD_TOO_LONG",
                                 f"sample_period = {s['sample_period']:g} s is longer than the planned "
                                 f"transfer T = {T:.4f} s; accepted: at most T")
         t = sample_times(T, s["sample_period"])
-        out = search.shape(res.knots, t / T)
+        out = search.shape(knots, t / T)
         Q = problem.arm_joints(out.Q)
         pos, rot = closure_residual(chain, [arm_terms(am, q, dynamics=False).pose
                                             for am, q in zip(chain.arms, Q)])
@@ -217,7 +217,7 @@ class Planner:
             mode=s["mode"], knots=s["knots"], seed=s["seed"], arm_names=chain.system.arm_names,
             joint_names=[am.spec.joint_names for am in chain.arms], t=t, Q=Q,
             Qd=problem.arm_joints(out.Qp / T), Qdd=problem.arm_joints(out.Qpp / T ** 2),
-            object=out.X, knot_values=res.knots, start=s["start"], goal=s["goal"], T=T, cost=final.cost,
+            object=out.X, knot_values=knots, start=s["start"], goal=s["goal"], T=T, cost=final.cost,
             timing=final, partial=res.stop_reason != "converged", stop_reason=res.stop_reason,
             iterations=res.iterations, evaluations=res.evaluations,
             feasible_evaluations=res.feasible_evaluations, starts=res.starts,
@@ -246,6 +246,20 @@ class Planner:
         out = search.shape(plan.knot_values, np.asarray(t) / plan.T)
         p, T = search.p, plan.T
         return p.arm_joints(out.Q), p.arm_joints(out.Qp / T), p.arm_joints(out.Qpp / T ** 2), out.X
+
+
+def _final_choice(search: Search, candidates: list) -> tuple[np.ndarray, Timing]:
+    """The first of the search's best shapes (best first) that holds on the
+    final grid: a shape can touch the edge of the workspace between search
+    samples."""
+    reasons = []
+    for knots in candidates:
+        try:
+            return knots, _final_timing(search, knots)
+        except PlanningError as e:
+            reasons.append(str(e))
+    raise PlanningError("INFEASIBLE", f"none of the {len(candidates)} best shapes holds on the final grid; "
+                        f"the best: {reasons[0]}")
 
 
 def _final_timing(search: Search, knots: np.ndarray, rounds: int = 3, near: float = 0.98) -> Timing:

@@ -61,6 +61,9 @@ class JointSamples:
     Qpp: np.ndarray
     H: np.ndarray | None = None
     G: np.ndarray | None = None
+    elbow: np.ndarray | None = None                  # (N, arms) cos of each arm's elbow angle
+    coords: tuple | None = None                      # (c, c', c''), set by the search
+    cache: dict = dataclasses.field(default_factory=dict)
 
 
 def pose_coords(X: np.ndarray, rotates: bool) -> np.ndarray:
@@ -125,10 +128,22 @@ class ClosedChainProblem:
             raise ShapeError(e.kind, str(e)) from None
         except SingularError as e:
             raise ShapeError("singular", str(e)) from None
-        out = JointSamples(lam, c, X, np.hstack(Qs), np.hstack(Qp), np.hstack(Qpp))
+        out = JointSamples(lam, c, X, np.hstack(Qs), np.hstack(Qp), np.hstack(Qpp), elbow=self.elbow_cos(Qs))
         if dynamic:
             out.H, out.G = torque_split(self.chain, Qs, Qp, Qpp, terms, X, Vp, Ap, self.rule)
         return out
+
+    def elbow_cos(self, Qs: list[np.ndarray]) -> np.ndarray:
+        """cos of each arm's elbow angle (N, arms): +-1 where an arm is
+        stretched or folded (the edge of its workspace, a singularity)."""
+        out = []
+        for am, Q in zip(self.chain.arms, Qs):
+            th = Q[:, 1]
+            if am.spec.n == 2:
+                tool = am.spec.tool
+                th = th + math.atan2(tool[1, 3], am.spec.links[1].length + tool[0, 3])
+            out.append(np.cos(th))
+        return np.stack(out, axis=1)
 
     # -- knot bounds and initial shapes ---------------------------------------
     def _knot_box(self):

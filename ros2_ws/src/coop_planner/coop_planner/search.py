@@ -30,6 +30,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from . import criteria
+from .problem import ShapeError
 from .spline import basis, dense_grid
 from .timescale import Timing, time_scale
 
@@ -71,9 +72,11 @@ class Options:
 @dataclasses.dataclass
 class Result:
     """The best shape found: knot values (K, d), its timing on the search
-    grid, and the search statistics."""
+    grid, the next best shapes (knot values, best first), and the search
+    statistics."""
     knots: np.ndarray
     timing: Timing
+    alternatives: list
     iterations: int
     evaluations: int
     feasible_evaluations: int
@@ -87,6 +90,9 @@ class _Stop(Exception):
         self.reason = reason
 
 
+ELBOW_MARGIN = math.radians(2.0)   # rad: shapes keep every elbow this far from straight / folded
+
+
 class Search:
     """One search: the problem (``problem.ClosedChainProblem`` or anything
     with the same ``start, goal, dim, lower, upper, qd_max, qdd_max,
@@ -97,6 +103,8 @@ class Search:
         self.p, self.o, self.progress = problem, options, progress
         self.lam = dense_grid(options.knots, options.per_segment)
         self.basis = basis(options.knots, self.lam, options.zero_end_acceleration)
+        self.Bi = np.stack([B[:, 1:-1] for B in self.basis])    # (3, N, K): d(c, c', c'')/d knots
+        self.w = criteria.trapezoid_weights(self.lam)
         self.need_dynamics = options.torque_limits or options.criterion != "min_time"
         self.span = np.where(np.isfinite(problem.upper - problem.lower), problem.upper - problem.lower, 1.0)
         self.acc_cols = np.flatnonzero(np.isfinite(problem.qdd_max))
@@ -105,6 +113,7 @@ class Search:
         self.best: tuple[float, np.ndarray, Timing] | None = None
         self._cache: dict[bytes, tuple] = {}
         self.first_reason = ""      # why the first infeasible shape failed (for error messages)
+        self.top: list[tuple[float, np.ndarray]] = []
 
     # -- one shape ------------------------------------------------------------
     def knots_of(self, x: np.ndarray) -> np.ndarray:
@@ -119,8 +128,10 @@ class Search:
         grid by default; raises ShapeError)."""
         B = self.basis if lam is None else basis(self.o.knots, lam, self.o.zero_end_acceleration)
         y = np.vstack([self.p.start, knots, self.p.goal])
-        return self.p.samples(self.lam if lam is None else lam, B[0] @ y, B[1] @ y, B[2] @ y,
-                              dynamic=self.need_dynamics)
+        coords = (B[0] @ y, B[1] @ y, B[2] @ y)
+        s = self.p.samples(self.lam if lam is None else lam, *coords, dynamic=self.need_dynamics)
+        s.coords = coords
+        return s
 
     def timing(self, s) -> Timing:
         o = self.o
@@ -135,7 +146,6 @@ class Search:
             return self._cache[key]
         self._check_budget()
         self.evaluations += 1
-        from .problem import ShapeError
         try:
             s = self.shape(self.knots_of(x))
         except ShapeError as e:
@@ -143,17 +153,31 @@ class Search:
             out = (None, None)
         else:
             t = self.timing(s)
+            if t.feasible and s.elbow is not None and np.abs(s.elbow).max() > math.cos(ELBOW_MARGIN):
+                t = dataclasses.replace(t, feasible=False, reason="an arm comes within "
+                                        f"{math.degrees(ELBOW_MARGIN):.0f} degrees of its stretched or folded "
+                                        "configuration (the edge of its workspace)")
             if not t.feasible:
                 self.first_reason = self.first_reason or t.reason
             elif t.feasible:
                 self.feasible += 1
                 if self.best is None or t.cost < self.best[0]:
                     self.best = (t.cost, x.copy(), t)
+                self._keep(t.cost, x)
             out = (s, t)
         if len(self._cache) > 256:
             self._cache.clear()
         self._cache[key] = out
         return out
+
+    def _keep(self, cost: float, x: np.ndarray, size: int = 8) -> None:
+        """The ``size`` best feasible shapes, distinct in cost (fallbacks for
+        the final grid, should the best fail between search samples)."""
+        if any(abs(c - cost) <= 1e-9 * max(1.0, abs(cost)) for c, _ in self.top):
+            return
+        self.top.append((cost, x.copy()))
+        self.top.sort(key=lambda r: r[0])
+        del self.top[size:]
 
     def _check_budget(self):
         if time.monotonic() - self.t0 > self.o.max_seconds:
@@ -161,26 +185,35 @@ class Search:
 
     # -- epigraph -------------------------------------------------------------
     def _ab(self, s) -> tuple[np.ndarray, np.ndarray]:
-        """Every limit of a shape as A / T^2 + B <= 1 (flattened arrays):
+        """Every limit of a shape as A / T^2 + B <= 1, two (N, M) arrays:
         squared velocity ratios, +- acceleration ratios, +- normalised torques."""
-        if getattr(s, "_ab", None) is None:
+        if "ab" not in s.cache:
             p = self.p
             a = s.Qpp[:, self.acc_cols] / p.qdd_max[self.acc_cols]
-            A = [((s.Qp / p.qd_max) ** 2).ravel(), a.ravel(), -a.ravel()]
-            B = [np.zeros(s.Qp.size), np.zeros(a.size), np.zeros(a.size)]
+            A = [(s.Qp / p.qd_max) ** 2, a, -a]
+            B = [np.zeros_like(s.Qp), np.zeros_like(a), np.zeros_like(a)]
             if self.o.torque_limits:
-                A += [s.H.ravel(), -s.H.ravel()]
-                B += [s.G.ravel(), -s.G.ravel()]
-            s._ab = (np.concatenate(A), np.concatenate(B))
-        return s._ab
+                A += [s.H, -s.H]
+                B += [s.G, -s.G]
+            if s.elbow is not None:        # stay ELBOW_MARGIN away from the workspace's edge
+                A.append(np.zeros_like(s.elbow))
+                B.append((s.elbow / math.cos(ELBOW_MARGIN)) ** 2)
+            s.cache["ab"] = (np.hstack(A), np.hstack(B))
+        return s.cache["ab"]
 
     def _g(self, s, T: float) -> np.ndarray:
-        """Constraint values (all >= 0 when feasible) of a shape at T."""
+        """Constraint values (all >= 0 when feasible) of a shape at T, sample-major."""
         A, B = self._ab(s)
-        return 1.0 - A / (T * T) - B
+        return (1.0 - A / (T * T) - B).ravel()
 
     def _dg_dT(self, s, T: float) -> np.ndarray:
-        return 2.0 * self._ab(s)[0] / T ** 3
+        return (2.0 * self._ab(s)[0] / T ** 3).ravel()
+
+    def _dens(self, s) -> np.ndarray:
+        """Per-sample integrands (N, len(S)) of the criterion's S coefficients."""
+        o = self.o
+        P = s.Qp / self.p.qd_max if o.criterion == "time_torque_power" else None
+        return criteria.integrands(o.criterion, s.H, s.G, P, o.mu, o.alpha)[1]
 
     def _cost(self, s, T: float) -> float:
         o = self.o
@@ -190,16 +223,71 @@ class Search:
         S = criteria.coefficients(o.criterion, s.lam, s.H, s.G, P, o.mu, o.alpha)
         return criteria.value(o.criterion, S, T)
 
-    def _fd(self, x: np.ndarray, fun: Callable, base: np.ndarray, h: float = 1e-6) -> np.ndarray:
-        """Forward-difference Jacobian (m, len(x)) of fun(samples) at x."""
-        cols = []
-        for i in range(len(x)):
-            xi = x.copy()
-            step = h if x[i] + h <= 1.0 else -h
-            xi[i] += step
-            s, _ = self.evaluate(xi)
-            cols.append(np.zeros_like(base) if s is None else (fun(s) - base) / step)
-        return np.stack(cols, axis=-1)
+    # -- derivatives: every sample depends only on its own (c, c', c'') ---------
+    def _perturbations(self, s) -> list:
+        """The shape with one of c, c', c'' (order o) moved in one coordinate
+        at every sample at once: 3 d grid evaluations, whatever K is. Samples
+        are independent (IK, rates and load distribution are per sample), so
+        each gives every sample's sensitivity to its own local variable."""
+        if "pert" not in s.cache:
+            out = []
+            for o in range(3):
+                for c in range(self.p.dim):
+                    h = 1e-7 * max(1.0, float(np.abs(s.coords[o][:, c]).max()))
+                    got = None
+                    for step in (h, -h):
+                        cs = [a.copy() for a in s.coords]
+                        cs[o][:, c] += step
+                        self._check_budget()
+                        self.evaluations += 1
+                        try:
+                            got = (step, self.p.samples(s.lam, *cs, dynamic=self.need_dynamics))
+                            break
+                        except ShapeError:
+                            continue
+                    out.append((o, c, got))
+            s.cache["pert"] = out
+        return s.cache["pert"]
+
+    def _local(self, s, fun) -> np.ndarray:
+        """d fun / d(local variables): (3, d, N, ...) for fun(samples) (N, ...)."""
+        base = fun(s)
+        D = np.zeros((3, self.p.dim) + base.shape)
+        for o, c, got in self._perturbations(s):
+            if got is not None:
+                step, sp = got
+                D[o, c] = (fun(sp) - base) / step
+        return D
+
+    def _to_knots(self, D: np.ndarray) -> np.ndarray:
+        """Chain rule: (3, d, N, M) local sensitivities -> (N M, K d) in x."""
+        J = np.einsum("ockm,oki->kmic", D, self.Bi) * self.span[None, None, None, :]
+        N, M, K, d = J.shape
+        return J.reshape(N * M, K * d)
+
+    def constraint_jacobian(self, x: np.ndarray, T: float):
+        """d g / d (x, T) at a shape (None if it is not evaluable)."""
+        s, _ = self.evaluate(x)
+        if s is None:
+            return None
+        dA = self._local(s, lambda si: self._ab(si)[0])
+        dB = self._local(s, lambda si: self._ab(si)[1])
+        return np.hstack([-self._to_knots(dA / (T * T) + dB), self._dg_dT(s, T)[:, None]])
+
+    def cost_gradient(self, x: np.ndarray, T: float):
+        """d F / d (x, T) at a shape (None if it is not evaluable)."""
+        s, _ = self.evaluate(x)
+        if s is None:
+            return None
+        n = len(x)
+        if self.o.criterion == "min_time":
+            return np.concatenate([np.zeros(n), [1.0]])
+        D = self._local(s, self._dens)                                    # (3, d, N, nS)
+        dS = np.einsum("ockt,k,oki->tic", D, self.w, self.Bi) * self.span   # (nS, K, d)
+        P = s.Qp / self.p.qd_max if self.o.criterion == "time_torque_power" else None
+        S = criteria.coefficients(self.o.criterion, s.lam, s.H, s.G, P, self.o.mu, self.o.alpha)
+        e = np.array(criteria.EXPONENTS[self.o.criterion], dtype=float)
+        return np.concatenate([np.tensordot(T ** e, dS, axes=1).ravel(), [float(np.sum(S * e * T ** (e - 1)))]])
 
     def polish(self, x0: np.ndarray, T0: float, max_iter: int) -> bool:
         """SLSQP on the epigraph from (x0, T0); True if it converged."""
@@ -216,12 +304,10 @@ class Search:
 
         def dg(z):
             x, T = split(z)
-            s, _ = self.evaluate(x)
-            if s is None:
+            J = self.constraint_jacobian(x, T)
+            if J is None:
                 return np.zeros((self._m, n + 1))
-            base = self._g(s, T)
-            Jx = self._fd(x, lambda si: self._g(si, T), base)
-            return np.hstack([Jx, (self._dg_dT(s, T) * scale)[:, None]])
+            return np.hstack([J[:, :-1], J[:, -1:] * scale])
 
         def f(z):
             x, T = split(z)
@@ -230,14 +316,10 @@ class Search:
 
         def df(z):
             x, T = split(z)
-            s, _ = self.evaluate(x)
-            if self.o.criterion == "min_time" or s is None:
+            grad = self.cost_gradient(x, T)
+            if grad is None:
                 return np.concatenate([np.zeros(n), [1.0]])
-            base = np.array([self._cost(s, T)])
-            Jx = self._fd(x, lambda si: np.array([self._cost(si, T)]), base)[0] / scale
-            h = 1e-7 * T
-            dT = (self._cost(s, T + h) - base[0]) / h
-            return np.concatenate([Jx, [dT]])
+            return np.concatenate([grad[:-1] / scale, grad[-1:]])
 
         def callback(z):
             self.iterations += 1
@@ -297,8 +379,9 @@ class Search:
         if stop == "converged" and not converged and self.best is not None:
             stop = "max_iterations" if self.iterations >= self.o.max_iterations else "converged"
         if self.best is None:
-            return Result(np.empty((0, self.p.dim)), None, self.iterations, self.evaluations,
+            return Result(np.empty((0, self.p.dim)), None, [], self.iterations, self.evaluations,
                           self.feasible, starts, time.monotonic() - self.t0, stop)
         _, x, t = self.best
-        return Result(self.knots_of(x), t, self.iterations, self.evaluations, self.feasible, starts,
+        alternatives = [self.knots_of(xa) for _, xa in self.top[1:]]
+        return Result(self.knots_of(x), t, alternatives, self.iterations, self.evaluations, self.feasible, starts,
                       time.monotonic() - self.t0, stop)

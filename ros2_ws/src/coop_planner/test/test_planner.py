@@ -26,6 +26,7 @@ CASES = [
     ("seed_example1_dynamic", {}),
     ("seed_example2", {}),
     ("seed_example3", {}),
+    ("seed_example3", {"mode": "dynamic"}),     # its optimum hugs arm 1's outer reach
 ]
 IDS = [f"{s}-{'-'.join(f'{k}={v}' for k, v in kw.items()) or 'default'}" for s, kw in CASES]
 

@@ -1,0 +1,111 @@
+"""End-to-end latency and memory of the pipeline (issue 5).
+
+Starts the planning node and the dynamics node as processes on a private ROS
+domain, sends REQUESTS service calls (round robin over the planar presets),
+and measures for each the time from the call to the ClosedChainDynamics
+message of the same plan id. Resident memory (VmRSS) of each node after a
+warm-up request and after the last request. Writes bench/results/pipeline.json.
+Targets: latency median under 1.5 s per planar preset; no memory growth
+beyond noise.
+"""
+import json
+import os
+import pathlib
+import random
+import statistics
+import sys
+import tempfile
+import threading
+import time
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+REQUESTS = int(os.environ.get("COOP_BENCH_REQUESTS", "100"))
+SCENARIOS = ["demo", "seed_example1", "seed_example2", "seed_example3"]
+
+
+def rss_mb(pid: int) -> float:
+    for line in pathlib.Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024.0
+    return float("nan")
+
+
+def main():
+    os.environ.setdefault("ROS_DOMAIN_ID", str(random.randint(100, 199)))
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from coop_bringup.processes import NodeProcess
+    from coop_msgs.msg import ClosedChainDynamics
+    from coop_msgs.srv import PlanTransfer
+
+    logs = pathlib.Path(tempfile.mkdtemp(prefix="coop_bench_"))
+    nodes = {"planner": NodeProcess("planner", logs), "dynamics": NodeProcess("dynamics", logs,
+                                                                              ["-p", "publish_streams:=true"])}
+    for p in nodes.values():
+        p.wait_for("ready:")
+    rclpy.init()
+    node = rclpy.create_node("coop_bench_client")
+    arrived, lock = {}, threading.Lock()
+
+    def on_dyn(m):
+        with lock:
+            arrived.setdefault(m.plan_id, time.perf_counter())
+    node.create_subscription(ClosedChainDynamics, "/coop/closed_chain_dynamics", on_dyn,
+                             QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                                        durability=DurabilityPolicy.TRANSIENT_LOCAL))
+    client = node.create_client(PlanTransfer, "/coop_planner/plan_transfer")
+    ex = SingleThreadedExecutor()
+    ex.add_node(node)
+    threading.Thread(target=ex.spin, daemon=True).start()
+    assert client.wait_for_service(timeout_sec=30)
+
+    def one(scenario, seed):
+        t0 = time.perf_counter()
+        fut = client.call_async(PlanTransfer.Request(scenario=scenario, seed=seed))
+        while not fut.done():
+            time.sleep(0.001)
+        res = fut.result()
+        if not res.success:
+            raise RuntimeError(f"{scenario}: {res.message}")
+        while True:
+            with lock:
+                if res.plan_id in arrived:
+                    return arrived[res.plan_id] - t0
+            if time.perf_counter() - t0 > 60:
+                raise RuntimeError(f"{scenario}: no dynamics for {res.plan_id}")
+            time.sleep(0.001)
+
+    one("demo", 0)                                   # warm-up
+    rss0 = {n: rss_mb(p.proc.pid) for n, p in nodes.items()}
+    lat = {s: [] for s in SCENARIOS}
+    for i in range(REQUESTS):
+        s = SCENARIOS[i % len(SCENARIOS)]
+        lat[s].append(one(s, i))
+        if (i + 1) % 20 == 0:
+            print(f"  {i + 1}/{REQUESTS} requests", flush=True)
+    rss1 = {n: rss_mb(p.proc.pid) for n, p in nodes.items()}
+    ex.shutdown()
+    node.destroy_node()
+    rclpy.try_shutdown()
+    for p in nodes.values():
+        p.stop()
+    rows = []
+    for s, xs in lat.items():
+        xs = sorted(xs)
+        rows.append({"scenario": s, "requests": len(xs), "latency_p50_s": statistics.median(xs),
+                     "latency_p95_s": xs[min(len(xs) - 1, int(0.95 * len(xs)))],
+                     **{f"{n}_rss_mb_start": rss0[n] for n in nodes}, **{f"{n}_rss_mb_end": rss1[n] for n in nodes}})
+    print(f"{'scenario':<16}{'requests':>9}{'p50 s':>8}{'p95 s':>8}")
+    for r in rows:
+        print(f"{r['scenario']:<16}{r['requests']:>9}{r['latency_p50_s']:>8.3f}{r['latency_p95_s']:>8.3f}")
+    print("resident memory (MB) after warm-up -> after all requests: "
+          + ", ".join(f"{n} {rss0[n]:.1f} -> {rss1[n]:.1f}" for n in nodes))
+    out = ROOT / "bench" / "results" / "pipeline.json"
+    out.write_text(json.dumps(rows, indent=2) + "\n")
+    print(f"wrote {out.relative_to(ROOT)}")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

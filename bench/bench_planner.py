@@ -1,0 +1,122 @@
+"""Planner benchmark: T and planning time per preset, criterion and mode,
+against the seed thesis's T and two references computed here with the same
+limits:
+
+- T_toppra: toppra's time-optimal parameterisation of the planner's own joint
+  path (velocity, acceleration and, in dynamic mode, the closed-chain torque
+  limits through the same load-distribution rule): the best any time scaling
+  of that path can do;
+- T_collocation: direct collocation (casadi + IPOPT, ``collocation.py``) of
+  the minimum-time transfer on the closed chain with the internal forces free
+  (the physical limit of the task), started from the planner's plan.
+
+plan_time_s: median over 5 seeds; seeds_spread: (max - min) / min of their T.
+Writes bench/results/planner.json. Targets (issue 4): T within 2 % of
+T_collocation (minimum time), planning median <= 1 s and <= a tenth of the
+collocation time, seeds_spread <= 0.5 %.
+"""
+import json
+import pathlib
+import statistics
+import sys
+import time
+
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "bench"))
+
+import collocation  # noqa: E402
+from coop_dynamics.closed_chain import inverse_dynamics  # noqa: E402
+from coop_dynamics.system import load_config  # noqa: E402
+from coop_planner.planner import Planner, PlanRequest  # noqa: E402
+
+# (scenario, request overrides)
+CASES = [
+    ("demo", {}), ("demo", {"mode": "kinematic"}), ("demo", {"criterion": "time_torque"}),
+    ("demo", {"knots": 12, "max_seconds": 60.0, "max_iterations": 1000}),
+    ("vertical_3r_time_torque", {}),
+    ("seed_example1", {}), ("seed_example1_dynamic", {}),
+    ("seed_example1_dynamic", {"knots": 12, "max_seconds": 60.0, "max_iterations": 1000}),
+    ("seed_example2", {}), ("seed_example2", {"mode": "dynamic"}),
+    ("seed_example3", {}), ("seed_example3", {"mode": "dynamic"}),
+]
+SEEDS = range(5)
+
+
+def toppra_T(planner, plan, dynamic: bool) -> float:
+    """toppra on the plan's joint path (both arms stacked), same limits."""
+    import toppra as ta
+    import toppra.algorithm as algo
+    import toppra.constraint as constraint
+    ta.setup_logging("WARNING")
+    chain = planner.chain(plan.system)
+    lam = np.linspace(0.0, 1.0, 801)
+    Q, _, _, _ = planner.resample(plan, lam * plan.T)
+    path = ta.SplineInterpolator(lam, np.hstack(Q))
+    qd = np.concatenate([am.spec.limits("velocity") for am in chain.arms])
+    qdd = np.concatenate([am.spec.limits("acceleration") for am in chain.arms])
+    qdd = np.where(np.isfinite(qdd), qdd, 1e6)
+    cons = [constraint.JointVelocityConstraint(np.stack([-qd, qd], axis=1)),
+            constraint.JointAccelerationConstraint(np.stack([-qdd, qdd], axis=1), discretization_scheme=0)]
+    if dynamic:
+        split = np.cumsum([am.n for am in chain.arms])[:-1]
+
+        def inv_dyn(q, v, a):
+            d = inverse_dynamics(chain, [x[None] for x in np.split(q, split)], [x[None] for x in np.split(v, split)],
+                                 [x[None] for x in np.split(a, split)])
+            return np.concatenate([r[0] for r in d.ratio])
+        n = len(qd)
+        cons.append(constraint.SecondOrderConstraint.joint_torque_constraint(
+            inv_dyn, np.stack([-np.ones(n), np.ones(n)], axis=1), np.zeros(n), discretization_scheme=0))
+    # collocation discretisation on 401 grid points (coarser grids are visibly conservative)
+    inst = algo.TOPPRA(cons, path, gridpoints=np.linspace(0, 1, 401), parametrizer="ParametrizeConstAccel")
+    traj = inst.compute_trajectory(0, 0)
+    return float(traj.duration) if traj is not None else float("nan")
+
+
+def main():
+    config = load_config(ROOT / "config")
+    rows = []
+    for scenario, kw in CASES:
+        times, Ts, plans = [], [], []
+        for seed in SEEDS:
+            planner = Planner(config)
+            t0 = time.perf_counter()
+            plan = planner.plan(PlanRequest(scenario=scenario, seed=seed, **kw))
+            times.append(time.perf_counter() - t0)
+            Ts.append(plan.T)
+            plans.append(plan)
+        plan = plans[0]
+        dynamic = plan.mode == "dynamic"
+        T_top = toppra_T(planner, plan, dynamic)
+        minimum = plan if plan.criterion == "min_time" else planner.plan(
+            PlanRequest(scenario=scenario, criterion="min_time", **{k: v for k, v in kw.items() if k != "criterion"}))
+        T_col, col_time, status = collocation.solve(planner, minimum, torque_limits=dynamic)
+        ref = config.scenarios[scenario].reference
+        rows.append({"scenario": scenario, "criterion": plan.criterion, "mode": plan.mode, "knots": plan.knots,
+                     "T": plan.T, "T_seed": ref.get("T_seed"), "T_toppra": T_top, "T_collocation": T_col,
+                     "collocation_status": status, "plan_time_s": statistics.median(times),
+                     "collocation_time_s": col_time, "seeds_spread": (max(Ts) - min(Ts)) / min(Ts),
+                     "vs_collocation": plan.T / T_col - 1 if plan.criterion == "min_time" else None})
+        r = rows[-1]
+        print(f"{scenario:<24}{r['criterion']:<12}{r['mode']:<10}{r['knots']:>3}  T {r['T']:.4f}  "
+              f"toppra {r['T_toppra']:.4f}  colloc {r['T_collocation']:.4f} ({status})  "
+              f"plan {r['plan_time_s']:.2f} s  colloc {r['collocation_time_s']:.2f} s  "
+              f"spread {100 * r['seeds_spread']:.2f} %", flush=True)
+    print()
+    head = f"{'scenario':<24}{'criterion':<18}{'mode':<10}{'K':>3}{'T':>9}{'T_seed':>8}{'T_toppra':>10}{'T_colloc':>10}{'T/Tc-1':>8}{'plan s':>8}{'colloc s':>9}{'spread':>8}"
+    print(head)
+    for r in rows:
+        seed = f"{r['T_seed']:.2f}" if r["T_seed"] is not None else "-"
+        vs = f"{100 * r['vs_collocation']:.1f}%" if r["vs_collocation"] is not None else "-"
+        print(f"{r['scenario']:<24}{r['criterion']:<18}{r['mode']:<10}{r['knots']:>3}{r['T']:>9.4f}{seed:>8}"
+              f"{r['T_toppra']:>10.4f}{r['T_collocation']:>10.4f}{vs:>8}{r['plan_time_s']:>8.2f}"
+              f"{r['collocation_time_s']:>9.2f}{100 * r['seeds_spread']:>7.2f}%")
+    out = ROOT / "bench" / "results" / "planner.json"
+    out.write_text(json.dumps(rows, indent=2) + "\n")
+    print(f"wrote {out.relative_to(ROOT)}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,207 @@
+"""Reference for the benchmark: minimum-time direct collocation of a planar
+closed chain with casadi + IPOPT, the internal forces free (the physical
+limit of the task for its limits), independent of the planner's method.
+
+Formulation (N intervals, trapezoidal collocation):
+- the reference arm's joints q1 and rates qd1 are states, its accelerations
+  qdd1 controls, integrated over h = T / N;
+- the other arm's q2, qd2, qdd2 are algebraic variables tied to arm 1 by the
+  closure at position, velocity and acceleration level at every node (so the
+  two arms always hold one object);
+- the grasp wrenches w are free variables at every node with G w = W_obj
+  (the object's Newton-Euler equations): the load distribution is whatever
+  helps most;
+- joint torques Gamma_a = M_a qdd_a + h_a + J_a^T w_a from a symbolic planar
+  Lagrangian (checked against pinocchio's rnea by ``check_against_pinocchio``);
+- limits on |qd|, |qdd|, |Gamma| at every node (torques: dynamic mode only),
+  joint ranges; start and goal poses at rest; objective T.
+Initialised from the planner's plan. Limits hold at the nodes (not between).
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import casadi as ca
+import numpy as np
+
+from coop_dynamics.closed_chain import inverse_dynamics
+
+
+def _rot(a):
+    return ca.vertcat(ca.horzcat(ca.cos(a), -ca.sin(a)), ca.horzcat(ca.sin(a), ca.cos(a)))
+
+
+def _yaw(T):
+    return math.atan2(T[1, 0], T[0, 0])
+
+
+class PlanarArm:
+    """Symbolic kinematics and dynamics of one planar arm (casadi SX)."""
+
+    def __init__(self, spec, gravity):
+        self.spec, self.n = spec, spec.n
+        q, qd = ca.SX.sym("q", self.n), ca.SX.sym("qd", self.n)
+        base = spec.base
+        phi = _yaw(base)
+        p = ca.DM(base[:2, 3])
+        V, coms, omegas = 0, [], []
+        for i, link in enumerate(spec.links):
+            phi = phi + q[i]
+            com = p + ca.mtimes(_rot(phi), ca.DM(link.com[:2]))
+            coms.append(com)
+            omegas.append(phi)
+            V = V - link.mass * (gravity[0] * com[0] + gravity[1] * com[1])
+            p = p + link.length * ca.vertcat(ca.cos(phi), ca.sin(phi))
+        tool = spec.tool
+        tool_p = p + ca.mtimes(_rot(phi), ca.DM(tool[:2, 3]))
+        self.pose_expr = ca.vertcat(tool_p, phi + _yaw(tool))            # x, y, theta of the tool
+        M = ca.SX.zeros(self.n, self.n)
+        for link, com, om in zip(spec.links, coms, omegas):
+            Jc = ca.jacobian(com, q)
+            Jw = ca.jacobian(om, q)
+            M = M + link.mass * ca.mtimes(Jc.T, Jc) + link.izz * ca.mtimes(Jw.T, Jw)
+        Mqd = ca.mtimes(M, qd)
+        kin = 0.5 * ca.dot(qd, Mqd)
+        h = ca.mtimes(ca.jacobian(Mqd, q), qd) - ca.gradient(kin, q) + ca.gradient(V, q)
+        J = ca.jacobian(self.pose_expr, q)
+        drift = ca.mtimes(ca.jacobian(ca.mtimes(J, qd), q), qd)
+        self.pose = ca.Function("pose", [q], [self.pose_expr])
+        self.M = ca.Function("M", [q], [M])
+        self.h = ca.Function("h", [q, qd], [h])
+        self.J = ca.Function("J", [q], [J])
+        self.drift = ca.Function("drift", [q, qd], [drift])
+
+
+def check_against_pinocchio(chain, rng=np.random.default_rng(0), samples=5) -> float:
+    """Largest |Gamma_symbolic - rnea| over random states (N.m)."""
+    import pinocchio as pin
+    err = 0.0
+    for am in chain.arms:
+        arm = PlanarArm(am.spec, chain.system.gravity)
+        for _ in range(samples):
+            q, qd, qdd = rng.uniform(-2, 2, (3, am.n))
+            ref = pin.rnea(am.model, am.data, q, qd, qdd)
+            sym = np.array(arm.M(q) @ qdd + arm.h(q, qd)).ravel()
+            err = max(err, float(np.abs(sym - ref).max()))
+    return err
+
+
+def solve(planner, plan, N: int = 50, torque_limits: bool | None = None, max_iter: int = 3000):
+    """Minimum T by collocation for a plan's scenario (start, goal, branches
+    from the plan). Returns (T, wall time s, IPOPT status)."""
+    t0 = time.perf_counter()
+    chain = planner.chain(plan.system)
+    system = chain.system
+    dynamic = plan.mode == "dynamic" if torque_limits is None else torque_limits
+    ref = chain.ref
+    other = 1 - ref
+    arms = [PlanarArm(am.spec, system.gravity) for am in chain.arms]
+    rows = [list(r) for r in chain.grasp_rows]                  # 0, 1 (, 5 = theta)
+    prow = [[{0: 0, 1: 1, 5: 2}[r] for r in rr] for rr in rows]  # rows of (x, y, theta)
+    rotates = system.object_rotates
+    obj = system.object
+    offs = [np.array([g.pose[0, 3], g.pose[1, 3], _yaw(g.pose)]) for g in system.grasps]
+    g_vec = np.asarray(system.gravity)[:2]
+
+    def object_of(p1):
+        """Object (x, y, theta) from the reference arm's tool pose."""
+        th = p1[2] - offs[ref][2] if rotates else 0
+        c = p1[:2] - ca.mtimes(_rot(th), ca.DM(offs[ref][:2]))
+        return ca.vertcat(c, th)
+
+    def grasp_of(c, a):
+        th = c[2] + offs[a][2]
+        return ca.vertcat(c[:2] + ca.mtimes(_rot(c[2]), ca.DM(offs[a][:2])), th)
+
+    n1, n2 = chain.arms[ref].n, chain.arms[other].n
+    # symbolic object motion from arm ref
+    q, qd, qdd = ca.SX.sym("q", n1), ca.SX.sym("qd", n1), ca.SX.sym("qdd", n1)
+    c = object_of(arms[ref].pose(q))
+    Jc = ca.jacobian(c, q)
+    cdot = ca.mtimes(Jc, qd)
+    cdd = ca.mtimes(Jc, qdd) + ca.mtimes(ca.jacobian(cdot, q), qd)
+    target = grasp_of(c, other)
+    Jt = ca.jacobian(target, q)
+    tdot = ca.mtimes(Jt, qd)
+    tdd = ca.mtimes(Jt, qdd) + ca.mtimes(ca.jacobian(tdot, q), qd)
+    obj_fn = ca.Function("obj", [q, qd, qdd], [c, cdot, cdd])
+    tgt_fn = ca.Function("tgt", [q, qd, qdd], [target, tdot, tdd])
+
+    opti = ca.Opti()
+    T = opti.variable()
+    Q1, Qd1, Qdd1 = (opti.variable(n1, N + 1) for _ in range(3))
+    Q2, Qd2, Qdd2 = (opti.variable(n2, N + 1) for _ in range(3))
+    m = sum(len(r) for r in rows)
+    Wv = opti.variable(m, N + 1)
+    h = T / N
+    opti.subject_to(T >= 1e-3)
+    for k in range(N):
+        opti.subject_to(Q1[:, k + 1] - Q1[:, k] == h / 2 * (Qd1[:, k] + Qd1[:, k + 1]))
+        opti.subject_to(Qd1[:, k + 1] - Qd1[:, k] == h / 2 * (Qdd1[:, k] + Qdd1[:, k + 1]))
+    Qs_var = {ref: (Q1, Qd1, Qdd1), other: (Q2, Qd2, Qdd2)}
+    lims = {a: {f: am.spec.limits(f) for f in ("lower", "upper", "velocity", "acceleration", "effort")}
+            for a, am in enumerate(chain.arms)}
+    for k in range(N + 1):
+        cc, cd, ccd = obj_fn(Q1[:, k], Qd1[:, k], Qdd1[:, k])
+        tp, tv, ta = tgt_fn(Q1[:, k], Qd1[:, k], Qdd1[:, k])
+        r2 = prow[other]
+        p2 = arms[other].pose(Q2[:, k])
+        J2 = arms[other].J(Q2[:, k])
+        opti.subject_to(p2[r2] == tp[r2])
+        opti.subject_to(ca.mtimes(J2, Qd2[:, k])[r2] == tv[r2])
+        opti.subject_to((ca.mtimes(J2, Qdd2[:, k]) + arms[other].drift(Q2[:, k], Qd2[:, k]))[r2] == ta[r2])
+        # object equations: sum of grasp wrenches = required wrench about C
+        F = obj.mass * (ccd[:2] - ca.DM(g_vec))
+        fsum, nsum, col = ca.SX.zeros(2) * 0, 0, 0
+        fsum = 0
+        for a in range(2):
+            ga = grasp_of(cc, a)
+            f = Wv[col:col + 2, k]
+            nsum = nsum + (ga[0] - cc[0]) * f[1] - (ga[1] - cc[1]) * f[0]
+            if len(rows[a]) == 3:
+                nsum = nsum + Wv[col + 2, k]
+            fsum = fsum + f
+            col += len(rows[a])
+        opti.subject_to(fsum == F)
+        if rotates:
+            opti.subject_to(nsum == float(obj.inertia[2, 2]) * ccd[2])
+        col = 0
+        for a in range(2):
+            Qa, Qda, Qdda = (v[:, k] for v in Qs_var[a])
+            L = lims[a]
+            opti.subject_to(opti.bounded(L["lower"], Qa, L["upper"]))
+            opti.subject_to(opti.bounded(-L["velocity"], Qda, L["velocity"]))
+            acc = L["acceleration"]
+            if np.all(np.isfinite(acc)):
+                opti.subject_to(opti.bounded(-acc, Qdda, acc))
+            if dynamic:
+                Ja = arms[a].J(Qa)[prow[a], :]
+                wa = Wv[col:col + len(rows[a]), k]
+                tau = ca.mtimes(arms[a].M(Qa), Qdda) + arms[a].h(Qa, Qda) + ca.mtimes(Ja.T, wa)
+                opti.subject_to(opti.bounded(-L["effort"], tau, L["effort"]))
+            col += len(rows[a])
+    # start and goal at rest (the plan's endpoints)
+    opti.subject_to(Q1[:, 0] == plan.Q[ref][0])
+    opti.subject_to(Q1[:, N] == plan.Q[ref][-1])
+    opti.subject_to(Qd1[:, 0] == 0)
+    opti.subject_to(Qd1[:, N] == 0)
+    opti.minimize(T)
+    # initial guess: the planner's plan
+    t = np.linspace(0, plan.T, N + 1)
+    Qg, Qdg, Qddg, _ = planner.resample(plan, t)
+    dyn = inverse_dynamics(chain, Qg, Qdg, Qddg)
+    opti.set_initial(T, plan.T)
+    for a in range(2):
+        for var, val in zip(Qs_var[a], (Qg[a], Qdg[a], Qddg[a])):
+            opti.set_initial(var, val.T)
+    wg = np.hstack([dyn.wrench[a][:, rows[a]] for a in range(2)])
+    opti.set_initial(Wv, wg.T)
+    opti.solver("ipopt", {"print_time": False}, {"print_level": 0, "max_iter": max_iter, "tol": 1e-8,
+                                                  "acceptable_tol": 1e-6, "sb": "yes"})
+    try:
+        sol = opti.solve()
+        T_opt, status = float(sol.value(T)), "solved"
+    except RuntimeError:
+        T_opt, status = float(opti.debug.value(T)), opti.return_status()
+    return T_opt, time.perf_counter() - t0, status

@@ -1,0 +1,85 @@
+"""The search: on a problem with a known optimum (one joint, a double
+integrator with only an acceleration limit: bang-bang is optimal,
+T* = 2 sqrt(d / a_max); a C2 cubic spline's piecewise-linear acceleration
+can only approach it, the switch takes one knot segment), and its
+derivatives against finite differences."""
+import math
+
+import numpy as np
+import pytest
+
+from coop_planner.problem import JointSamples
+from coop_planner.search import Options, Search
+from coop_planner.spline import basis, moving_knot_spline
+
+
+class DoubleIntegrator:
+    """q = c: the spline is the joint itself."""
+
+    def __init__(self, d: float, a_max: float):
+        self.start, self.goal = np.zeros(1), np.array([d])
+        self.dim = 1
+        self.lower, self.upper = np.array([-d]), np.array([2 * d])
+        self.qd_max, self.qdd_max = np.array([np.inf]), np.array([a_max])
+        self.joint_names = ["q"]
+
+    def samples(self, lam, c, cp, cpp, dynamic=True):
+        return JointSamples(lam, c, None, c, cp, cpp)
+
+    def straight(self, K):
+        return np.linspace(0, 1, K + 2)[1:-1, None] * self.goal
+
+    def joint_interpolations(self, K):
+        return []
+
+
+@pytest.mark.parametrize("d,a_max", [(1.0, 2.0), (0.3, 15.0)])
+def test_minimum_time_within_half_a_percent_of_bang_bang(d, a_max):
+    p = DoubleIntegrator(d, a_max)
+    res = Search(p, Options(knots=10, torque_limits=False, per_segment=16, max_iterations=400)).run()
+    T_bb = 2 * math.sqrt(d / a_max)
+    assert res.timing.binding == "acceleration"
+    assert T_bb <= res.timing.T <= 1.005 * T_bb, (res.timing.T, T_bb)
+    # and the straight-line start (a cubic in time, T = sqrt(6 d / a)) was far worse
+    assert math.sqrt(6 * d / a_max) > 1.2 * res.timing.T
+
+
+def test_basis_reproduces_the_spline():
+    rng = np.random.default_rng(1)
+    lam = np.linspace(0, 1, 57)
+    for zea in (False, True):
+        y = rng.normal(size=(6, 3))
+        sp = moving_knot_spline(y[0], y[-1], y[1:-1], zea)
+        for B, k in zip(basis(4, lam, zea), range(3)):
+            np.testing.assert_allclose(B @ y, sp(lam, k), atol=1e-10)
+
+
+@pytest.mark.parametrize("scenario,criterion", [("demo", "min_time"), ("demo", "time_torque_power"),
+                                                ("seed_example1", "time_torque")])
+def test_sample_local_jacobians_match_finite_differences_in_the_knots(config, scenario, criterion):
+    """The search's derivatives (per-sample sensitivities chained through the
+    spline basis) against plain forward differences of whole shapes."""
+    from coop_dynamics.closure import endpoint_pose, scenario_branches
+    from coop_dynamics.model import build_chain
+    from coop_planner.problem import ClosedChainProblem
+    sc = config.scenarios[scenario]
+    chain = build_chain(config.system_of(scenario))
+    p = ClosedChainProblem(chain, endpoint_pose(chain, sc.start), endpoint_pose(chain, sc.goal),
+                           scenario_branches(chain, sc))
+    s = Search(p, Options(criterion=criterion, knots=3, torque_limits=True, per_segment=6, mu=0.4, alpha=0.3))
+    x = s.scaled(p.straight(3)) + np.random.default_rng(0).normal(0, 0.003, 3 * p.dim)
+    T = 0.7
+    J = s.constraint_jacobian(x, T)
+    grad = s.cost_gradient(x, T)
+    h = 1e-6
+    g0 = s._g(s.evaluate(x)[0], T)
+    F0 = s._cost(s.evaluate(x)[0], T)
+    for i in range(len(x)):
+        xi = x.copy()
+        xi[i] += h
+        si = s.evaluate(xi)[0]
+        fd = (s._g(si, T) - g0) / h
+        np.testing.assert_allclose(J[:, i], fd, rtol=1e-3, atol=1e-4 * max(1.0, np.abs(fd).max()))
+        assert abs(grad[i] - (s._cost(si, T) - F0) / h) <= 1e-3 * max(1.0, abs(grad[i]))
+    dT = 1e-6
+    np.testing.assert_allclose(J[:, -1], (s._g(s.evaluate(x)[0], T + dT) - g0) / dT, rtol=1e-4, atol=1e-6)
