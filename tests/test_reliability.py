@@ -2,6 +2,7 @@
 private DDS domain, driven through rclpy."""
 import math
 import resource
+from collections import Counter
 import signal
 import subprocess
 import sys
@@ -24,6 +25,7 @@ SUMMARY = QoSProfile(depth=20, reliability=ReliabilityPolicy.RELIABLE, durabilit
 CODES = {v for k, v in vars(PlanError).items() if k.isupper() and isinstance(v, int)}
 CONFIG = load_config(REPO / "config")
 FUZZ_EXAMPLES = 1000
+OUTCOMES = Counter()          # error codes the fuzzing reached (checked after it)
 
 
 @pytest.fixture(scope="module")
@@ -69,30 +71,60 @@ names = st.one_of(st.sampled_from(sorted(CONFIG.scenarios) + ["", "x" * 5000, "d
                   st.text(max_size=80))
 
 
+def _pose(draw, pose, x, y):
+    pose.position.x, pose.position.y = x + draw(st.floats(-0.3, 0.3)), y + draw(st.floats(-0.3, 0.3))
+    yaw = draw(st.floats(-1.0, 1.0))
+    pose.orientation.z, pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+
+
+CORRUPT = ["scenario", "criterion", "mu", "alpha", "mode", "knots", "max_iterations", "max_seconds",
+           "sample_period", "position", "z", "quaternion", "same_pose"]
+
+
 @st.composite
 def requests(draw):
+    """Mostly plausible requests (random scenario, criterion, weights, random
+    poses around the presets' workspaces), with 0-2 fields made hostile."""
     r = PlanTransfer.Request()
-    r.scenario = draw(names)
-    r.criterion = draw(st.integers(0, 255) if draw(st.booleans()) else st.integers(0, 3))
-    r.mu = draw(st.one_of(st.floats(0.0, 1.0), hostile))
-    r.alpha = draw(st.one_of(st.just(-1.0), st.floats(0.0, 1.0), hostile))
-    r.mode = draw(st.one_of(st.integers(0, 2), st.integers(0, 255)))
-    r.knots = draw(st.one_of(st.integers(1, 6), st.integers(0, 2 ** 32 - 1)))
-    # small budgets keep a thousand requests fast; out-of-range ones are rejected
-    r.max_iterations = draw(st.one_of(st.integers(1, 3), st.integers(100001, 2 ** 32 - 1)))
-    r.max_seconds = draw(st.one_of(st.floats(0.05, 2.0), hostile))
+    r.scenario = draw(st.sampled_from(sorted(CONFIG.scenarios) + [""]))
+    r.criterion = draw(st.integers(0, 3))
+    r.mu = draw(st.one_of(st.just(0.0), st.floats(0.05, 0.95)))
+    r.alpha = draw(st.one_of(st.just(-1.0), st.floats(0.0, 1.0)))
+    r.mode = draw(st.integers(0, 2))
+    r.knots = draw(st.one_of(st.just(0), st.integers(1, 5)))
+    r.max_iterations = draw(st.integers(1, 3))         # small budgets keep a thousand requests fast
+    r.max_seconds = draw(st.floats(0.2, 2.0))
     r.seed = draw(st.integers(0, 2 ** 32 - 1))
-    r.sample_period = draw(st.one_of(st.just(0.0), st.floats(1e-3, 0.05), hostile))
+    r.sample_period = draw(st.one_of(st.just(0.0), st.floats(2e-3, 0.05)))
     if draw(st.booleans()):
         r.use_custom_poses = True
-        for pose in (r.start, r.goal):
-            pose.position.x, pose.position.y, pose.position.z = draw(hostile), draw(hostile), draw(
-                st.one_of(st.just(0.0), hostile))
-            q = [draw(st.one_of(st.just(0.0), hostile)) for _ in range(4)]
-            if draw(st.booleans()):
-                yaw = draw(finite)
-                q = [0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)]
-            pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w = q
+        x, y = {"demo": (0.05, 0.45), "seed_example2": (-0.04, -0.11), "seed_example3": (0.4, 0.55)}.get(
+            r.scenario, (0.5, 0.45))
+        _pose(draw, r.start, x, y)
+        _pose(draw, r.goal, x, y)
+    for field in draw(st.lists(st.sampled_from(CORRUPT), max_size=2, unique=True)):
+        bad = draw(hostile)
+        if field == "scenario":
+            r.scenario = draw(names)
+        elif field in ("criterion", "mode"):
+            setattr(r, field, draw(st.integers(4, 255)))
+        elif field in ("mu", "alpha", "max_seconds", "sample_period"):
+            setattr(r, field, draw(st.one_of(hostile, st.floats(-10, 10))))
+        elif field == "knots":
+            r.knots = draw(st.integers(13, 2 ** 32 - 1))
+        elif field == "max_iterations":
+            r.max_iterations = draw(st.integers(100001, 2 ** 32 - 1))
+        else:
+            r.use_custom_poses = True
+            p = draw(st.sampled_from([r.start, r.goal]))
+            if field == "position":
+                p.position.x = bad
+            elif field == "z":
+                p.position.z = draw(st.floats(0.01, 1.0))
+            elif field == "quaternion":
+                p.orientation.x, p.orientation.w = draw(hostile), draw(hostile)
+            else:
+                r.goal = r.start
     return r
 
 
@@ -106,6 +138,7 @@ def test_fuzz_every_answer_is_a_valid_plan_or_a_specific_error(client, req):
     assert time.monotonic() - t0 < budget + 30
     assert resp.error_code in CODES and resp.error_code != PlanError.INTERNAL_ERROR, resp.message
     assert resp.message and len(resp.message) < 2000
+    OUTCOMES[resp.error_code] += 1
     if resp.success:
         assert resp.error_code == PlanError.OK
         check_plan(resp)
@@ -114,6 +147,10 @@ def test_fuzz_every_answer_is_a_valid_plan_or_a_specific_error(client, req):
 
 
 def test_after_the_fuzzing_a_valid_request_still_succeeds(client, planner):
+    # the fuzzing reached the planner and many distinct rejections, not one wall
+    print("fuzz outcomes by error code:", dict(sorted(OUTCOMES.items())))
+    assert sum(OUTCOMES.values()) >= FUZZ_EXAMPLES
+    assert OUTCOMES[PlanError.OK] >= 20 and len(OUTCOMES) >= 8
     assert planner.proc.poll() is None
     assert call(client, PlanTransfer.Request()).success
 
