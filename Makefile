@@ -5,13 +5,14 @@ SHELL := /bin/bash
 SCENARIO ?=
 CRITERION ?=
 
-.PHONY: help setup test demo bench up clean
+.PHONY: help setup test demo bench soak up clean
 
 help:
 	@echo "make demo   set up, then plan -> dynamics -> recording on the default scenario"
 	@echo "make test   set up, then run every test (colcon test + tests/)"
 	@echo "make up     set up, then run the three nodes until Ctrl-C (on ROS_DOMAIN_ID)"
 	@echo "make bench  set up, then run the benchmarks (tables + bench/results/*.json)"
+	@echo "make soak   set up, then 1000 sequential plans through the nodes (bench/results/soak.json)"
 	@echo "make setup  only set up (.venv with pinned packages, build ros2_ws)"
 	@echo "make clean  remove the build and the venv"
 
@@ -29,6 +30,9 @@ up: setup
 
 bench: setup
 	@scripts/bench.sh
+
+soak: setup
+	@source env.sh && export ROS_DOMAIN_ID=$${ROS_DOMAIN_ID:-$$(( (RANDOM % 100) + 100 ))} && python bench/soak.py
 
 clean:
 	rm -rf .venv ros2_ws/build ros2_ws/install ros2_ws/log ros2_ws/build.log

@@ -30,7 +30,10 @@ def rss_mb(pid: int) -> float:
     return float("nan")
 
 
-def main():
+def run(scenarios, requests, progress_every=20):
+    """Start the nodes, send ``requests`` calls round robin over
+    ``scenarios``; returns latencies per scenario, failures, RSS (MB) of each
+    node after the warm-up and at the end."""
     os.environ.setdefault("ROS_DOMAIN_ID", str(random.randint(100, 199)))
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     import rclpy
@@ -41,12 +44,12 @@ def main():
     from coop_msgs.srv import PlanTransfer
 
     logs = pathlib.Path(tempfile.mkdtemp(prefix="coop_bench_"))
-    nodes = {"planner": NodeProcess("planner", logs), "dynamics": NodeProcess("dynamics", logs,
-                                                                              ["-p", "publish_streams:=true"])}
+    nodes = {"planner": NodeProcess("planner", logs), "dynamics": NodeProcess("dynamics", logs)}
     for p in nodes.values():
         p.wait_for("ready:")
-    rclpy.init()
-    node = rclpy.create_node("coop_bench_client")
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    node = rclpy.create_node("coop_bench_client", context=ctx)
     arrived, lock = {}, threading.Lock()
 
     def on_dyn(m):
@@ -56,10 +59,11 @@ def main():
                              QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
                                         durability=DurabilityPolicy.TRANSIENT_LOCAL))
     client = node.create_client(PlanTransfer, "/coop_planner/plan_transfer")
-    ex = SingleThreadedExecutor()
+    ex = SingleThreadedExecutor(context=ctx)
     ex.add_node(node)
     threading.Thread(target=ex.spin, daemon=True).start()
     assert client.wait_for_service(timeout_sec=30)
+    failures = []
 
     def one(scenario, seed):
         t0 = time.perf_counter()
@@ -68,43 +72,58 @@ def main():
             time.sleep(0.001)
         res = fut.result()
         if not res.success:
-            raise RuntimeError(f"{scenario}: {res.message}")
+            failures.append(f"{scenario}: {res.message}")
+            return None
         while True:
             with lock:
                 if res.plan_id in arrived:
-                    return arrived[res.plan_id] - t0
+                    return arrived.pop(res.plan_id) - t0
             if time.perf_counter() - t0 > 60:
-                raise RuntimeError(f"{scenario}: no dynamics for {res.plan_id}")
+                failures.append(f"{scenario}: no dynamics for {res.plan_id}")
+                return None
             time.sleep(0.001)
 
-    one("demo", 0)                                   # warm-up
+    one(scenarios[0], 0)                             # warm-up
     rss0 = {n: rss_mb(p.proc.pid) for n, p in nodes.items()}
-    lat = {s: [] for s in SCENARIOS}
-    for i in range(REQUESTS):
-        s = SCENARIOS[i % len(SCENARIOS)]
-        lat[s].append(one(s, i))
-        if (i + 1) % 20 == 0:
-            print(f"  {i + 1}/{REQUESTS} requests", flush=True)
+    lat = {s: [] for s in scenarios}
+    for i in range(requests):
+        s = scenarios[i % len(scenarios)]
+        x = one(s, i)
+        if x is not None:
+            lat[s].append(x)
+        if (i + 1) % progress_every == 0:
+            print(f"  {i + 1}/{requests} requests", flush=True)
     rss1 = {n: rss_mb(p.proc.pid) for n, p in nodes.items()}
     ex.shutdown()
     node.destroy_node()
-    rclpy.try_shutdown()
+    ctx.try_shutdown()
     for p in nodes.values():
         p.stop()
+    return lat, failures, rss0, rss1
+
+
+def quantile(xs, q):
+    xs = sorted(xs)
+    return xs[min(len(xs) - 1, int(q * len(xs)))] if xs else float("nan")
+
+
+def main():
+    lat, failures, rss0, rss1 = run(SCENARIOS, REQUESTS)
     rows = []
     for s, xs in lat.items():
-        xs = sorted(xs)
         rows.append({"scenario": s, "requests": len(xs), "latency_p50_s": statistics.median(xs),
-                     "latency_p95_s": xs[min(len(xs) - 1, int(0.95 * len(xs)))],
-                     **{f"{n}_rss_mb_start": rss0[n] for n in nodes}, **{f"{n}_rss_mb_end": rss1[n] for n in nodes}})
+                     "latency_p95_s": quantile(xs, 0.95),
+                     **{f"{n}_rss_mb_start": rss0[n] for n in rss0}, **{f"{n}_rss_mb_end": rss1[n] for n in rss1}})
     print(f"{'scenario':<16}{'requests':>9}{'p50 s':>8}{'p95 s':>8}")
     for r in rows:
         print(f"{r['scenario']:<16}{r['requests']:>9}{r['latency_p50_s']:>8.3f}{r['latency_p95_s']:>8.3f}")
     print("resident memory (MB) after warm-up -> after all requests: "
-          + ", ".join(f"{n} {rss0[n]:.1f} -> {rss1[n]:.1f}" for n in nodes))
+          + ", ".join(f"{n} {rss0[n]:.1f} -> {rss1[n]:.1f}" for n in rss0))
+    print(f"failures: {len(failures)}" + "".join(f"\n  {f}" for f in failures[:10]))
     out = ROOT / "bench" / "results" / "pipeline.json"
     out.write_text(json.dumps(rows, indent=2) + "\n")
     print(f"wrote {out.relative_to(ROOT)}")
+    return 1 if failures else 0
 
 
 if __name__ == "__main__":
