@@ -4,7 +4,7 @@
 uint8 OK = 0
 uint8 UNKNOWN_SCENARIO = 1        # scenario name not in the configuration
 uint8 NON_FINITE = 2              # a NaN or infinite number in the request
-uint8 BAD_QUATERNION = 3          # zero or non-unit quaternion (|q| must be 1 within 1e-6)
+uint8 BAD_QUATERNION = 3          # zero or non-unit quaternion (|q| must be 1 within 1e-3; it is normalised)
 uint8 NOT_PLANAR = 4              # pose has z, roll or pitch on a planar system
 uint8 UNREACHABLE = 5             # start or goal out of an arm's reach
 uint8 JOINT_LIMIT = 6             # start or goal needs a joint beyond its position range

@@ -27,6 +27,7 @@ from .timescale import Timing
 MODES = ("dynamic", "kinematic")
 LIMITS = {"knots": (1, 12), "max_iterations": (1, 100000), "max_seconds": (0.0, 600.0),
           "sample_period": (1e-4, 1.0)}
+QUATERNION_TOLERANCE = 1e-3  # |q| - 1 accepted (4-digit quaternions typed by hand); q is normalised
 FINAL_DENSITY = 10        # final grid = FINAL_DENSITY x the search grid's samples per segment
 
 
@@ -121,9 +122,10 @@ def planar_endpoint(label: str, pose) -> np.ndarray:
     _finite(f"{label} position", p)
     _finite(f"{label} orientation", q)
     n = float(np.linalg.norm(q))
-    if abs(n - 1.0) > 1e-6:
-        raise PlanningError("BAD_QUATERNION", f"{label} orientation quaternion has norm {n:.6g}; "
-                            "it must be a unit quaternion (norm 1 within 1e-6), e.g. w = 1 for no rotation")
+    if abs(n - 1.0) > QUATERNION_TOLERANCE:
+        raise PlanningError("BAD_QUATERNION", f"{label} orientation quaternion has norm {n:.6g}; it must be "
+                            f"a unit quaternion (norm 1 within {QUATERNION_TOLERANCE:g}), e.g. w = 1 for no rotation")
+    q = q / n                       # typed quaternions are rounded: accept and normalise
     if abs(p[2]) > 1e-9 or math.hypot(q[0], q[1]) > 1e-9:
         raise PlanningError("NOT_PLANAR", f"{label} pose has z = {p[2]:g} m and roll/pitch part "
                             f"(qx, qy) = ({q[0]:g}, {q[1]:g}); this system is planar: z = 0 and a "

@@ -195,3 +195,12 @@ def test_progress_reports_and_cancels(planner):
     assert len(seen) == 3 and plan.partial and plan.stop_reason == "cancelled"
     assert all(math.isfinite(p.best_T) for p in seen)
     assert [p.iteration for p in seen] == [1, 2, 3]
+
+
+def test_a_hand_typed_quaternion_is_accepted_and_normalised(planner):
+    """(0, 0, 0.1494, 0.9888) has norm 1.00002: users type rounded numbers."""
+    plan = planner.plan(PlanRequest(scenario="demo", start=((0.0, 0.4, 0.0), (0, 0, 0, 1)),
+                                    goal=((0.1, 0.55, 0.0), (0, 0, 0.1494, 0.9888)), max_iterations=3))
+    yaw = math.atan2(plan.goal[1, 0], plan.goal[0, 0])
+    assert abs(yaw - 2 * math.atan2(0.1494, 0.9888)) < 1e-12
+    np.testing.assert_allclose(plan.goal[:3, :3] @ plan.goal[:3, :3].T, np.eye(3), atol=1e-15)
