@@ -24,11 +24,12 @@ from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_services_default
+from rclpy.qos import qos_profile_services_default
 from rclpy.service_introspection import ServiceIntrospectionState
 from nav_msgs.msg import Path
 from trajectory_msgs.msg import JointTrajectory
 
+from coop_dynamics.qos import LATCHED, SUMMARIES
 from coop_dynamics.system import ConfigError, load_config
 from coop_msgs.action import PlanTransfer as PlanTransferAction
 from coop_msgs.msg import PlanError, PlanSummary
@@ -36,14 +37,6 @@ from coop_msgs.srv import PlanTransfer
 
 from . import messages
 from .planner import LIMITS, Defaults, Planner, PlanningError, PlanRequest
-
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                     durability=DurabilityPolicy.TRANSIENT_LOCAL, history=HistoryPolicy.KEEP_LAST)
-# summaries keep a short history so that a late joiner also gets the summary
-# of the latched plan when failed requests came after it
-SUMMARIES = QoSProfile(depth=20, reliability=ReliabilityPolicy.RELIABLE,
-                       durability=DurabilityPolicy.TRANSIENT_LOCAL, history=HistoryPolicy.KEEP_LAST)
-
 
 class PlannerNode(Node):
     def __init__(self):
