@@ -8,7 +8,7 @@ coop_planner:
     default_max_seconds: 10.0        # s, wall-time budget of one request
     sample_period: 0.01              # s, output sample period
     search_grid: 8                   # grid intervals per knot segment (final grid: 10x)
-    search_starts: 3                 # multi-start count
+    search_starts: 2                 # multi-start count (shapes polished by SLSQP)
     frame_id: world
     topic_namespace: /coop
     service_introspection: true

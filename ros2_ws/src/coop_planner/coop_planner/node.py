@@ -54,7 +54,7 @@ class PlannerNode(Node):
                                                to_value=LIMITS["sample_period"][1])),
             per_segment=p("search_grid", 8, "Search grid intervals per knot segment (the final grid has 10x)",
                           IntegerRange(from_value=2, to_value=64, step=1)),
-            starts=p("search_starts", 3, "Shapes polished by SLSQP (multi-start)",
+            starts=p("search_starts", 2, "Shapes polished by SLSQP (multi-start)",
                      IntegerRange(from_value=1, to_value=16, step=1)))
         self.frame_id = p("frame_id", "world", "Frame of the object path and the trajectories' headers")
         ns = p("topic_namespace", "/coop", "Outputs go to <ns>/<arm>/joint_trajectory, <ns>/object_path, <ns>/plan_summary")

@@ -58,7 +58,7 @@ class Defaults:
     max_seconds: float = 10.0
     sample_period: float = 0.01
     per_segment: int = 8
-    starts: int = 3
+    starts: int = 2
     random_candidates: int = 12
 
 
@@ -203,7 +203,7 @@ class Planner:
                 raise PlanningError("CANCELLED", "cancelled before any feasible shape was found")
             raise PlanningError("INFEASIBLE", "no feasible trajectory shape found "
                                 f"({res.evaluations} shapes tried): {search.first_reason or 'unknown'}")
-        knots, final = _final_choice(search, [res.knots] + res.alternatives)
+        knots, final = _final_choice(search, [res.knots] + res.alternatives, compare=1 + res.n_start_bests)
         T = final.T
         if s["sample_period"] > T:
             raise PlanningError("SAMPLE_PERIOD_TOO_LONG",
@@ -250,16 +250,24 @@ class Planner:
         return p.arm_joints(out.Q), p.arm_joints(out.Qp / T), p.arm_joints(out.Qpp / T ** 2), out.X
 
 
-def _final_choice(search: Search, candidates: list) -> tuple[np.ndarray, Timing]:
-    """The first of the search's best shapes (best first) that holds on the
-    final grid: a shape can touch the edge of the workspace between search
-    samples."""
-    reasons = []
-    for knots in candidates:
+def _final_choice(search: Search, candidates: list, compare: int = 1) -> tuple[np.ndarray, Timing]:
+    """The shape to plan with: of the first ``compare`` candidates (the best
+    shape of each start), the one with the best cost on the final grid (the
+    search grid can rank two optima the other way round); if none of them
+    holds on the final grid (a shape can touch the edge of the workspace
+    between search samples), the first of the others that does."""
+    reasons, good = [], []
+    for i, knots in enumerate(candidates):
+        if i >= compare and good:
+            break
         try:
-            return knots, _final_timing(search, knots)
+            good.append((knots, _final_timing(search, knots)))
         except PlanningError as e:
             reasons.append(str(e))
+        if i >= compare and good:
+            break
+    if good:
+        return min(good, key=lambda g: g[1].cost)
     raise PlanningError("INFEASIBLE", f"none of the {len(candidates)} best shapes holds on the final grid; "
                         f"the best: {reasons[0]}")
 

@@ -14,9 +14,10 @@ and T, the objective is F(T) (T itself for minimum time), and every
 
 SLSQP solves it from several starts (a global phase ranks the thesis's own
 initial shapes, the straight object path and seeded random perturbations of
-them by their closed-form cost; the best few are polished). The Jacobian in
-the knot values is by forward differences (one grid evaluation per knot
-coordinate), exact in T. Deterministic for a given seed as long as the wall
+them by their closed-form cost; the best few are polished). Derivatives: every
+sample depends only on its own (c, c', c''), so 3 d grid evaluations give all
+per-sample sensitivities, chained through the (constant) spline basis to the
+knot values, whatever K is; exact in T. Deterministic for a given seed as long as the wall
 time budget does not bind.
 """
 from __future__ import annotations
@@ -72,11 +73,12 @@ class Options:
 @dataclasses.dataclass
 class Result:
     """The best shape found: knot values (K, d), its timing on the search
-    grid, the next best shapes (knot values, best first), and the search
-    statistics."""
+    grid, alternatives (knot values: the other starts' best shapes, then the
+    next best ones) and the search statistics."""
     knots: np.ndarray
     timing: Timing
     alternatives: list
+    n_start_bests: int
     iterations: int
     evaluations: int
     feasible_evaluations: int
@@ -114,6 +116,8 @@ class Search:
         self._cache: dict[bytes, tuple] = {}
         self.first_reason = ""      # why the first infeasible shape failed (for error messages)
         self.top: list[tuple[float, np.ndarray]] = []
+        self._start_best = None                  # best shape of the start being polished
+        self.start_bests: list[tuple[float, np.ndarray]] = []
 
     # -- one shape ------------------------------------------------------------
     def knots_of(self, x: np.ndarray) -> np.ndarray:
@@ -164,6 +168,8 @@ class Search:
                 if self.best is None or t.cost < self.best[0]:
                     self.best = (t.cost, x.copy(), t)
                 self._keep(t.cost, x)
+                if self._start_best is None or t.cost < self._start_best[0]:
+                    self._start_best = (t.cost, x.copy())
             out = (s, t)
         if len(self._cache) > 256:
             self._cache.clear()
@@ -373,15 +379,24 @@ class Search:
             for i, (_, x, T) in enumerate(chosen):
                 starts += 1
                 left = self.o.max_iterations - self.iterations
-                converged |= self.polish(x, T, max(1, left // (len(chosen) - i)))
+                self._start_best = None
+                try:
+                    converged |= self.polish(x, T, max(1, left // (len(chosen) - i)))
+                finally:
+                    if self._start_best is not None:
+                        self.start_bests.append(self._start_best)
         except _Stop as e:
             stop = e.reason
         if stop == "converged" and not converged and self.best is not None:
             stop = "max_iterations" if self.iterations >= self.o.max_iterations else "converged"
         if self.best is None:
-            return Result(np.empty((0, self.p.dim)), None, [], self.iterations, self.evaluations,
+            return Result(np.empty((0, self.p.dim)), None, [], 0, self.iterations, self.evaluations,
                           self.feasible, starts, time.monotonic() - self.t0, stop)
         _, x, t = self.best
-        alternatives = [self.knots_of(xa) for _, xa in self.top[1:]]
-        return Result(self.knots_of(x), t, alternatives, self.iterations, self.evaluations, self.feasible, starts,
+        # the other starts' best shapes first (the search grid can rank two
+        # optima the other way round from the final grid), then near-bests
+        others = sorted((r for r in self.start_bests if r[1].tobytes() != x.tobytes()), key=lambda r: r[0])
+        alternatives = [self.knots_of(xa) for _, xa in others + self.top[1:]]
+        return Result(self.knots_of(x), t, alternatives, len(others), self.iterations, self.evaluations,
+                      self.feasible, starts,
                       time.monotonic() - self.t0, stop)
