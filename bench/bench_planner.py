@@ -8,7 +8,9 @@ limits:
   of that path can do;
 - T_collocation: direct collocation (casadi + IPOPT, ``collocation.py``) of
   the minimum-time transfer on the closed chain with the internal forces free
-  (the physical limit of the task), started from the planner's plan.
+  (the physical limit of the task): the better of two solves, one started
+  from the planner's plan, one from the straight object path;
+  collocation_time_s is the latter's (the collocation as a method of its own).
 
 plan_time_s: median over 5 seeds; seeds_spread: (max - min) / min of their T.
 Writes bench/results/planner.json. Targets (issue 4): T within 2 % of
@@ -75,6 +77,26 @@ def toppra_T(planner, plan, dynamic: bool) -> float:
     return float(traj.duration) if traj is not None else float("nan")
 
 
+def straight_guess(planner, plan):
+    """The plan with its shape replaced by the straight object path (knots on
+    the line from start to goal) and that shape's own closed-form T."""
+    import dataclasses
+    from coop_planner.search import Options, Search
+    from coop_planner.problem import ClosedChainProblem
+    from coop_dynamics.closure import scenario_branches
+    chain = planner.chain(plan.system)
+    sc = planner.config.scenarios[plan.scenario]
+    problem = ClosedChainProblem(chain, plan.start, plan.goal, scenario_branches(chain, sc))
+    search = Search(problem, Options(knots=plan.knots, torque_limits=plan.mode == "dynamic"))
+    knots = problem.straight(plan.knots)
+    try:
+        t = search.timing(search.shape(knots))
+    except ValueError:            # the straight path leaves the workspace: the joint-space one
+        knots = problem.joint_interpolations(plan.knots)[0]
+        t = search.timing(search.shape(knots))
+    return dataclasses.replace(plan, knot_values=knots, T=t.T if t.feasible else plan.T * 2)
+
+
 def main():
     config = load_config(ROOT / "config")
     rows = []
@@ -92,12 +114,19 @@ def main():
         T_top = toppra_T(planner, plan, dynamic)
         minimum = plan if plan.criterion == "min_time" else planner.plan(
             PlanRequest(scenario=scenario, criterion="min_time", **{k: v for k, v in kw.items() if k != "criterion"}))
-        T_col, col_time, status = collocation.solve(planner, minimum, torque_limits=dynamic)
+        T_col, warm_time, status = collocation.solve(planner, minimum, torque_limits=dynamic)
+        # the collocation as a method on its own: started from the straight object path
+        # (its closed-form T), not from the planner's answer
+        T_cold, col_time, cold_status = collocation.solve(planner, straight_guess(planner, minimum),
+                                                          torque_limits=dynamic)
+        if cold_status == "solved" and (status != "solved" or T_cold < T_col):
+            T_col, status = T_cold, cold_status
         ref = config.scenarios[scenario].reference
         rows.append({"scenario": scenario, "criterion": plan.criterion, "mode": plan.mode, "knots": plan.knots,
                      "T": plan.T, "T_seed": ref.get("T_seed"), "T_toppra": T_top, "T_collocation": T_col,
                      "collocation_status": status, "plan_time_s": statistics.median(times),
-                     "collocation_time_s": col_time, "seeds_spread": (max(Ts) - min(Ts)) / min(Ts),
+                     "collocation_time_s": col_time, "collocation_cold_status": cold_status,
+                     "collocation_warm_time_s": warm_time, "seeds_spread": (max(Ts) - min(Ts)) / min(Ts),
                      "vs_collocation": plan.T / T_col - 1 if plan.criterion == "min_time" else None})
         r = rows[-1]
         print(f"{scenario:<24}{r['criterion']:<12}{r['mode']:<10}{r['knots']:>3}  T {r['T']:.4f}  "
