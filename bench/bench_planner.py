@@ -55,7 +55,11 @@ def toppra_T(planner, plan, dynamic: bool) -> float:
     chain = planner.chain(plan.system)
     lam = np.linspace(0.0, 1.0, 801)
     Q, _, _, _ = planner.resample(plan, lam * plan.T)
-    path = ta.SplineInterpolator(lam, np.hstack(Q))
+    Q = np.hstack(Q)
+    # by joint-space arc length: the planner's shape starts and ends at rest
+    # (dq/dlambda = 0), a degenerate path parameter for toppra
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(Q, axis=0), axis=1))])
+    path = ta.SplineInterpolator(s / s[-1], Q)
     qd = np.concatenate([am.spec.limits("velocity") for am in chain.arms])
     qdd = np.concatenate([am.spec.limits("acceleration") for am in chain.arms])
     qdd = np.where(np.isfinite(qdd), qdd, 1e6)

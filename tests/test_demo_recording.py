@@ -190,3 +190,15 @@ def test_replay_on_damaged_files_says_why(tmp_path, content):
     path.write_bytes(content)
     r = subprocess.run([sys.executable, "-m", "coop_record.replay", str(path)], capture_output=True, text=True)
     assert r.returncode == 2 and "replay:" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_sigterm_closes_the_bag_cleanly(tmp_path):
+    rec = NodeProcess("recorder", tmp_path, ["-p", f"output_dir:={tmp_path}", "-p", "bag_name:=termed"])
+    rec.wait_for("ready:")
+    rec.proc.send_signal(signal.SIGTERM)
+    assert rec.proc.wait(20) == 0
+    rec.stop()
+    bag = tmp_path / "termed"
+    meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    from coop_record.reading import is_complete
+    assert is_complete(bag / meta["relative_file_paths"][0]) and "closed" in rec.output()

@@ -74,9 +74,10 @@ def same_stamp(a, b):
     return convert.stamp_key(a) == convert.stamp_key(b)
 
 
-CASES = [("demo", 0), ("demo", R.CRITERION_TIME_TORQUE), ("demo", R.CRITERION_TIME_TORQUE_POWER),
-         ("vertical_3r_time_torque", 0), ("seed_example1", 0), ("seed_example1_dynamic", 0),
-         ("seed_example2", 0), ("seed_example3", 0)]
+# every preset system with every criterion (and each preset scenario's defaults)
+CASES = [(s, c) for s in ("demo", "seed_example1", "seed_example2", "seed_example3")
+         for c in (0, R.CRITERION_TIME_TORQUE, R.CRITERION_TIME_TORQUE_POWER)]
+CASES += [("vertical_3r_time_torque", 0), ("seed_example1_dynamic", 0)]
 
 
 @pytest.mark.parametrize("scenario,criterion", CASES)
