@@ -153,8 +153,7 @@ def solve(planner, plan, N: int = 50, torque_limits: bool | None = None, max_ite
         opti.subject_to((ca.mtimes(J2, Qdd2[:, k]) + arms[other].drift(Q2[:, k], Qd2[:, k]))[r2] == ta[r2])
         # object equations: sum of grasp wrenches = required wrench about C
         F = obj.mass * (ccd[:2] - ca.DM(g_vec))
-        fsum, nsum, col = ca.SX.zeros(2) * 0, 0, 0
-        fsum = 0
+        fsum, nsum, col = 0, 0, 0
         for a in range(2):
             ga = grasp_of(cc, a)
             f = Wv[col:col + 2, k]

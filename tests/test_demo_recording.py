@@ -1,8 +1,6 @@
 """The demo pipeline (the same code `make demo` runs, smaller budget) and its
 recording, read back by readers nobody here wrote (rosbags, mcap,
 mcap-ros2-support); a recorder killed with SIGKILL; damaged files."""
-import os
-import pathlib
 import signal
 import subprocess
 import sys

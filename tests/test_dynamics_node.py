@@ -162,7 +162,7 @@ def test_bad_trajectories_are_rejected_with_their_reason(io, kind):
 
 
 def test_unpaired_trajectory_expires_and_node_keeps_serving(io, dynamics_node):
-    config, pubs = io[0], io[1]
+    config = io[0]
     chain = build_chain(config.system_of("demo"))
     stamp = next_stamp()
     *_, msgs = make_pair(chain, config.scenarios["demo"], stamp, N=10)

@@ -6,7 +6,6 @@ from collections import Counter
 import signal
 import subprocess
 import sys
-import threading
 import time
 
 import numpy as np

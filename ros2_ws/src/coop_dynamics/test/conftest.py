@@ -1,7 +1,6 @@
 """Shared fixtures: the configuration, chains, and smooth closed-chain trajectories."""
 import pathlib
 
-import numpy as np
 import pytest
 
 from coop_dynamics import trajectories

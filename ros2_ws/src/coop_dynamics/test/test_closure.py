@@ -7,7 +7,7 @@ import pytest
 from coop_dynamics.closure import IKError, closure_residual, endpoint_pose, ik_arm, solve_ik
 from coop_dynamics.model import arm_terms, build_arm_model, build_chain, tool_pose
 from coop_dynamics.system import Arm, Joint, Link, planar_pose
-from conftest import planar_poses, smooth_trajectory
+from conftest import smooth_trajectory
 
 
 def planar_arm(n, tool=np.eye(4), lo=-math.pi, hi=math.pi):
