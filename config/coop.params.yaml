@@ -17,7 +17,7 @@ coop_dynamics:
     scenario: demo
     distribution_rule: torque_optimal   # torque_optimal | min_norm | torque_qp
     pairing_timeout: 5.0
-    summary_wait: 0.5
+    summary_wait: 3.0
     max_pending: 16
     closure_tolerance: 1.0e-6
     publish_streams: true

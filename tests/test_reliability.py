@@ -179,9 +179,13 @@ def test_eight_concurrent_clients_get_their_own_answers(ros_client, client):
     ros_client.create_subscription(PlanSummary, "/coop/plan_summary", got.append, SUMMARY)
     trajs = []
     ros_client.create_subscription(JointTrajectory, f"/coop/{last.arm_names[0]}/joint_trajectory", trajs.append, LATCHED)
-    assert wait_until(lambda: trajs and got, 10)
-    stamp = last.trajectories[0].header.stamp
-    assert (trajs[-1].header.stamp.sec, trajs[-1].header.stamp.nanosec) == (stamp.sec, stamp.nanosec)
+    key = lambda st: (st.sec, st.nanosec)                            # noqa: E731
+    stamp = key(last.trajectories[0].header.stamp)
+    assert wait_until(lambda: any(key(m.header.stamp) == stamp for m in trajs) and got, 10)
+    # of this test's plans, the planner's latched trajectory is the last one only (other
+    # latched publishers on these topics, from earlier tests, carry other stamps)
+    ours = {key(r.trajectories[0].header.stamp) for r in done}
+    assert {key(m.header.stamp) for m in trajs} & ours == {stamp}
     assert any(m.plan_id == last.plan_id and m.success for m in got)
 
 
@@ -283,7 +287,8 @@ def test_killed_dynamics_node_restarts_and_picks_up_the_latched_plan(ros_client,
     second = NodeProcess("coop_dynamics.node", tmp_path / "..")
     try:
         second.wait_for("ready:")
-        assert wait_until(lambda: any(m.plan_id == resp.plan_id and m.status == 0 for m in got), 20)
+        assert wait_until(lambda: any(m.plan_id == resp.plan_id and m.status == 0 for m in got), 30), \
+            [(m.plan_id, m.status, m.status_message) for m in got][-5:]
     finally:
         second.stop()
 

@@ -41,7 +41,8 @@ class DynamicsNode(Node):
         self.default_scenario = p("scenario", "demo", "Scenario whose system is assumed when a plan has no summary")
         self.rule = p("distribution_rule", "torque_optimal", f"Load-distribution rule: {', '.join(RULES)}")
         self.timeout = p("pairing_timeout", 5.0, "s: an unpaired trajectory is rejected after this long")
-        self.summary_wait = p("summary_wait", 0.5, "s: how long a pair waits for its plan summary")
+        self.summary_wait = p("summary_wait", 3.0, "s: how long a pair waits for its plan summary "
+                              "(a node that joins late gets the latched plan and its summary over two topics)")
         self.max_pending = p("max_pending", 16, "Most plans waiting for their partner trajectory")
         self.closure_tolerance = p("closure_tolerance", 1e-6, "m / rad: largest closure gap accepted")
         self.streams = p("publish_streams", True, "Publish the per-sample JointState / WrenchStamped streams")
