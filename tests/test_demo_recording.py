@@ -105,14 +105,22 @@ def test_sigkill_leaves_a_readable_bag_up_to_the_last_chunk(tmp_path, ros_client
                                               "-p", "include:=['/coop_test/.*']", "-p", "flush_period:=0.2"])
     rec.wait_for("ready:")
     rec.wait_for("recording /coop_test/kill", 20)
-    time.sleep(0.5)
+    deadline = time.monotonic() + 20      # the publisher is volatile: wait until it sees the recorder
+    while pub.get_subscription_count() == 0 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(0.3)
     for i in range(50):
         pub.publish(String(data=f"m{i}"))
         time.sleep(0.01)
-    time.sleep(1.0)                       # several flush periods
+    bag = tmp_path / "killed"
+
+    def flushed():
+        return [m for m in raw_messages(bag / "killed_0.mcap", recover=True) if m[0] == "/coop_test/kill"]
+    deadline = time.monotonic() + 20      # a few flush periods (longer on a loaded machine)
+    while len(flushed()) < 50 and time.monotonic() < deadline:
+        time.sleep(0.2)
     rec.proc.send_signal(signal.SIGKILL)
     rec.proc.wait()
-    bag = tmp_path / "killed"
     assert not (bag / "metadata.yaml").exists()       # no clean close
     with pytest.raises(RecordingError):   # a plain read says the file is cut short
         list(raw_messages(bag / "killed_0.mcap"))

@@ -181,12 +181,12 @@ def test_eight_concurrent_clients_get_their_own_answers(ros_client, client):
     ros_client.create_subscription(JointTrajectory, f"/coop/{last.arm_names[0]}/joint_trajectory", trajs.append, LATCHED)
     key = lambda st: (st.sec, st.nanosec)                            # noqa: E731
     stamp = key(last.trajectories[0].header.stamp)
-    assert wait_until(lambda: any(key(m.header.stamp) == stamp for m in trajs) and got, 10)
+    assert wait_until(lambda: any(key(m.header.stamp) == stamp for m in trajs), 10)
+    assert wait_until(lambda: any(m.plan_id == last.plan_id and m.success for m in got), 10)
     # of this test's plans, the planner's latched trajectory is the last one only (other
     # latched publishers on these topics, from earlier tests, carry other stamps)
     ours = {key(r.trajectories[0].header.stamp) for r in done}
     assert {key(m.header.stamp) for m in trajs} & ours == {stamp}
-    assert any(m.plan_id == last.plan_id and m.success for m in got)
 
 
 def test_same_request_same_seed_bitwise_identical_through_the_node(client):
