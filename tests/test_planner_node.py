@@ -114,8 +114,9 @@ def test_every_preset_end_to_end(pipe, scenario, criterion):
     if config.scenarios[scenario].mode == "dynamic":
         assert d.feasible and d.max_abs_effort_ratio <= 1 + 1e-9
     # the summary agrees with the response
+    assert wait_until(lambda: summaries.find(lambda m: m.plan_id == resp.plan_id), 10)
     s = summaries.find(lambda m: m.plan_id == resp.plan_id)
-    assert s and s[0].success and s[0].transfer_time == resp.transfer_time
+    assert s[0].success and s[0].transfer_time == resp.transfer_time
     assert same_stamp(s[0].header.stamp, stamp)
 
 
