@@ -6,19 +6,17 @@ import threading
 import numpy as np
 from builtin_interfaces.msg import Time
 import pytest
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from coop_dynamics import convert, trajectories
 from coop_dynamics.closed_chain import inverse_dynamics
 from coop_dynamics.model import build_chain
+from coop_dynamics.qos import LATCHED, SUMMARIES as SUMMARY
 from coop_dynamics.system import load_config
 from coop_msgs.msg import ClosedChainDynamics, PlanSummary
 from conftest import REPO, NodeProcess, wait_until
 
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
-SUMMARY = QoSProfile(depth=20, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 @pytest.fixture(scope="module")

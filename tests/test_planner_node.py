@@ -10,20 +10,18 @@ import pytest
 from geometry_msgs.msg import Pose
 from nav_msgs.msg import Path
 from rclpy.action import ActionClient
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from trajectory_msgs.msg import JointTrajectory
 
 from coop_dynamics import convert
 from coop_dynamics.closure import closure_residual
 from coop_dynamics.model import arm_terms, build_chain
+from coop_dynamics.qos import LATCHED, SUMMARIES as SUMMARY
 from coop_dynamics.system import load_config
 from coop_msgs.action import PlanTransfer as PlanTransferAction
 from coop_msgs.msg import ClosedChainDynamics, PlanError, PlanSummary
 from coop_msgs.srv import PlanTransfer
 from conftest import REPO, NodeProcess, wait_until
 
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
-SUMMARY = QoSProfile(depth=20, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 R = PlanTransfer.Request
 
 

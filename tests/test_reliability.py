@@ -11,16 +11,15 @@ import time
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
+from coop_dynamics.qos import LATCHED, SUMMARIES as SUMMARY
 from coop_dynamics.system import load_config
 from coop_msgs.msg import ClosedChainDynamics, PlanError, PlanSummary
 from coop_msgs.srv import PlanTransfer
 from conftest import REPO, NodeProcess, node_env, wait_until
 
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
-SUMMARY = QoSProfile(depth=20, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 CODES = {v for k, v in vars(PlanError).items() if k.isupper() and isinstance(v, int)}
 CONFIG = load_config(REPO / "config")
 FUZZ_EXAMPLES = 1000
@@ -50,7 +49,7 @@ def call(client, req, timeout=60.0):
 
 def check_plan(resp):
     """A successful response: trajectories within their arms' limits."""
-    system = CONFIG.system_of(resp.trajectories and _scenario_of(resp))
+    system = CONFIG.system_of(_scenario_of(resp))
     for arm, traj in zip(resp.arm_names, resp.trajectories):
         spec = system.arm(arm)
         qd = np.array([p.velocities for p in traj.points])
@@ -263,7 +262,7 @@ def test_hostile_trajectories_are_rejected_and_memory_stays_bounded(ros_client, 
     assert wait_until(lambda: len(out) >= 50, 30)
     time.sleep(2.0)
     assert dynamics.proc.poll() is None, dynamics.output()[-2000:]
-    assert all(m.status != ClosedChainDynamics.STATUS_OK or m.feasible in (True, False) for m in out)
+    assert all(m.status != ClosedChainDynamics.STATUS_OK or math.isfinite(m.max_abs_effort_ratio) for m in out)
     rejected = [m for m in out if m.status == ClosedChainDynamics.STATUS_REJECTED]
     assert rejected and all(m.status_message for m in rejected)
     growth = rss_mb(dynamics.proc.pid) - rss0

@@ -264,8 +264,6 @@ def _final_choice(search: Search, candidates: list, compare: int = 1) -> tuple[n
             good.append((knots, _final_timing(search, knots)))
         except PlanningError as e:
             reasons.append(str(e))
-        if i >= compare and good:
-            break
     if good:
         return min(good, key=lambda g: g[1].cost)
     raise PlanningError("INFEASIBLE", f"none of the {len(candidates)} best shapes holds on the final grid; "

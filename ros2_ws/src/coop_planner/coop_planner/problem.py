@@ -195,7 +195,7 @@ class ClosedChainProblem:
         for label, e in (("start", self.start), ("goal", self.goal)):
             c = np.array([e])
             try:
-                Qs = solve_ik(self.chain, self.poses(c), self.branches)
+                solve_ik(self.chain, self.poses(c), self.branches)
             except IKError as err:
                 code = "JOINT_LIMIT" if err.kind == "joint_limit" else "UNREACHABLE"
                 raise PlanningError(code, f"{label} pose {_fmt(e)}: {err}") from None
@@ -213,7 +213,6 @@ class ClosedChainProblem:
                         f"{label} pose {_fmt(e)}: holding the object still needs "
                         f"{abs(s.G[0, j]) * lim[j]:.2f} N.m at joint {self.joint_names[j]} "
                         f"(limit {lim[j]:.2f} N.m, rule {self.rule})")
-            del Qs
 
     def arm_joints(self, Q: np.ndarray) -> list[np.ndarray]:
         """Split stacked joint columns (N, n_total) per arm."""

@@ -157,13 +157,15 @@ class Search:
             out = (None, None)
         else:
             t = self.timing(s)
+            if t.S is not None:
+                s.cache["S"] = t.S            # the closed-form T already integrated them
             if t.feasible and s.elbow is not None and np.abs(s.elbow).max() > math.cos(ELBOW_MARGIN):
                 t = dataclasses.replace(t, feasible=False, reason="an arm comes within "
                                         f"{math.degrees(ELBOW_MARGIN):.0f} degrees of its stretched or folded "
                                         "configuration (the edge of its workspace)")
             if not t.feasible:
                 self.first_reason = self.first_reason or t.reason
-            elif t.feasible:
+            else:
                 self.feasible += 1
                 if self.best is None or t.cost < self.best[0]:
                     self.best = (t.cost, x.copy(), t)
@@ -215,19 +217,26 @@ class Search:
     def _dg_dT(self, s, T: float) -> np.ndarray:
         return (2.0 * self._ab(s)[0] / T ** 3).ravel()
 
+    def _P(self, s):
+        """Normalised joint rates q' / qd_max (the power criterion's weights), else None."""
+        return s.Qp / self.p.qd_max if self.o.criterion == "time_torque_power" else None
+
     def _dens(self, s) -> np.ndarray:
         """Per-sample integrands (N, len(S)) of the criterion's S coefficients."""
         o = self.o
-        P = s.Qp / self.p.qd_max if o.criterion == "time_torque_power" else None
-        return criteria.integrands(o.criterion, s.H, s.G, P, o.mu, o.alpha)[1]
+        return criteria.integrands(o.criterion, s.H, s.G, self._P(s), o.mu, o.alpha)[1]
+
+    def _S(self, s) -> np.ndarray:
+        """The criterion's S coefficients of a shape (cached on it)."""
+        if "S" not in s.cache:
+            o = self.o
+            s.cache["S"] = criteria.coefficients(o.criterion, s.lam, s.H, s.G, self._P(s), o.mu, o.alpha)
+        return s.cache["S"]
 
     def _cost(self, s, T: float) -> float:
-        o = self.o
-        if o.criterion == "min_time":
+        if self.o.criterion == "min_time":
             return T
-        P = s.Qp / self.p.qd_max if o.criterion == "time_torque_power" else None
-        S = criteria.coefficients(o.criterion, s.lam, s.H, s.G, P, o.mu, o.alpha)
-        return criteria.value(o.criterion, S, T)
+        return criteria.value(self.o.criterion, self._S(s), T)
 
     # -- derivatives: every sample depends only on its own (c, c', c'') ---------
     def _perturbations(self, s) -> list:
@@ -290,8 +299,7 @@ class Search:
             return np.concatenate([np.zeros(n), [1.0]])
         D = self._local(s, self._dens)                                    # (3, d, N, nS)
         dS = np.einsum("ockt,k,oki->tic", D, self.w, self.Bi) * self.span   # (nS, K, d)
-        P = s.Qp / self.p.qd_max if self.o.criterion == "time_torque_power" else None
-        S = criteria.coefficients(self.o.criterion, s.lam, s.H, s.G, P, self.o.mu, self.o.alpha)
+        S = self._S(s)
         e = np.array(criteria.EXPONENTS[self.o.criterion], dtype=float)
         return np.concatenate([np.tensordot(T ** e, dS, axes=1).ravel(), [float(np.sum(S * e * T ** (e - 1)))]])
 

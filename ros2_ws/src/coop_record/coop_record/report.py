@@ -64,6 +64,16 @@ def _wrench_xy(ws):
     return np.array([[w.force.x, w.force.y, w.torque.z] for w in ws])
 
 
+def joint_points(am, q) -> np.ndarray:
+    """World x, y of every joint origin and of the tool (the arm drawn as a
+    polyline), from the arm's pinocchio model."""
+    import pinocchio as pin
+    pin.framesForwardKinematics(am.model, am.data, np.asarray(q, dtype=float))
+    pts = [am.data.oMi[j].translation[:2] for j in range(1, am.model.njoints)]
+    pts.append(am.data.oMf[am.tool].translation[:2])
+    return np.array(pts)
+
+
 def plot_plan(plan, system, out: pathlib.Path) -> list[str]:
     """Write the figures of one plan into ``out``; returns the file names."""
     import matplotlib
@@ -87,14 +97,7 @@ def plot_plan(plan, system, out: pathlib.Path) -> list[str]:
     colours = ["tab:blue", "tab:red", "tab:green"]
     for a, (am, (t, Q, _, _)) in enumerate(zip(chain.arms, data)):
         for k in np.linspace(0, len(t) - 1, 6).astype(int):
-            pts = [am.spec.base[:2, 3]]
-            q_acc = 0.0
-            for j, link in enumerate(am.spec.links):
-                q_acc += Q[k, j]
-                base_yaw = np.arctan2(am.spec.base[1, 0], am.spec.base[0, 0])
-                ang = base_yaw + q_acc
-                pts.append(pts[-1] + link.length * np.array([np.cos(ang), np.sin(ang)]))
-            pts = np.array(pts)
+            pts = joint_points(am, Q[k])
             alpha = 0.25 + 0.75 * k / max(len(t) - 1, 1)
             ax.plot(pts[:, 0], pts[:, 1], "-o", color=colours[a % 3], alpha=alpha, ms=3,
                     label=f"{am.spec.name} (t = 0 .. T)" if k == 0 else None)
