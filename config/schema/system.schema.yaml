@@ -1,6 +1,7 @@
 # JSON Schema (draft 2020-12) of a coop system file: config/systems/<name>.yaml.
 # Units: SI (m, kg, kg.m^2, rad, s, N.m). Frames: world W; planar systems live
-# in the world x-y plane with every joint axis along world z.
+# in the world x-y plane with every joint axis along world z; spatial systems
+# (planar: false) take their arms from URDF files.
 # additionalProperties: false everywhere, so a typo in a key is rejected.
 $schema: https://json-schema.org/draft/2020-12/schema
 title: coop system
@@ -15,7 +16,7 @@ properties:
     properties:
       name: {$ref: "#/$defs/name"}
       description: {type: string}
-      planar: {type: boolean, description: "true: arms and object move in the world x-y plane"}
+      planar: {type: boolean, description: "true: arms and object move in the world x-y plane; false: spatial (URDF arms)"}
       gravity:
         description: "gravity vector in the world frame, m/s^2 (SCARA arms: along z, no joint torque)"
         $ref: "#/$defs/vec3"
@@ -23,7 +24,10 @@ properties:
         type: array
         minItems: 2
         maxItems: 2
-        items: {$ref: "#/$defs/planar_arm"}
+        items:
+          if: {type: object, required: [urdf]}
+          then: {$ref: "#/$defs/urdf_arm"}
+          else: {$ref: "#/$defs/planar_arm"}
       object: {$ref: "#/$defs/object"}
       grasps:
         type: array
@@ -44,13 +48,16 @@ $defs:
     items: {type: number}
     minItems: 3
     maxItems: 3
-  planar_pose:
-    description: planar pose, m and rad
+  pose:
+    description: "pose, m and rad: translation (x, y, z), rotation Rz(yaw) Ry(pitch) Rx(roll) (URDF rpy); planar systems use x, y, yaw only"
     type: object
     additionalProperties: false
     properties:
       x: {type: number}
       y: {type: number}
+      z: {type: number}
+      roll: {type: number}
+      pitch: {type: number}
       yaw: {type: number}
   planar_link:
     type: object
@@ -84,10 +91,49 @@ $defs:
     required: [name, base, links, joints]
     properties:
       name: {$ref: "#/$defs/name"}
-      base: {$ref: "#/$defs/planar_pose", description: "base placement in the world"}
+      base: {$ref: "#/$defs/pose", description: "base placement in the world"}
       links: {type: array, minItems: 1, maxItems: 6, items: {$ref: "#/$defs/planar_link"}}
       joints: {type: array, minItems: 1, maxItems: 6, items: {$ref: "#/$defs/joint"}}
-      tool: {$ref: "#/$defs/planar_pose", description: "tool frame relative to the end of the last link"}
+      tool: {$ref: "#/$defs/pose", description: "tool frame relative to the end of the last link"}
+  urdf_arm:
+    type: object
+    additionalProperties: false
+    required: [name, urdf, tip]
+    properties:
+      name: {$ref: "#/$defs/name"}
+      urdf:
+        description: "the URDF: {package, file} found under an installed package's share/ (example-robot-data: file robots/...), or {file} relative to the config directory"
+        type: object
+        additionalProperties: false
+        required: [file]
+        properties:
+          package: {type: string}
+          file: {type: string}
+      tip: {type: string, description: "URDF link at the end of the arm; the chain runs from the URDF root to it, other joints are locked at 0"}
+      prefix: {type: string, description: "prepended to the URDF's joint names (two copies of one robot need distinct names)"}
+      base: {$ref: "#/$defs/pose", description: "placement of the URDF's root link in the world"}
+      tool: {$ref: "#/$defs/pose", description: "tool frame relative to the tip link"}
+      acceleration: {$ref: "#/$defs/positive", description: "max |acceleration| of every joint, rad/s^2 (URDF has none; default: none)"}
+      limits:
+        description: "per-joint overrides of the URDF's limits, by URDF joint name"
+        type: object
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          properties:
+            lower: {type: number}
+            upper: {type: number}
+            velocity: {$ref: "#/$defs/positive"}
+            acceleration: {oneOf: [{type: "null"}, {$ref: "#/$defs/positive"}]}
+            effort: {$ref: "#/$defs/positive"}
+      posture:
+        description: "reference joints, rad: where the numeric IK starts (it picks the branch) and the value of held joints"
+        type: array
+        items: {type: number}
+      hold:
+        description: "joints (system names) held at the posture: the stated redundancy resolution of an arm with more joints than its grasp fixes"
+        type: array
+        items: {type: string}
   object:
     type: object
     additionalProperties: false
@@ -123,14 +169,17 @@ $defs:
     properties:
       arm: {$ref: "#/$defs/name"}
       type: {enum: [rigid, point], description: "rigid: force and moment; point: force only"}
-      pose: {$ref: "#/$defs/planar_pose", description: "tool frame of the arm in the object frame"}
+      pose: {$ref: "#/$defs/pose", description: "tool frame of the arm in the object frame"}
   endpoint:
-    description: "an object pose: {x, y, yaw}, or {arm, q[, yaw]}: the pose that puts that arm's tool at its grasp with joints q"
+    description: "an object pose: {x, y, z, roll, pitch, yaw} (planar: {x, y, yaw}), or {arm, q[, yaw]}: the pose that puts that arm's tool at its grasp with joints q"
     type: object
     additionalProperties: false
     properties:
       x: {type: number}
       y: {type: number}
+      z: {type: number}
+      roll: {type: number}
+      pitch: {type: number}
       yaw: {type: number}
       arm: {$ref: "#/$defs/name"}
       q: {type: array, items: {type: number}, minItems: 1}

@@ -18,7 +18,8 @@ from .model import ArmModel, Chain
 
 class IKError(ValueError):
     """An object pose that an arm cannot reach or hold within its joint limits.
-    ``arm``, ``sample`` (index, or None) and ``kind`` ('unreachable' or 'joint_limit')."""
+    ``arm``, ``sample`` (index, or None) and ``kind`` ('unreachable',
+    'joint_limit' or 'branch')."""
 
     def __init__(self, arm: str, sample, kind: str, reason: str):
         where = f"arm {arm}" + (f", sample {sample}" if sample is not None else "")
@@ -111,11 +112,20 @@ def tool_targets(chain: Chain, X: np.ndarray) -> list[np.ndarray]:
     return [X @ T for T in chain.grasp_offsets]
 
 
-def solve_ik(chain: Chain, X: np.ndarray, branches: list[int]) -> list[np.ndarray]:
-    """Both arms' joints (list of (N, n_a)) holding the object at poses X."""
+def solve_ik(chain: Chain, X: np.ndarray, branches: list[int], warm: list | None = None) -> list[np.ndarray]:
+    """Both arms' joints (list of (N, n_a)) holding the object at poses X:
+    closed forms for planar arms (one elbow branch each), numeric IK from
+    the arm's posture and continuous along X for URDF arms (``ik_numeric``;
+    ``warm``: per arm (N, n) nearby solutions to start each sample from)."""
     targets = tool_targets(chain, X)
-    return [ik_arm(am, g.type, T, b)
-            for am, g, T, b in zip(chain.arms, chain.system.grasps, targets, branches)]
+    out = []
+    for a, (am, g, T, b) in enumerate(zip(chain.arms, chain.system.grasps, targets, branches)):
+        if am.spec.spatial:
+            out.append(ik_numeric(am, g.type, T, np.array(am.spec.posture), planar=False,
+                                  warm=None if warm is None else warm[a]))
+        else:
+            out.append(ik_arm(am, g.type, T, b))
+    return out
 
 
 def object_pose(chain: Chain, arm: int, T_W_E: np.ndarray, yaw: float | None = None) -> np.ndarray:
@@ -168,23 +178,21 @@ def endpoint_pose(chain: Chain, endpoint) -> np.ndarray:
     """Object pose (4x4) of a scenario endpoint (``system.Endpoint``)."""
     from .model import tool_pose
     if endpoint.pose is not None:
-        x, y, yaw = endpoint.pose
-        c, s = math.cos(yaw), math.sin(yaw)
-        X = np.eye(4)
-        X[:2, :2] = [[c, -s], [s, c]]
-        X[0, 3], X[1, 3] = x, y
-        return X
+        return np.array(endpoint.pose)
     a = chain.system.arm_names.index(endpoint.arm)
     return object_pose(chain, a, tool_pose(chain.arms[a], np.array(endpoint.q)), endpoint.yaw)
 
 
 def scenario_branches(chain: Chain, scenario) -> list[int]:
     """Elbow branch of each arm: the scenario's ``branches``, else the branch
-    of the start joints where the start is given by joints, else +1."""
+    of the start joints where the start is given by joints, else +1 (0 for
+    URDF arms, whose branch is the one their posture leads to)."""
     out = []
     for am in chain.arms:
         name = am.spec.name
-        if name in scenario.branches:
+        if am.spec.spatial:
+            out.append(0)                # URDF arms: the posture picks the branch
+        elif name in scenario.branches:
             out.append(int(scenario.branches[name]))
         elif scenario.start.arm == name:
             out.append(branch_of(am, np.array(scenario.start.q)))
@@ -194,22 +202,41 @@ def scenario_branches(chain: Chain, scenario) -> list[int]:
 
 
 def ik_numeric(am: ArmModel, grasp_type: str, T_W_E: np.ndarray, q0: np.ndarray, planar: bool = True,
-               tol: float = 1e-12, max_iter: int = 200) -> np.ndarray:
+               tol: float = 1e-12, max_iter: int = 100, warm: np.ndarray | None = None,
+               max_step: float = 0.5) -> np.ndarray:
     """Joint angles (N, n) putting the tool at T_W_E (N, 4, 4) for any arm, by
-    damped least squares on pinocchio's kinematics. Each sample starts from the
-    previous solution (from q0 for the first), so the solution follows one
-    branch continuously; for a redundant arm each step is the minimum-norm
-    one (closest to the previous sample). A rigid grasp matches the full pose
+    damped least squares on pinocchio's kinematics. Along a path each sample
+    starts from the previous solutions (linear extrapolation; q0 for the
+    first), so the solution follows one branch continuously; with ``warm``
+    (N, n) each sample starts from its own nearby solution instead (a
+    slightly moved path). Held joints (``Arm.hold``) stay at q0's values: the
+    arm's stated redundancy resolution. Steps are projected onto the joint
+    ranges, so a solution inside them is found where one exists near the
+    start. A rigid grasp matches the full pose
     (pinocchio log6, LOCAL frame), a point grasp the tool point's position.
-    Raises IKError('unreachable') when a sample does not converge."""
+    Raises IKError 'unreachable' when a sample does not converge, 'branch'
+    when consecutive samples' joints jump by more than ``max_step`` rad (the
+    path needs a branch switch or crosses a singularity)."""
     import pinocchio as pin
     from .model import ROWS
     m, d, fid = am.model, am.data, am.tool
     rows = ROWS[(planar, grasp_type)]
+    free = np.flatnonzero(~am.spec.held) if am.spec.hold else np.arange(am.n)
     T_W_E = np.asarray(T_W_E, dtype=float).reshape(-1, 4, 4)
-    Q = np.empty((len(T_W_E), am.n))
-    q = np.array(q0, dtype=float)
+    N = len(T_W_E)
+    Q = np.empty((N, am.n))
+    q0 = np.array(q0, dtype=float)
+    eye = np.eye(len(rows))
+    lo, hi = am.spec.limits("lower"), am.spec.limits("upper")
     for k, T in enumerate(T_W_E):
+        if warm is not None:
+            q = np.array(warm[k], dtype=float)
+        elif k == 0:
+            q = q0.copy()
+        elif k == 1:
+            q = Q[0].copy()
+        else:
+            q = 2.0 * Q[k - 1] - Q[k - 2]
         target = pin.SE3(T[:3, :3], T[:3, 3])
         err = np.inf
         for _ in range(max_iter):
@@ -217,18 +244,25 @@ def ik_numeric(am: ArmModel, grasp_type: str, T_W_E: np.ndarray, q0: np.ndarray,
             M = d.oMf[fid]
             if grasp_type == "rigid":
                 e = pin.log6(M.actInv(target)).vector[rows]
-                J = pin.computeFrameJacobian(m, d, q, fid, pin.ReferenceFrame.LOCAL)[rows]
+                J = pin.computeFrameJacobian(m, d, q, fid, pin.ReferenceFrame.LOCAL)[rows][:, free]
             else:
                 e = (target.translation - M.translation)[rows]
-                J = pin.computeFrameJacobian(m, d, q, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[rows]
+                J = pin.computeFrameJacobian(m, d, q, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[rows][:, free]
             err = float(np.linalg.norm(e))
             if err < tol:
                 break
-            lam2 = 1e-10 + min(err, 1.0) * 1e-4
-            q = q + J.T @ np.linalg.solve(J @ J.T + lam2 * np.eye(len(rows)), e)
+            lam2 = 1e-12 + min(err, 1.0) * 1e-4
+            q[free] += J.T @ np.linalg.solve(J @ J.T + lam2 * eye, e)
+            np.clip(q, lo, hi, out=q)                # projected steps: stay within the ranges
         if err >= tol:
             raise IKError(am.spec.name, k, "unreachable",
                           f"numeric IK did not converge (residual {err:.3g} after {max_iter} iterations): "
                           "the pose is out of reach or needs a branch switch")
+        if warm is None and k > 0 and np.abs(q - Q[k - 1]).max() > max_step:
+            j = int(np.argmax(np.abs(q - Q[k - 1])))
+            raise IKError(am.spec.name, k, "branch",
+                          f"joint {am.spec.joints[j].name} jumps {abs(q[j] - Q[k - 1, j]):.3f} rad between "
+                          f"samples {k - 1} and {k}: the path needs a branch switch (or crosses a "
+                          "singularity) that the arm cannot make continuously")
         Q[k] = q
     return _fit_range(am, Q)

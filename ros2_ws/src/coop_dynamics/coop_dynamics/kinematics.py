@@ -90,16 +90,20 @@ def tool_motion(chain: Chain, X: np.ndarray, V: np.ndarray, A: np.ndarray):
 
 def joint_rates(chain: Chain, Qs: list[np.ndarray], X: np.ndarray, V: np.ndarray, A: np.ndarray):
     """Joint velocities and accelerations of every arm (lists of (N, n_a))
-    that realise the object motion (X, V, A) with joints Qs. Also returns the
-    ArmTerms (pose, J, drift) at those rates. Raises SingularError."""
+    that realise the object motion (X, V, A) with joints Qs (held joints at
+    rest: each arm's free joints match its grasp's rows one to one). Also
+    returns the ArmTerms (pose, J, drift) at those rates. Raises SingularError."""
     Qd, Qdd, terms = [], [], []
     for am, rows, Q, (VE, AE) in zip(chain.arms, chain.grasp_rows, Qs, tool_motion(chain, X, V, A)):
         t0 = arm_terms(am, Q, dynamics=False)
-        Jr = t0.J[:, rows, :]
+        free = np.flatnonzero(~am.spec.held)           # held joints do not move
+        Jr = t0.J[:, rows][:, :, free]
         check_rank(am.spec.name, Jr)
-        qd = np.linalg.solve(Jr, VE[:, rows, None])[..., 0]
+        qd = np.zeros(Q.shape)
+        qd[:, free] = np.linalg.solve(Jr, VE[:, rows, None])[..., 0]
         drift = arm_drift(am, np.ascontiguousarray(Q, dtype=float), qd)
-        qdd = np.linalg.solve(Jr, (AE - drift)[:, rows, None])[..., 0]
+        qdd = np.zeros(Q.shape)
+        qdd[:, free] = np.linalg.solve(Jr, (AE - drift)[:, rows, None])[..., 0]
         Qd.append(qd)
         Qdd.append(qdd)
         terms.append(ArmTerms(t0.pose, t0.J, drift, None, None))

@@ -39,8 +39,10 @@ def _se3(T: np.ndarray) -> pin.SE3:
 
 
 def build_arm_model(arm: Arm, gravity: np.ndarray) -> ArmModel:
-    """Build the pinocchio model of a planar arm with its base placement,
-    limits and tool frame; gravity is the world-frame vector (m/s^2)."""
+    """Build the pinocchio model of an arm (planar, or from its URDF) with its
+    base placement, limits and tool frame; gravity is the world-frame vector (m/s^2)."""
+    if arm.urdf is not None:
+        return _urdf_arm_model(arm, gravity)
     model = pin.Model()
     model.name = arm.name
     model.gravity = pin.Motion(np.asarray(gravity, dtype=float), np.zeros(3))
@@ -56,6 +58,39 @@ def build_arm_model(arm: Arm, gravity: np.ndarray) -> ArmModel:
         parent = jid
         placement = pin.SE3(np.eye(3), np.array([link.length, 0.0, 0.0]))
     tool = model.addFrame(pin.Frame(f"{arm.name}_tool", parent, 0, placement * _se3(arm.tool),
+                                    pin.FrameType.OP_FRAME))
+    model.lowerPositionLimit = arm.limits("lower")
+    model.upperPositionLimit = arm.limits("upper")
+    model.velocityLimit = arm.limits("velocity")
+    model.effortLimit = arm.limits("effort")
+    return ArmModel(arm, model, model.createData(), tool)
+
+
+def _urdf_arm_model(arm: Arm, gravity: np.ndarray) -> ArmModel:
+    """The URDF's chain from its root link to ``arm.urdf.tip``: pinocchio reads
+    the file (inertias included), every joint off the chain is locked at 0
+    (its bodies merge into their parents), the root is placed at ``arm.base``
+    and the joints are renamed with the arm's prefix."""
+    full = pin.buildModelFromUrdf(arm.urdf.path)
+    keep = [full.getJointId(n) for n in arm.urdf.joints]
+    lock = [j for j in range(1, full.njoints) if j not in keep]
+    model = pin.buildReducedModel(full, lock, pin.neutral(full)) if lock else full
+    base = _se3(arm.base)
+    for j in range(1, model.njoints):
+        if model.parents[j] == 0:
+            model.jointPlacements[j] = base * model.jointPlacements[j]
+    for f in model.frames:
+        if f.parentJoint == 0 and f.name != "universe":
+            f.placement = base * f.placement
+    for j in range(1, model.njoints):
+        model.names[j] = arm.urdf.prefix + model.names[j]
+    if list(model.names)[1:] != arm.joint_names or model.nq != model.nv:
+        raise ValueError(f"arm {arm.name}: the URDF model's joints {list(model.names)[1:]} do not match "
+                         f"the configured chain {arm.joint_names}")
+    model.name = arm.name
+    model.gravity = pin.Motion(np.asarray(gravity, dtype=float), np.zeros(3))
+    tip = model.frames[model.getFrameId(arm.urdf.tip)]
+    tool = model.addFrame(pin.Frame(f"{arm.name}_tool", tip.parentJoint, 0, tip.placement * _se3(arm.tool),
                                     pin.FrameType.OP_FRAME))
     model.lowerPositionLimit = arm.limits("lower")
     model.upperPositionLimit = arm.limits("upper")

@@ -26,6 +26,7 @@ import yaml
 CRITERIA = ("min_time", "time_torque", "time_torque_power")
 MODES = ("dynamic", "kinematic")
 GRASP_CONSTRAINTS_PLANAR = {"rigid": 3, "point": 2}
+GRASP_CONSTRAINTS_SPATIAL = {"rigid": 6, "point": 3}
 
 
 class ConfigError(ValueError):
@@ -55,14 +56,43 @@ class Link:
 
 
 @dataclasses.dataclass(frozen=True)
+class UrdfChain:
+    """An arm taken from a URDF: the file, the tip link (the chain runs from
+    the URDF's root link to it; every joint off that chain is locked at 0),
+    the URDF names of the chain's joints (root to tip) and the prefix that
+    makes them the system's joint names."""
+    path: str
+    tip: str
+    joints: tuple[str, ...]
+    prefix: str
+
+
+@dataclasses.dataclass(frozen=True)
 class Arm:
     """A serial arm. ``base``: T_W_B (4x4). ``tool``: the tool frame relative
-    to the end of the last link (4x4)."""
+    to the end of the last link (planar) or to the URDF tip link (4x4).
+    Planar arms have ``links``; URDF arms have ``urdf`` (inertias come from
+    the file), a ``posture`` (rad: the IK's starting point, which picks the
+    branch) and the joints ``hold`` keeps at that posture (how a redundant
+    arm's extra freedom is resolved)."""
     name: str
     base: np.ndarray
     links: tuple[Link, ...]
     joints: tuple[Joint, ...]
     tool: np.ndarray
+    urdf: UrdfChain | None = None
+    posture: tuple[float, ...] | None = None
+    hold: tuple[str, ...] = ()
+
+    @property
+    def spatial(self) -> bool:
+        """True for an arm built from a URDF (any joint axes), False for a planar chain."""
+        return self.urdf is not None
+
+    @property
+    def held(self) -> np.ndarray:
+        """Boolean mask (n,) of the joints held at the posture (redundancy resolution)."""
+        return np.array([j.name in self.hold for j in self.joints], dtype=bool)
 
     @property
     def n(self) -> int:
@@ -98,10 +128,10 @@ class Grasp:
 
 @dataclasses.dataclass(frozen=True)
 class Endpoint:
-    """A scenario's start or goal, as written: an object pose (x, y, yaw) or
-    an arm's joint vector whose tool pose fixes the object (with yaw when that
+    """A scenario's start or goal: an object pose (4x4, from x, y, z, roll,
+    pitch, yaw as written) or an arm's joint vector whose tool pose fixes the object (with yaw when that
     arm's grasp is a point grasp and the object's rotation is controlled)."""
-    pose: tuple[float, float, float] | None = None
+    pose: np.ndarray | None = None
     arm: str | None = None
     q: tuple[float, ...] | None = None
     yaw: float | None = None
@@ -178,6 +208,23 @@ class Config:
         return self.systems[self.scenarios[scenario].system]
 
 
+POSE_KEYS = ("x", "y", "z", "roll", "pitch", "yaw")
+
+
+def pose_matrix(x: float = 0.0, y: float = 0.0, z: float = 0.0,
+                roll: float = 0.0, pitch: float = 0.0, yaw: float = 0.0) -> np.ndarray:
+    """4x4 pose: translation (x, y, z) m, rotation Rz(yaw) Ry(pitch) Rx(roll)
+    (rad, fixed axes: URDF's rpy convention)."""
+    cr, sr, cp, sp, cy, sy = (math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch),
+                              math.cos(yaw), math.sin(yaw))
+    T = np.eye(4)
+    T[:3, :3] = [[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                 [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                 [-sp, cp * sr, cp * cr]]
+    T[:3, 3] = x, y, z
+    return T
+
+
 def planar_pose(x: float = 0.0, y: float = 0.0, yaw: float = 0.0) -> np.ndarray:
     """4x4 pose of a planar frame: translation (x, y, 0) m, rotation yaw (rad) about z."""
     c, s = math.cos(yaw), math.sin(yaw)
@@ -251,7 +298,7 @@ def load_system_file(path: str | os.PathLike, config_dir: pathlib.Path | None = 
         # the deepest error is the most specific one
         err = max(errors, key=lambda e: len(e.path))
         _fail(source, _key(err.absolute_path), _schema_message(err))
-    system = _build_system(doc["system"], source)
+    system = _build_system(doc["system"], source, config_dir)
     scenarios = [_build_scenario(s, i, system, source) for i, s in enumerate(doc["scenarios"])]
     return system, scenarios
 
@@ -277,13 +324,23 @@ def load_config(config_dir: str | os.PathLike | None = None) -> Config:
     return Config(systems, scenarios)
 
 
-def _pose(d: dict | None) -> np.ndarray:
+def _pose(d: dict | None, planar: bool = True, source: str = "", key: str = "") -> np.ndarray:
     d = d or {}
-    return planar_pose(d.get("x", 0.0), d.get("y", 0.0), d.get("yaw", 0.0))
+    if planar and any(d.get(k, 0.0) != 0.0 for k in ("z", "roll", "pitch")):
+        _fail(source, key, "a planar system's poses are {x, y, yaw}: z, roll and pitch must be 0 "
+              "(or make the system spatial: planar: false)")
+    return pose_matrix(*(float(d.get(k, 0.0)) for k in POSE_KEYS))
 
 
-def _build_arm(d: dict, i: int, source: str) -> Arm:
+def _build_arm(d: dict, i: int, source: str, planar: bool = True,
+               config_dir: pathlib.Path | None = None) -> Arm:
     key = f"system.arms[{i}]"
+    if "urdf" in d:
+        if planar:
+            _fail(source, f"{key}.urdf", "URDF arms need a spatial system (planar: false)")
+        return _build_urdf_arm(d, key, source, config_dir)
+    if not planar:
+        _fail(source, key, "a spatial system's arms come from URDF (urdf: {package, file}, tip: <link>)")
     if len(d["links"]) != len(d["joints"]):
         _fail(source, key, f"{len(d['links'])} links but {len(d['joints'])} joints: a planar arm needs one joint per link")
     joints = []
@@ -298,7 +355,103 @@ def _build_arm(d: dict, i: int, source: str) -> Arm:
         com = l["com"]
         com = (float(com), 0.0) if isinstance(com, (int, float)) else (float(com[0]), float(com[1]))
         links.append(Link(float(l["length"]), com, float(l["mass"]), float(l["izz"])))
-    return Arm(d["name"], _pose(d["base"]), tuple(links), tuple(joints), _pose(d.get("tool")))
+    return Arm(d["name"], _pose(d["base"], True, source, f"{key}.base"), tuple(links), tuple(joints),
+               _pose(d.get("tool"), True, source, f"{key}.tool"))
+
+
+def share_dirs() -> list[pathlib.Path]:
+    """Where ``urdf: {package: P, file: F}`` looks for ``<dir>/P/F``: the
+    cmeel prefix of the Python environment (example-robot-data installs
+    there), the environment's share/, and every $AMENT_PREFIX_PATH share/."""
+    import sysconfig
+    import sys
+    out = [pathlib.Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix" / "share",
+           pathlib.Path(sys.prefix) / "share"]
+    out += [pathlib.Path(p) / "share" for p in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if p]
+    return out
+
+
+def _urdf_file(spec: dict, key: str, source: str, config_dir: pathlib.Path | None) -> pathlib.Path:
+    if "package" in spec:
+        tried = [d / spec["package"] / spec["file"] for d in share_dirs()]
+    else:
+        base = pathlib.Path(config_dir) if config_dir else pathlib.Path(source).parent
+        tried = [pathlib.Path(spec["file"]) if os.path.isabs(spec["file"]) else base / spec["file"]]
+    for t in tried:
+        if t.is_file():
+            return t
+    hint = (f" (is the {spec['package']!r} package installed? pip install -r requirements-libs.txt)"
+            if "package" in spec else "")
+    _fail(source, key, f"URDF file {spec['file']!r} not found{hint}; looked in: "
+          f"{', '.join(str(t) for t in tried)}")
+
+
+def _urdf_joints(path: pathlib.Path, tip: str, key: str, source: str):
+    """The movable joints (XML elements) from the URDF's root link to ``tip``."""
+    import xml.etree.ElementTree as ET
+    try:
+        robot = ET.parse(path).getroot()
+    except ET.ParseError as e:
+        _fail(source, key, f"{path}: not valid URDF XML: {e}")
+    by_child = {j.find("child").get("link"): j for j in robot.findall("joint")}
+    links = {l.get("name") for l in robot.findall("link")}
+    if tip not in links:
+        _fail(source, f"{key}.tip", f"link {tip!r} is not in {path.name}; links include "
+              f"{', '.join(sorted(links)[:12])}...")
+    chain, link = [], tip
+    while link in by_child:
+        j = by_child[link]
+        if j.get("type") != "fixed":
+            if j.get("type") != "revolute":
+                _fail(source, f"{key}.tip", f"joint {j.get('name')!r} on the chain to {tip!r} is "
+                      f"{j.get('type')}: only revolute joints (with limits) are supported")
+            chain.append(j)
+        link = j.find("parent").get("link")
+    return chain[::-1]
+
+
+def _build_urdf_arm(d: dict, key: str, source: str, config_dir) -> Arm:
+    path = _urdf_file(d["urdf"], f"{key}.urdf", source, config_dir)
+    elements = _urdf_joints(path, d["tip"], key, source)
+    if not elements:
+        _fail(source, f"{key}.tip", f"no movable joint between the root of {path.name} and {d['tip']!r}")
+    prefix = d.get("prefix", "")
+    urdf_names = [j.get("name") for j in elements]
+    overrides = dict(d.get("limits", {}))
+    unknown = sorted(set(overrides) - set(urdf_names))
+    if unknown:
+        _fail(source, f"{key}.limits", f"unknown joint(s) {unknown}; the chain's joints are {urdf_names}")
+    joints = []
+    for j, name in zip(elements, urdf_names):
+        lim = j.find("limit")
+        got = {k: float(lim.get(k)) for k in ("lower", "upper", "velocity", "effort")
+               if lim is not None and lim.get(k) is not None}
+        acc = d.get("acceleration")
+        got["acceleration"] = math.inf if acc is None else float(acc)
+        got.update({k: (math.inf if v is None else float(v)) for k, v in overrides.get(name, {}).items()})
+        missing = [k for k in ("lower", "upper", "velocity", "effort") if k not in got]
+        if missing:
+            _fail(source, f"{key}.limits.{name}", f"the URDF gives no {', '.join(missing)} for {name}: set it here")
+        if not got["lower"] < got["upper"]:
+            _fail(source, f"{key}.limits.{name}", f"lower {got['lower']} must be below upper {got['upper']}")
+        joints.append(Joint(prefix + name, got["lower"], got["upper"], got["velocity"],
+                            got["acceleration"], got["effort"]))
+    names = [j.name for j in joints]
+    posture = d.get("posture")
+    if posture is None:
+        posture = [min(max(0.0, j.lower), j.upper) for j in joints]
+    if len(posture) != len(joints):
+        _fail(source, f"{key}.posture", f"{len(posture)} values for the chain's {len(joints)} joints {names}")
+    for j, v in zip(joints, posture):
+        if not j.lower <= v <= j.upper:
+            _fail(source, f"{key}.posture", f"{j.name} = {v} is outside its range [{j.lower}, {j.upper}]")
+    hold = tuple(d.get("hold", ()))
+    bad = [h for h in hold if h not in names]
+    if bad:
+        _fail(source, f"{key}.hold", f"unknown joint(s) {bad}; the arm's joints are {names}")
+    return Arm(d["name"], _pose(d.get("base"), False), (), tuple(joints), _pose(d.get("tool"), False),
+               UrdfChain(str(path), d["tip"], tuple(urdf_names), prefix),
+               tuple(float(v) for v in posture), hold)
 
 
 def _object_inertia(d: dict, source: str) -> np.ndarray:
@@ -323,10 +476,9 @@ def _object_inertia(d: dict, source: str) -> np.ndarray:
     return 0.4 * m * r * r * np.eye(3)
 
 
-def _build_system(d: dict, source: str) -> System:
-    if not d["planar"]:
-        _fail(source, "system.planar", "spatial systems are not supported yet (planar: true is accepted)")
-    arms = tuple(_build_arm(a, i, source) for i, a in enumerate(d["arms"]))
+def _build_system(d: dict, source: str, config_dir=None) -> System:
+    planar = bool(d["planar"])
+    arms = tuple(_build_arm(a, i, source, planar, config_dir) for i, a in enumerate(d["arms"]))
     names = [a.name for a in arms]
     if len(set(names)) != len(names):
         _fail(source, "system.arms", f"arm names must be unique, got {names}")
@@ -339,19 +491,29 @@ def _build_system(d: dict, source: str) -> System:
         if g["arm"] not in names:
             _fail(source, f"system.grasps[{i}].arm", f"unknown arm {g['arm']!r}; arms are {names}")
         arm = arms[names.index(g["arm"])]
-        need = GRASP_CONSTRAINTS_PLANAR[g["type"]]
-        if arm.n < need:
-            _fail(source, f"system.grasps[{i}].type",
-                  f"a {g['type']} grasp fixes {need} coordinates in the plane but arm {arm.name!r} has only "
-                  f"{arm.n} joints: it cannot realise it (use type: point, or an arm with >= {need} joints)")
-        grasps.append(Grasp(g["arm"], g["type"], _pose(g["pose"])))
+        if planar:
+            need = GRASP_CONSTRAINTS_PLANAR[g["type"]]
+            if arm.n < need:
+                _fail(source, f"system.grasps[{i}].type",
+                      f"a {g['type']} grasp fixes {need} coordinates in the plane but arm {arm.name!r} has only "
+                      f"{arm.n} joints: it cannot realise it (use type: point, or an arm with >= {need} joints)")
+        else:
+            need = GRASP_CONSTRAINTS_SPATIAL[g["type"]]
+            free = arm.n - len(arm.hold)
+            if free != need:
+                fix = (f"hold {free - need} of them at the posture (hold: [...]) to say how the extra "
+                       "freedom is used" if free > need else "hold fewer joints, or use a point grasp")
+                _fail(source, f"system.grasps[{i}].type",
+                      f"a {g['type']} grasp fixes {need} coordinates but arm {arm.name!r} moves {free} joints "
+                      f"({arm.n} minus {len(arm.hold)} held): {fix}")
+        grasps.append(Grasp(g["arm"], g["type"], _pose(g["pose"], planar, source, f"system.grasps[{i}].pose")))
     held = [g.arm for g in grasps]
     if sorted(held) != sorted(names):
         _fail(source, "system.grasps", f"each arm needs exactly one grasp; grasps name {held}, arms are {names}")
     grasps.sort(key=lambda g: names.index(g.arm))
     g = d["gravity"]
     obj = d["object"]
-    system = System(d["name"], d.get("description", ""), True, np.array(g, dtype=float), arms,
+    system = System(d["name"], d.get("description", ""), planar, np.array(g, dtype=float), arms,
                     RigidObject(obj["name"], float(obj["mass"]), _object_inertia(obj, source)),
                     tuple(grasps), source)
     if system.planar and abs(g[0]) + abs(g[1]) > 0 and abs(g[2]) > 0:
@@ -360,23 +522,23 @@ def _build_system(d: dict, source: str) -> System:
 
 
 def _endpoint(d: dict, key: str, system: System, source: str) -> Endpoint:
-    has_pose = any(k in d for k in ("x", "y"))
+    has_pose = any(k in d for k in POSE_KEYS if k != "yaw")
     if "arm" in d or "q" in d:
         if has_pose or "arm" not in d or "q" not in d:
-            _fail(source, key, "give either {x, y, yaw} or {arm, q[, yaw]}")
+            _fail(source, key, "give either an object pose {x, y, z, roll, pitch, yaw} or {arm, q[, yaw]}")
         if d["arm"] not in system.arm_names:
             _fail(source, f"{key}.arm", f"unknown arm {d['arm']!r}; arms are {system.arm_names}")
         arm = system.arm(d["arm"])
         if len(d["q"]) != arm.n:
             _fail(source, f"{key}.q", f"arm {arm.name!r} has {arm.n} joints, got {len(d['q'])} values")
         needs_yaw = system.grasp(arm.name).type == "point" and system.object_rotates
-        if needs_yaw and "yaw" not in d:
+        if needs_yaw and (not system.planar or "yaw" not in d):
             _fail(source, key, f"arm {arm.name!r} holds the object at a point, so its joints do not fix the "
-                  "object's orientation: add yaw")
+                  "object's orientation: " + ("add yaw" if system.planar else "give the object pose instead"))
         return Endpoint(arm=arm.name, q=tuple(map(float, d["q"])), yaw=d.get("yaw"))
     if not has_pose:
-        _fail(source, key, "give either {x, y, yaw} or {arm, q[, yaw]}")
-    return Endpoint(pose=(float(d.get("x", 0.0)), float(d.get("y", 0.0)), float(d.get("yaw", 0.0))))
+        _fail(source, key, "give either an object pose {x, y, z, roll, pitch, yaw} or {arm, q[, yaw]}")
+    return Endpoint(pose=_pose(d, system.planar, source, key))
 
 
 def _build_scenario(d: dict, i: int, system: System, source: str) -> Scenario:

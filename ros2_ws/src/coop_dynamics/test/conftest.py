@@ -29,7 +29,8 @@ def smooth_trajectory(chain, scenario, reach=None, **kw):
 
 
 # one representative scenario per preset system
-PRESET_SCENARIOS = ["seed_example1", "seed_example2", "seed_example3", "demo"]
+PRESET_SCENARIOS = ["seed_example1", "seed_example2", "seed_example3", "demo",
+                    "ur5_box_lift_turn", "baxter_box_transfer"]
 
 
 @pytest.fixture(params=PRESET_SCENARIOS)
