@@ -6,6 +6,7 @@ import math
 import threading
 
 import numpy as np
+import pinocchio as pin
 import pytest
 from geometry_msgs.msg import Pose
 from nav_msgs.msg import Path
@@ -76,6 +77,9 @@ def same_stamp(a, b):
 CASES = [(s, c) for s in ("demo", "seed_example1", "seed_example2", "seed_example3")
          for c in (0, R.CRITERION_TIME_TORQUE, R.CRITERION_TIME_TORQUE_POWER)]
 CASES += [("vertical_3r_time_torque", 0), ("seed_example1_dynamic", 0)]
+# the spatial presets (URDF arms): their defaults, and the power criterion on the UR5 pair
+CASES += [("ur5_box_lift_turn", 0), ("ur5_box_lift_turn", R.CRITERION_TIME_TORQUE_POWER),
+          ("baxter_box_transfer", 0)]
 
 
 @pytest.mark.parametrize("scenario,criterion", CASES)
@@ -101,8 +105,18 @@ def test_every_preset_end_to_end(pipe, scenario, criterion):
         arrays.append((t, Q, Qd, Qdd))
     pos, rot = closure_residual(chain, [arm_terms(am, a[1], dynamics=False).pose for am, a in zip(chain.arms, arrays)])
     assert pos.max() < 1e-9 and rot.max() < 1e-9
-    # the path is the tool-implied object pose at the same instants
+    # the path is the object's pose at the same instants: a rigid grasp's tool says so
     assert len(resp.object_path.poses) == len(arrays[0][0])
+    ref = chain.ref
+    T_ref = arm_terms(chain.arms[ref], arrays[ref][1], dynamics=False).pose
+    X = T_ref @ np.linalg.inv(chain.grasp_offsets[ref])
+    for k in (0, len(X) // 2, len(X) - 1) if system.grasps[ref].type == "rigid" else ():
+        p = resp.object_path.poses[k].pose
+        np.testing.assert_allclose([p.position.x, p.position.y, p.position.z], X[k, :3, 3], atol=1e-9)
+        if system.object_rotates:
+            q = p.orientation
+            R_msg = pin.Quaternion(q.w, q.x, q.y, q.z).toRotationMatrix()
+            np.testing.assert_allclose(R_msg, X[k, :3, :3], atol=1e-9)
     # the dynamics node's answer for this plan id
     assert wait_until(lambda: dyn.find(lambda m: m.plan_id == resp.plan_id), 30), "no dynamics for the plan"
     d = dyn.find(lambda m: m.plan_id == resp.plan_id)[0]
@@ -169,6 +183,9 @@ BAD = [
     (R(sample_period=5.0), PlanError.BAD_SAMPLE_PERIOD),
     (R(sample_period=1e-6), PlanError.BAD_SAMPLE_PERIOD),
     (R(sample_period=0.9), PlanError.SAMPLE_PERIOD_TOO_LONG),
+    # a spatial system: any orientation is fine, but out of reach is out of reach
+    (R(scenario="ur5_box_lift_turn", use_custom_poses=True, start=_pose(0.0, -0.05, z=0.35),
+       goal=_pose(0.0, 0.0, z=1.6)), PlanError.UNREACHABLE),
 ]
 
 

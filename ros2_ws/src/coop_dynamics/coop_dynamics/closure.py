@@ -112,19 +112,47 @@ def tool_targets(chain: Chain, X: np.ndarray) -> list[np.ndarray]:
     return [X @ T for T in chain.grasp_offsets]
 
 
-def solve_ik(chain: Chain, X: np.ndarray, branches: list[int], warm: list | None = None) -> list[np.ndarray]:
+def solve_ik(chain: Chain, X: np.ndarray, branches: list[int], near=None) -> list[np.ndarray]:
     """Both arms' joints (list of (N, n_a)) holding the object at poses X:
     closed forms for planar arms (one elbow branch each), numeric IK from
-    the arm's posture and continuous along X for URDF arms (``ik_numeric``;
-    ``warm``: per arm (N, n) nearby solutions to start each sample from)."""
+    the arm's posture and continuous along X for URDF arms (``ik_numeric``).
+    ``near``: (joints, ArmTerms) per arm of a slightly different X on the
+    same samples: URDF arms then take one Newton step from them
+    (``ik_step``), which is all a derivative probe needs."""
     targets = tool_targets(chain, X)
     out = []
     for a, (am, g, T, b) in enumerate(zip(chain.arms, chain.system.grasps, targets, branches)):
-        if am.spec.spatial:
-            out.append(ik_numeric(am, g.type, T, np.array(am.spec.posture), planar=False,
-                                  warm=None if warm is None else warm[a]))
-        else:
+        if not am.spec.spatial:
             out.append(ik_arm(am, g.type, T, b))
+        elif near is not None:
+            out.append(ik_step(am, g.type, T, near[0][a], near[1][a].pose, near[1][a].J))
+        else:
+            out.append(ik_numeric(am, g.type, T, np.array(am.spec.posture), planar=False))
+    return out
+
+
+def ik_step(am: ArmModel, grasp_type: str, T_W_E: np.ndarray, Q: np.ndarray, pose: np.ndarray,
+            J: np.ndarray) -> np.ndarray:
+    """One Gauss-Newton step per sample (N, n) towards tool poses T_W_E from
+    joints Q whose tool poses (N, 4, 4) and LOCAL_WORLD_ALIGNED Jacobians
+    (N, 6, n) are known: for targets within h of the poses the result is
+    within O(h^2) of the exact IK (a spatial arm's free joints square with
+    its grasp's rows). Held joints stay."""
+    import pinocchio as pin
+    from .model import ROWS
+    rows = ROWS[(False, grasp_type)]
+    free = np.flatnonzero(~am.spec.held)
+    R = pose[:, :3, :3]
+    if grasp_type == "rigid":
+        e = np.array([pin.log6(pin.SE3(P[:3, :3], P[:3, 3]).actInv(pin.SE3(T[:3, :3], T[:3, 3]))).vector
+                      for P, T in zip(pose, T_W_E)])
+        Rt = np.transpose(R, (0, 2, 1))                    # LOCAL = blockdiag(R^T, R^T) LWA
+        Jl = np.concatenate([Rt @ J[:, :3], Rt @ J[:, 3:]], axis=1)
+    else:
+        e = T_W_E[:, :3, 3] - pose[:, :3, 3]
+        Jl = J[:, :3]
+    out = np.array(Q, dtype=float)
+    out[:, free] += np.linalg.solve(Jl[:, rows][:, :, free], e[:, rows, None])[..., 0]
     return out
 
 
@@ -202,14 +230,11 @@ def scenario_branches(chain: Chain, scenario) -> list[int]:
 
 
 def ik_numeric(am: ArmModel, grasp_type: str, T_W_E: np.ndarray, q0: np.ndarray, planar: bool = True,
-               tol: float = 1e-12, max_iter: int = 100, warm: np.ndarray | None = None,
-               max_step: float = 0.5) -> np.ndarray:
+               tol: float = 1e-12, max_iter: int = 100, max_step: float = 0.5) -> np.ndarray:
     """Joint angles (N, n) putting the tool at T_W_E (N, 4, 4) for any arm, by
     damped least squares on pinocchio's kinematics. Along a path each sample
     starts from the previous solutions (linear extrapolation; q0 for the
-    first), so the solution follows one branch continuously; with ``warm``
-    (N, n) each sample starts from its own nearby solution instead (a
-    slightly moved path). Held joints (``Arm.hold``) stay at q0's values: the
+    first), so the solution follows one branch continuously. Held joints (``Arm.hold``) stay at q0's values: the
     arm's stated redundancy resolution. Steps are projected onto the joint
     ranges, so a solution inside them is found where one exists near the
     start. A rigid grasp matches the full pose
@@ -229,9 +254,7 @@ def ik_numeric(am: ArmModel, grasp_type: str, T_W_E: np.ndarray, q0: np.ndarray,
     eye = np.eye(len(rows))
     lo, hi = am.spec.limits("lower"), am.spec.limits("upper")
     for k, T in enumerate(T_W_E):
-        if warm is not None:
-            q = np.array(warm[k], dtype=float)
-        elif k == 0:
+        if k == 0:
             q = q0.copy()
         elif k == 1:
             q = Q[0].copy()
@@ -240,25 +263,29 @@ def ik_numeric(am: ArmModel, grasp_type: str, T_W_E: np.ndarray, q0: np.ndarray,
         target = pin.SE3(T[:3, :3], T[:3, 3])
         err = np.inf
         for _ in range(max_iter):
-            pin.framesForwardKinematics(m, d, q)
-            M = d.oMf[fid]
+            pin.forwardKinematics(m, d, q)
+            M = pin.updateFramePlacement(m, d, fid)
             if grasp_type == "rigid":
                 e = pin.log6(M.actInv(target)).vector[rows]
-                J = pin.computeFrameJacobian(m, d, q, fid, pin.ReferenceFrame.LOCAL)[rows][:, free]
             else:
                 e = (target.translation - M.translation)[rows]
-                J = pin.computeFrameJacobian(m, d, q, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[rows][:, free]
-            err = float(np.linalg.norm(e))
+            err = float(np.sqrt(e @ e))
             if err < tol:
                 break
-            lam2 = 1e-12 + min(err, 1.0) * 1e-4
-            q[free] += J.T @ np.linalg.solve(J @ J.T + lam2 * eye, e)
+            pin.computeJointJacobians(m, d, q)
+            J = pin.getFrameJacobian(m, d, fid, pin.ReferenceFrame.LOCAL if grasp_type == "rigid"
+                                     else pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[rows][:, free]
+            if err < 1e-3 and J.shape[0] == J.shape[1]:
+                q[free] += np.linalg.solve(J, e)             # close: plain Newton
+            else:
+                lam2 = 1e-12 + min(err, 1.0) * 1e-4          # far: damped least squares
+                q[free] += J.T @ np.linalg.solve(J @ J.T + lam2 * eye, e)
             np.clip(q, lo, hi, out=q)                # projected steps: stay within the ranges
         if err >= tol:
             raise IKError(am.spec.name, k, "unreachable",
                           f"numeric IK did not converge (residual {err:.3g} after {max_iter} iterations): "
                           "the pose is out of reach or needs a branch switch")
-        if warm is None and k > 0 and np.abs(q - Q[k - 1]).max() > max_step:
+        if k > 0 and np.abs(q - Q[k - 1]).max() > max_step:
             j = int(np.argmax(np.abs(q - Q[k - 1])))
             raise IKError(am.spec.name, k, "branch",
                           f"joint {am.spec.joints[j].name} jumps {abs(q[j] - Q[k - 1, j]):.3f} rad between "

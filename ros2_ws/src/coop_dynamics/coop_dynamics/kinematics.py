@@ -88,17 +88,24 @@ def tool_motion(chain: Chain, X: np.ndarray, V: np.ndarray, A: np.ndarray):
     return out
 
 
-def joint_rates(chain: Chain, Qs: list[np.ndarray], X: np.ndarray, V: np.ndarray, A: np.ndarray):
+def joint_rates(chain: Chain, Qs: list[np.ndarray], X: np.ndarray, V: np.ndarray, A: np.ndarray,
+                geometry: list[ArmTerms] | None = None):
     """Joint velocities and accelerations of every arm (lists of (N, n_a))
     that realise the object motion (X, V, A) with joints Qs (held joints at
     rest: each arm's free joints match its grasp's rows one to one). Also
-    returns the ArmTerms (pose, J, drift) at those rates. Raises SingularError."""
+    returns the ArmTerms (pose, J, drift) at those rates. ``geometry``: the
+    arms' ArmTerms (pose, J) at Qs when already known (rank checked).
+    Raises SingularError."""
     Qd, Qdd, terms = [], [], []
-    for am, rows, Q, (VE, AE) in zip(chain.arms, chain.grasp_rows, Qs, tool_motion(chain, X, V, A)):
-        t0 = arm_terms(am, Q, dynamics=False)
+    for a, (am, rows, Q, (VE, AE)) in enumerate(zip(chain.arms, chain.grasp_rows, Qs, tool_motion(chain, X, V, A))):
         free = np.flatnonzero(~am.spec.held)           # held joints do not move
-        Jr = t0.J[:, rows][:, :, free]
-        check_rank(am.spec.name, Jr)
+        if geometry is None:
+            t0 = arm_terms(am, Q, dynamics=False)
+            Jr = t0.J[:, rows][:, :, free]
+            check_rank(am.spec.name, Jr)
+        else:
+            t0 = geometry[a]
+            Jr = t0.J[:, rows][:, :, free]
         qd = np.zeros(Q.shape)
         qd[:, free] = np.linalg.solve(Jr, VE[:, rows, None])[..., 0]
         drift = arm_drift(am, np.ascontiguousarray(Q, dtype=float), qd)

@@ -2,9 +2,9 @@
 types only, no rclpy node: tested with plain pytest)."""
 from __future__ import annotations
 
-import math
 
 import numpy as np
+import pinocchio as pin
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Point, Pose, PoseStamped, Quaternion
 from nav_msgs.msg import Path
@@ -73,10 +73,12 @@ def plan_request(req) -> PlanRequest:
 
 
 def pose_msg(X: np.ndarray) -> Pose:
-    """A planar 4x4 pose as geometry_msgs/Pose (rotation about z)."""
-    yaw = math.atan2(X[1, 0], X[0, 0])
+    """A 4x4 pose as geometry_msgs/Pose (unit quaternion, w >= 0)."""
+    q = pin.Quaternion(np.array(X[:3, :3], dtype=float))
+    q.normalize()
+    x, y, z, w = q.coeffs() * (1.0 if q.w >= 0 else -1.0)
     return Pose(position=Point(x=float(X[0, 3]), y=float(X[1, 3]), z=float(X[2, 3])),
-                orientation=Quaternion(z=math.sin(yaw / 2), w=math.cos(yaw / 2)))
+                orientation=Quaternion(x=float(x), y=float(y), z=float(z), w=float(w)))
 
 
 def trajectories(plan: Plan, stamp: Time, frame_id: str = "world") -> list[JointTrajectory]:

@@ -13,6 +13,7 @@ import math
 import time
 
 import numpy as np
+import pinocchio as pin
 
 from coop_dynamics.closure import closure_residual, endpoint_pose, scenario_branches
 from coop_dynamics.model import arm_terms, build_chain
@@ -115,9 +116,10 @@ def _in(label: str, v, lo, hi, code: str, lo_open=False, hi_open=False) -> None:
         raise PlanningError(code, f"{label} = {v:g} is out of range; accepted: {interval}")
 
 
-def planar_endpoint(label: str, pose) -> np.ndarray:
-    """The 4x4 pose of a (position, quaternion xyzw) for a planar system, or
-    PlanningError NON_FINITE / BAD_QUATERNION / NOT_PLANAR."""
+def request_endpoint(label: str, pose, planar: bool) -> np.ndarray:
+    """The 4x4 pose of a (position, quaternion xyzw), or PlanningError
+    NON_FINITE / BAD_QUATERNION / NOT_PLANAR (a planar system's poses have
+    z = 0 and a rotation about z only)."""
     p, q = np.asarray(pose[0], float), np.asarray(pose[1], float)
     _finite(f"{label} position", p)
     _finite(f"{label} orientation", q)
@@ -126,6 +128,11 @@ def planar_endpoint(label: str, pose) -> np.ndarray:
         raise PlanningError("BAD_QUATERNION", f"{label} orientation quaternion has norm {n:.6g}; it must be "
                             f"a unit quaternion (norm 1 within {QUATERNION_TOLERANCE:g}), e.g. w = 1 for no rotation")
     q = q / n                       # typed quaternions are rounded: accept and normalise
+    if not planar:
+        T = np.eye(4)
+        T[:3, :3] = pin.Quaternion(q[3], q[0], q[1], q[2]).toRotationMatrix()
+        T[:3, 3] = p
+        return T
     if abs(p[2]) > 1e-9 or math.hypot(q[0], q[1]) > 1e-9:
         raise PlanningError("NOT_PLANAR", f"{label} pose has z = {p[2]:g} m and roll/pitch part "
                             f"(qx, qy) = ({q[0]:g}, {q[1]:g}); this system is planar: z = 0 and a "
@@ -183,7 +190,9 @@ class Planner:
         if req.start is None:
             s["start"], s["goal"] = endpoint_pose(chain, sc.start), endpoint_pose(chain, sc.goal)
         else:
-            s["start"], s["goal"] = planar_endpoint("start", req.start), planar_endpoint("goal", req.goal)
+            planar = chain.system.planar
+            s["start"] = request_endpoint("start", req.start, planar)
+            s["goal"] = request_endpoint("goal", req.goal, planar)
         return s
 
     # -- planning -----------------------------------------------------------------

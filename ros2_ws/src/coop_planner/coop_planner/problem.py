@@ -1,11 +1,13 @@
 """What the planner plans: the closed chain's independent coordinates and
 what a shape of them means for the joints.
 
-The independent coordinates are the object's pose (method.md sec. 5): planar
-(x, y, yaw) in m and rad, world frame, or (x, y) for a point-mass object (a
-sphere held at its centre, whose spin is free). A shape c(lambda) of them
-gives both arms' joints by closed-form IK on every grid sample (one elbow
-branch per arm, fixed along the path, so the joints are continuous), their
+The independent coordinates are the object's pose (method.md sec. 5;
+``coop_dynamics.coordinates``): planar (x, y, yaw) in m and rad, world frame,
+or (x, y) for a point-mass object (a sphere held at its centre, whose spin is
+free); spatial (x, y, z, r) with r the rotation vector relative to the
+start's orientation. A shape c(lambda) of them gives both arms' joints by IK
+on every grid sample (closed forms with one elbow branch per planar arm;
+numeric IK continuous along the path for URDF arms), their
 lambda-derivatives by the grasp Jacobians, and with the closed-chain dynamics
 the normalised torques psi = H / T^2 + G. Why the object pose and not one
 arm's joints (the thesis's choice): it treats the arms alike, fixes the
@@ -24,9 +26,9 @@ import numpy as np
 
 from coop_dynamics.closed_chain import torque_split
 from coop_dynamics.closure import IKError, object_pose, solve_ik
+from coop_dynamics.coordinates import Coordinates
 from coop_dynamics.kinematics import SingularError, joint_rates
 from coop_dynamics.model import Chain, tool_pose
-from coop_dynamics.trajectories import planar_poses
 
 
 class PlanningError(ValueError):
@@ -66,28 +68,22 @@ class JointSamples:
     cache: dict = dataclasses.field(default_factory=dict)
 
 
-def pose_coords(X: np.ndarray, rotates: bool) -> np.ndarray:
-    """Planar coordinates (x, y[, yaw]) of an object pose (4x4)."""
-    c = [X[0, 3], X[1, 3]]
-    if rotates:
-        c.append(math.atan2(X[1, 0], X[0, 0]))
-    return np.array(c)
-
-
 class ClosedChainProblem:
-    """The transfer of one object between two planar poses by a closed chain.
+    """The transfer of one object between two poses by a closed chain.
 
     chain: the built chain; start, goal: object poses (4x4, world frame);
-    branches: elbow branch per arm; rule: a linear load-distribution rule
-    (``coop_dynamics.load_distribution.LINEAR_RULES``)."""
+    branches: elbow branch per planar arm; rule: a linear load-distribution
+    rule (``coop_dynamics.load_distribution.LINEAR_RULES``)."""
 
     def __init__(self, chain: Chain, start: np.ndarray, goal: np.ndarray, branches: list[int],
                  rule: str = "torque_optimal"):
         self.chain, self.branches, self.rule = chain, list(branches), rule
-        self.rotates = chain.system.object_rotates
-        self.start = pose_coords(start, self.rotates)
-        self.goal = pose_coords(goal, self.rotates)
-        if self.rotates:       # turn the short way
+        system = chain.system
+        self.rotates, self.planar = system.object_rotates, system.planar
+        self.coordinates = Coordinates(system.planar, self.rotates, np.asarray(start)[:3, :3])
+        self.start = self.coordinates.of(start)
+        self.goal = self.coordinates.of(goal)
+        if self.rotates and self.planar:       # turn the short way
             d = self.goal[2] - self.start[2]
             self.goal[2] = self.start[2] + math.atan2(math.sin(d), math.cos(d))
         self.dim = len(self.start)
@@ -104,38 +100,40 @@ class ClosedChainProblem:
     # -- coordinates -> joints ------------------------------------------------
     def poses(self, c: np.ndarray) -> np.ndarray:
         """Object poses (N, 4, 4) of coordinates (N, d)."""
-        full = np.zeros((len(c), 3))
-        full[:, :self.dim] = c
-        return planar_poses(full)
+        return self.coordinates.poses(c)
 
-    def _twists(self, cp: np.ndarray) -> np.ndarray:
-        V = np.zeros((len(cp), 6))
-        V[:, :2] = cp[:, :2]
-        if self.rotates:
-            V[:, 5] = cp[:, 2]
-        return V
-
-    def samples(self, lam, c, cp, cpp, dynamic: bool = True) -> JointSamples:
+    def samples(self, lam, c, cp, cpp, dynamic: bool = True, near: JointSamples | None = None) -> JointSamples:
         """Joints, their lambda-derivatives and (if ``dynamic``) the torque
         split of the object coordinates c, c', c'' (N, d) on grid lam.
+        ``near``: samples of a nearby shape on the same grid (a derivative
+        probe): its joints and arm geometry are reused when c is unchanged,
+        else URDF arms take one Newton step from its joints.
         Raises ShapeError."""
-        X = self.poses(c)
-        Vp, Ap = self._twists(cp), self._twists(cpp)
+        X, Vp, Ap = self.coordinates.motion(c, cp, cpp)
+        geometry = None
         try:
-            Qs = solve_ik(self.chain, X, self.branches)
-            Qp, Qpp, terms = joint_rates(self.chain, Qs, X, Vp, Ap)
+            if near is not None and np.array_equal(c, near.c):
+                Qs, geometry = self.arm_joints(near.Q), near.cache["geometry"]
+            else:
+                Qs = solve_ik(self.chain, X, self.branches,
+                              near=None if near is None else (self.arm_joints(near.Q), near.cache["geometry"]))
+            Qp, Qpp, terms = joint_rates(self.chain, Qs, X, Vp, Ap, geometry=geometry)
         except IKError as e:
             raise ShapeError(e.kind, str(e)) from None
         except SingularError as e:
             raise ShapeError("singular", str(e)) from None
         out = JointSamples(lam, c, X, np.hstack(Qs), np.hstack(Qp), np.hstack(Qpp), elbow=self.elbow_cos(Qs))
+        out.cache["geometry"] = terms
         if dynamic:
             out.H, out.G = torque_split(self.chain, Qs, Qp, Qpp, terms, X, Vp, Ap, self.rule)
         return out
 
     def elbow_cos(self, Qs: list[np.ndarray]) -> np.ndarray:
-        """cos of each arm's elbow angle (N, arms): +-1 where an arm is
-        stretched or folded (the edge of its workspace, a singularity)."""
+        """cos of each planar arm's elbow angle (N, arms): +-1 where an arm is
+        stretched or folded (the edge of its workspace, a singularity); None
+        for spatial systems."""
+        if not self.planar:
+            return None              # URDF arms: singularities show as rank loss and joint rates
         out = []
         for am, Q in zip(self.chain.arms, Qs):
             th = Q[:, 1]
@@ -148,16 +146,17 @@ class ClosedChainProblem:
     # -- knot bounds and initial shapes ---------------------------------------
     def _knot_box(self):
         """Knot values are bounded by the workspace: the box around both
-        bases that each arm's reach (plus its grasp offset) allows, and a yaw
-        within half a turn of the start and goal."""
-        lo, hi = np.full(2, -np.inf), np.full(2, np.inf)
+        bases that each arm's reach (plus its grasp offset) allows, and a
+        rotation within half a turn of the start and goal (planar yaw; each
+        rotation-vector component, spatial)."""
+        n = 2 if self.planar else 3
+        lo, hi = np.full(n, -np.inf), np.full(n, np.inf)
         for am, g in zip(self.chain.arms, self.chain.system.grasps):
-            reach = sum(l.length for l in am.spec.links) + float(np.linalg.norm(am.spec.tool[:2, 3]))
-            reach += float(np.linalg.norm(g.pose[:2, 3]))
-            base = am.spec.base[:2, 3]
+            reach = _reach(am) + float(np.linalg.norm(g.pose[:n, 3]))
+            base = am.spec.base[:n, 3]
             lo, hi = np.maximum(lo, base - reach), np.minimum(hi, base + reach)
         if self.rotates:
-            a, b = sorted((self.start[2], self.goal[2]))
+            a, b = np.minimum(self.start[n:], self.goal[n:]), np.maximum(self.start[n:], self.goal[n:])
             lo, hi = np.append(lo, a - math.pi / 2), np.append(hi, b + math.pi / 2)
         return lo, hi
 
@@ -175,12 +174,16 @@ class ClosedChainProblem:
         s = np.linspace(0.0, 1.0, K + 2)[1:-1]
         out = []
         for a, am in enumerate(self.chain.arms):
+            if not self.planar and self.rotates and self.chain.system.grasps[a].type != "rigid":
+                continue                      # a point grasp's joints do not fix the rotation
             q0, q1 = ends[0][a][0], ends[1][a][0]
             knots = []
             for sk in s:
-                yaw = self.start[2] + sk * (self.goal[2] - self.start[2]) if self.rotates else None
+                yaw = self.start[2] + sk * (self.goal[2] - self.start[2]) if self.rotates and self.planar else None
                 X = object_pose(self.chain, a, tool_pose(am, q0 + sk * (q1 - q0)), yaw)
-                knots.append(pose_coords(X, self.rotates))
+                if not self.planar and not self.rotates:
+                    X[:3, :3] = self.coordinates.R0
+                knots.append(self.coordinates.of(X))
             out.append(np.array(knots))
         return out
 
@@ -217,6 +220,19 @@ class ClosedChainProblem:
     def arm_joints(self, Q: np.ndarray) -> list[np.ndarray]:
         """Split stacked joint columns (N, n_total) per arm."""
         return [Q[:, s] for s in self.arm_slices]
+
+
+def _reach(am) -> float:
+    """An upper bound of the distance from an arm's base to its tool point
+    (m): the sum of its links (planar), or of the joint-to-joint offsets and
+    the tip and tool offsets (URDF)."""
+    if not am.spec.spatial:
+        return sum(l.length for l in am.spec.links) + float(np.linalg.norm(am.spec.tool[:2, 3]))
+    m = am.model
+    first = np.linalg.inv(am.spec.base) @ m.jointPlacements[1].homogeneous      # base to joint 1
+    links = float(np.linalg.norm(first[:3, 3]))
+    links += sum(float(np.linalg.norm(m.jointPlacements[j].translation)) for j in range(2, m.njoints))
+    return links + float(np.linalg.norm(m.frames[am.tool].placement.translation))
 
 
 def _fmt(c) -> str:

@@ -256,7 +256,7 @@ class Search:
                         self._check_budget()
                         self.evaluations += 1
                         try:
-                            got = (step, self.p.samples(s.lam, *cs, dynamic=self.need_dynamics))
+                            got = (step, self.p.samples(s.lam, *cs, dynamic=self.need_dynamics, near=s))
                             break
                         except ShapeError:
                             continue

@@ -27,6 +27,9 @@ CASES = [
     ("seed_example2", {}),
     ("seed_example3", {}),
     ("seed_example3", {"mode": "dynamic"}),     # its optimum hugs arm 1's outer reach
+    ("ur5_box_lift_turn", {}),                  # spatial: two UR5 (URDF), 6D rigid grasps
+    ("ur5_box_lift_turn", {"criterion": "min_time"}),
+    ("baxter_box_transfer", {}),                # spatial: Baxter's 7-joint arms, e0 held
 ]
 IDS = [f"{s}-{'-'.join(f'{k}={v}' for k, v in kw.items()) or 'default'}" for s, kw in CASES]
 
@@ -204,3 +207,37 @@ def test_a_hand_typed_quaternion_is_accepted_and_normalised(planner):
     yaw = math.atan2(plan.goal[1, 0], plan.goal[0, 0])
     assert abs(yaw - 2 * math.atan2(0.1494, 0.9888)) < 1e-12
     np.testing.assert_allclose(plan.goal[:3, :3] @ plan.goal[:3, :3].T, np.eye(3), atol=1e-15)
+
+
+# -- spatial systems ---------------------------------------------------------------
+
+UR5_START = ((0.0, -0.05, 0.35), (0.0, 0.0, 0.0, 1.0))
+
+
+def test_unreachable_3d_goal_is_rejected_with_its_reason(planner):
+    code, msg = _code(planner, scenario="ur5_box_lift_turn", start=UR5_START,
+                      goal=((0.0, 0.0, 1.6), (0.0, 0.0, 0.0, 1.0)))
+    assert code == "UNREACHABLE" and "goal" in msg and "numeric IK did not converge" in msg, msg
+
+
+def test_spatial_request_in_any_orientation_is_planned_exactly(planner):
+    """A custom 3D goal turned about a tilted axis (quaternion typed to 4
+    digits): accepted as spatial, reached exactly, held joints untouched."""
+    goal = ((0.05, 0.05, 0.45), (0.0998, 0.0499, 0.0998, 0.9887))
+    plan = planner.plan(PlanRequest(scenario="ur5_box_lift_turn", start=UR5_START, goal=goal,
+                                    criterion="min_time"))
+    q = np.array(goal[1]) / np.linalg.norm(goal[1])
+    import pinocchio as pin
+    R = pin.Quaternion(q[3], q[0], q[1], q[2]).toRotationMatrix()
+    np.testing.assert_allclose(plan.object[-1][:3, :3], R, atol=1e-12)
+    np.testing.assert_allclose(plan.object[-1][:3, 3], goal[0], atol=1e-12)
+    assert plan.closure_position < 1e-9 and plan.closure_orientation < 1e-9
+
+
+def test_baxter_plan_keeps_the_held_joints_at_the_posture(planner, plan_of):
+    plan = plan_of("baxter_box_transfer")
+    chain = planner.chain(plan.system)
+    for am, Q, Qd in zip(chain.arms, plan.Q, plan.Qd):
+        held = am.spec.held
+        assert held.any() and np.all(Q[:, held] == np.array(am.spec.posture)[held]) and np.all(Qd[:, held] == 0)
+        assert np.abs(Qd[:, ~held]).max() > 0.1          # the other joints do move

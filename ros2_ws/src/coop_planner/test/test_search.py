@@ -23,7 +23,7 @@ class DoubleIntegrator:
         self.qd_max, self.qdd_max = np.array([np.inf]), np.array([a_max])
         self.joint_names = ["q"]
 
-    def samples(self, lam, c, cp, cpp, dynamic=True):
+    def samples(self, lam, c, cp, cpp, dynamic=True, near=None):
         return JointSamples(lam, c, None, c, cp, cpp)
 
     def straight(self, K):
@@ -55,7 +55,8 @@ def test_basis_reproduces_the_spline():
 
 
 @pytest.mark.parametrize("scenario,criterion", [("demo", "min_time"), ("demo", "time_torque_power"),
-                                                ("seed_example1", "time_torque")])
+                                                ("seed_example1", "time_torque"),
+                                                ("ur5_box_lift_turn", "time_torque_power")])
 def test_sample_local_jacobians_match_finite_differences_in_the_knots(config, scenario, criterion):
     """The search's derivatives (per-sample sensitivities chained through the
     spline basis) against plain forward differences of whole shapes."""

@@ -60,17 +60,17 @@ def _arrays(traj):
     return t, Q, Qd, Qdd
 
 
-def _wrench_xy(ws):
-    return np.array([[w.force.x, w.force.y, w.torque.z] for w in ws])
+def _forces(ws):
+    return np.array([[w.force.x, w.force.y, w.force.z] for w in ws])
 
 
-def joint_points(am, q) -> np.ndarray:
-    """World x, y of every joint origin and of the tool (the arm drawn as a
-    polyline), from the arm's pinocchio model."""
+def joint_points(am, q, dims: int = 2) -> np.ndarray:
+    """World coordinates (x, y[, z]) of the arm's base, every joint origin
+    and the tool (the arm drawn as a polyline), from its pinocchio model."""
     import pinocchio as pin
     pin.framesForwardKinematics(am.model, am.data, np.asarray(q, dtype=float))
-    pts = [am.data.oMi[j].translation[:2] for j in range(1, am.model.njoints)]
-    pts.append(am.data.oMf[am.tool].translation[:2])
+    pts = [am.spec.base[:dims, 3]] + [am.data.oMi[j].translation[:dims] for j in range(1, am.model.njoints)]
+    pts.append(am.data.oMf[am.tool].translation[:dims])
     return np.array(pts)
 
 
@@ -92,28 +92,35 @@ def plot_plan(plan, system, out: pathlib.Path) -> list[str]:
         plt.close(fig)
         files.append(name)
 
-    # 1. the object path and the arms at several instants
-    fig, ax = plt.subplots(figsize=(6.5, 5.5))
+    # 1. the object path and the arms at several instants (a 3D view for spatial systems)
+    dims = 2 if system.planar else 3
+    if dims == 3:
+        fig = plt.figure(figsize=(7, 6))
+        ax = fig.add_subplot(projection="3d")
+    else:
+        fig, ax = plt.subplots(figsize=(6.5, 5.5))
     colours = ["tab:blue", "tab:red", "tab:green"]
     for a, (am, (t, Q, _, _)) in enumerate(zip(chain.arms, data)):
         for k in np.linspace(0, len(t) - 1, 6).astype(int):
-            pts = joint_points(am, Q[k])
+            pts = joint_points(am, Q[k], dims)
             alpha = 0.25 + 0.75 * k / max(len(t) - 1, 1)
-            ax.plot(pts[:, 0], pts[:, 1], "-o", color=colours[a % 3], alpha=alpha, ms=3,
+            ax.plot(*pts.T, "-o", color=colours[a % 3], alpha=alpha, ms=3,
                     label=f"{am.spec.name} (t = 0 .. T)" if k == 0 else None)
-        tool = arm_terms(am, Q, dynamics=False).pose[:, :2, 3]
-        ax.plot(tool[:, 0], tool[:, 1], ":", color=colours[a % 3], lw=1)
-    tools = [arm_terms(am, d[1], dynamics=False).pose[:, :2, 3] for am, d in zip(chain.arms, data)]
+        tool = arm_terms(am, Q, dynamics=False).pose[:, :dims, 3]
+        ax.plot(*tool.T, ":", color=colours[a % 3], lw=1)
+    tools = [arm_terms(am, d[1], dynamics=False).pose[:, :dims, 3] for am, d in zip(chain.arms, data)]
     for k in np.linspace(0, len(data[0][0]) - 1, 6).astype(int):
         seg = np.array([tp[k] for tp in tools])
-        ax.plot(seg[:, 0], seg[:, 1], color="0.3", lw=4, alpha=0.5,
-                label="object between the grasps" if k == 0 else None)
+        ax.plot(*seg.T, color="0.3", lw=4, alpha=0.5, label="object between the grasps" if k == 0 else None)
     if plan.get("path") is not None:
-        obj = np.array([[p.pose.position.x, p.pose.position.y] for p in plan["path"].poses])
-        ax.plot(obj[:, 0], obj[:, 1], "k-", lw=2, label="object centre of mass")
+        obj = np.array([[p.pose.position.x, p.pose.position.y, p.pose.position.z] for p in plan["path"].poses])
+        ax.plot(*obj[:, :dims].T, "k-", lw=2, label="object centre of mass")
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
+    if dims == 3:
+        ax.set_zlabel("z (m)")
+        ax.view_init(elev=25, azim=-60)
     ax.set_title(f"{s.scenario}: object path and arms, T = {s.transfer_time:.3f} s")
     ax.legend(fontsize=8)
     save(fig, "path_and_arms.png")
@@ -158,8 +165,8 @@ def plot_plan(plan, system, out: pathlib.Path) -> list[str]:
         # 4. contact forces: manipulating and internal
         fig, axes = plt.subplots(len(dyn.arms), 1, figsize=(7, 3.2 * len(dyn.arms)), sharex=True)
         for ax, arm in zip(np.atleast_1d(axes), dyn.arms):
-            M, I = _wrench_xy(arm.wrench_manipulating), _wrench_xy(arm.wrench_internal)
-            for c, lab in ((0, "f_x"), (1, "f_y")):
+            M, I = _forces(arm.wrench_manipulating), _forces(arm.wrench_internal)
+            for c, lab in ((0, "f_x"), (1, "f_y"), (2, "f_z"))[:dims]:
                 ax.plot(td, M[:, c], label=f"{lab} manipulating")
                 ax.plot(td, I[:, c], ls="--", label=f"{lab} internal")
             ax.set_ylabel("force on the object (N)")
