@@ -3,7 +3,8 @@
 For each preset system: a smooth 500-sample closed-chain trajectory, and the
 whole-trajectory inverse dynamics (pinocchio per sample, batched numpy for the
 grasp matrix and the load distribution) timed over several runs; the median
-is reported. Target (issue 3): >= 20,000 samples/s for planar presets.
+is reported. Targets: >= 20,000 samples/s for planar presets (issue 3),
+>= 2,000 samples/s for the spatial URDF presets (issue 8).
 Writes bench/results/dynamics.json.
 """
 import json
@@ -17,7 +18,8 @@ from coop_dynamics.model import build_chain
 from coop_dynamics.system import load_config
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-SCENARIOS = {"seed_example1": 1.0, "seed_example2": 1.0, "seed_example3": 0.4, "demo": 1.0}
+SCENARIOS = {"seed_example1": 1.0, "seed_example2": 1.0, "seed_example3": 0.4, "demo": 1.0,
+             "ur5_box_lift_turn": 1.0, "baxter_box_transfer": 1.0}
 SAMPLES, RUNS = 500, 9
 
 
@@ -38,9 +40,9 @@ def main():
             rows.append({"scenario": name, "system": chain.system.name, "rule": rule, "samples": SAMPLES,
                          "runs": RUNS, "median_s": med, "samples_per_s": SAMPLES / med,
                          "spread": (max(times) - min(times)) / med})
-    print(f"{'scenario':<16}{'rule':<16}{'samples':>8}{'median ms':>11}{'samples/s':>11}{'spread':>8}")
+    print(f"{'scenario':<22}{'rule':<16}{'samples':>8}{'median ms':>11}{'samples/s':>11}{'spread':>8}")
     for r in rows:
-        print(f"{r['scenario']:<16}{r['rule']:<16}{r['samples']:>8}{r['median_s'] * 1e3:>11.2f}"
+        print(f"{r['scenario']:<22}{r['rule']:<16}{r['samples']:>8}{r['median_s'] * 1e3:>11.2f}"
               f"{r['samples_per_s']:>11.0f}{r['spread']:>8.2f}")
     out = ROOT / "bench" / "results" / "dynamics.json"
     out.write_text(json.dumps(rows, indent=2) + "\n")

@@ -15,7 +15,9 @@ limits:
 plan_time_s: median over 5 seeds; seeds_spread: (max - min) / min of their T.
 Writes bench/results/planner.json. Targets (issue 4): T within 2 % of
 T_collocation (minimum time), planning median <= 1 s and <= a tenth of the
-collocation time, seeds_spread <= 0.5 %.
+collocation time, seeds_spread <= 0.5 %. Spatial presets (issue 8): planning
+median under 10 s; the collocation reference is planar only (their rows
+have toppra as the reference).
 """
 import json
 import pathlib
@@ -42,6 +44,8 @@ CASES = [
     ("seed_example1_dynamic", {"knots": 12, "max_seconds": 60.0, "max_iterations": 1000}),
     ("seed_example2", {}), ("seed_example2", {"mode": "dynamic"}),
     ("seed_example3", {}), ("seed_example3", {"mode": "dynamic"}),
+    ("ur5_box_lift_turn", {}), ("ur5_box_lift_turn", {"criterion": "min_time"}),
+    ("baxter_box_transfer", {}), ("baxter_box_transfer", {"criterion": "min_time"}),
 ]
 SEEDS = range(5)
 
@@ -101,6 +105,10 @@ def straight_guess(planner, plan):
     return dataclasses.replace(plan, knot_values=knots, T=t.T if t.feasible else plan.T * 2)
 
 
+def _f(v, digits: int) -> str:
+    return "-" if v is None else f"{v:.{digits}f}"
+
+
 def main():
     config = load_config(ROOT / "config")
     rows = []
@@ -118,24 +126,29 @@ def main():
         T_top = toppra_T(planner, plan, dynamic)
         minimum = plan if plan.criterion == "min_time" else planner.plan(
             PlanRequest(scenario=scenario, criterion="min_time", **{k: v for k, v in kw.items() if k != "criterion"}))
-        T_col, warm_time, status = collocation.solve(planner, minimum, torque_limits=dynamic)
-        # the collocation as a method on its own: started from the straight object path
-        # (its closed-form T), not from the planner's answer
-        T_cold, col_time, cold_status = collocation.solve(planner, straight_guess(planner, minimum),
-                                                          torque_limits=dynamic)
-        if cold_status == "solved" and (status != "solved" or T_cold < T_col):
-            T_col, status = T_cold, cold_status
+        if planner.config.systems[plan.system].planar:
+            T_col, warm_time, status = collocation.solve(planner, minimum, torque_limits=dynamic)
+            # the collocation as a method on its own: started from the straight object path
+            # (its closed-form T), not from the planner's answer
+            T_cold, col_time, cold_status = collocation.solve(planner, straight_guess(planner, minimum),
+                                                              torque_limits=dynamic)
+            if cold_status == "solved" and (status != "solved" or T_cold < T_col):
+                T_col, status = T_cold, cold_status
+        else:                      # the collocation reference models planar chains only
+            T_col = warm_time = col_time = None
+            status = cold_status = "planar only"
         ref = config.scenarios[scenario].reference
         rows.append({"scenario": scenario, "criterion": plan.criterion, "mode": plan.mode, "knots": plan.knots,
                      "T": plan.T, "T_seed": ref.get("T_seed"), "T_toppra": T_top, "T_collocation": T_col,
                      "collocation_status": status, "plan_time_s": statistics.median(times),
                      "collocation_time_s": col_time, "collocation_cold_status": cold_status,
                      "collocation_warm_time_s": warm_time, "seeds_spread": (max(Ts) - min(Ts)) / min(Ts),
-                     "vs_collocation": plan.T / T_col - 1 if plan.criterion == "min_time" else None})
+                     "vs_collocation": plan.T / T_col - 1 if plan.criterion == "min_time" and T_col else None,
+                     "vs_toppra": plan.T / T_top - 1 if plan.criterion == "min_time" else None})
         r = rows[-1]
         print(f"{scenario:<24}{r['criterion']:<12}{r['mode']:<10}{r['knots']:>3}  T {r['T']:.4f}  "
-              f"toppra {r['T_toppra']:.4f}  colloc {r['T_collocation']:.4f} ({status})  "
-              f"plan {r['plan_time_s']:.2f} s  colloc {r['collocation_time_s']:.2f} s  "
+              f"toppra {r['T_toppra']:.4f}  colloc {_f(r['T_collocation'], 4)} ({status})  "
+              f"plan {r['plan_time_s']:.2f} s  colloc {_f(r['collocation_time_s'], 2)} s  "
               f"spread {100 * r['seeds_spread']:.2f} %", flush=True)
     print()
     head = f"{'scenario':<24}{'criterion':<18}{'mode':<10}{'K':>3}{'T':>9}{'T_seed':>8}{'T_toppra':>10}{'T_colloc':>10}{'T/Tc-1':>8}{'plan s':>8}{'colloc s':>9}{'spread':>8}"
@@ -144,8 +157,8 @@ def main():
         seed = f"{r['T_seed']:.2f}" if r["T_seed"] is not None else "-"
         vs = f"{100 * r['vs_collocation']:.1f}%" if r["vs_collocation"] is not None else "-"
         print(f"{r['scenario']:<24}{r['criterion']:<18}{r['mode']:<10}{r['knots']:>3}{r['T']:>9.4f}{seed:>8}"
-              f"{r['T_toppra']:>10.4f}{r['T_collocation']:>10.4f}{vs:>8}{r['plan_time_s']:>8.2f}"
-              f"{r['collocation_time_s']:>9.2f}{100 * r['seeds_spread']:>7.2f}%")
+              f"{r['T_toppra']:>10.4f}{_f(r['T_collocation'], 4):>10}{vs:>8}{r['plan_time_s']:>8.2f}"
+              f"{_f(r['collocation_time_s'], 2):>9}{100 * r['seeds_spread']:>7.2f}%")
     out = ROOT / "bench" / "results" / "planner.json"
     out.write_text(json.dumps(rows, indent=2) + "\n")
     print(f"wrote {out.relative_to(ROOT)}")

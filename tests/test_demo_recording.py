@@ -12,6 +12,7 @@ import yaml
 
 from coop_bringup import demo
 from coop_bringup.processes import NodeProcess
+from conftest import wait_until
 
 
 @pytest.fixture(scope="module")
@@ -26,14 +27,16 @@ def test_demo_pipeline_plans_computes_and_reports(demo_run):
         assert r["result"].success and r["dynamics"].status == 0
         assert r["dynamics"].plan_id == r["result"].plan_id
     # dynamic plans respect their torque limits, on the dynamics node's own computation
-    for r in rows[:2]:
-        assert r["dynamics"].feasible and r["dynamics"].max_abs_effort_ratio <= 1 + 1e-9
+    for r in rows:
+        if r["scenario"] != "seed_example1":         # the kinematic one may overload, and says so
+            assert r["dynamics"].feasible and r["dynamics"].max_abs_effort_ratio <= 1 + 1e-9
     text = demo.table(rows)
-    assert "demo" in text and "seed_example1" in text
+    assert "demo" in text and "seed_example1" in text and "ur5_box_lift_turn" in text
     report = demo_run["report"]
-    assert report.is_file() and report.read_text().count("| plan-") == 3
+    n = len(demo.DEFAULT_REQUESTS)
+    assert report.is_file() and report.read_text().count("| plan-") == n
     pngs = sorted(p.name for p in report.parent.rglob("*.png"))
-    assert pngs.count("torques.png") == 3 and pngs.count("path_and_arms.png") == 3
+    assert pngs.count("torques.png") == n and pngs.count("path_and_arms.png") == n
 
 
 def test_bag_layout_and_metadata(demo_run):
@@ -68,10 +71,12 @@ def test_rosbags_reads_every_message_with_the_stored_definitions(demo_run):
     rows = demo_run["rows"]
     # what was published: one trajectory per arm and plan, one summary and dynamics per plan,
     # one per-sample JointState per sample
-    assert counts["/coop/plan_summary"] == 3 and counts["/coop/closed_chain_dynamics"] == 3
-    assert counts["/coop/left/joint_trajectory"] == 2 and counts["/coop/arm1/joint_trajectory"] == 1
-    n_demo = sum(len(r["dynamics"].time_from_start) for r in rows[:2])
-    assert counts["/coop/left/joint_states"] == n_demo
+    n = len(rows)
+    assert counts["/coop/plan_summary"] == n and counts["/coop/closed_chain_dynamics"] == n
+    with_left = [r for r in rows if "left" in r["result"].arm_names]      # demo twice, the UR5 pair
+    assert counts["/coop/left/joint_trajectory"] == len(with_left) == 3
+    assert counts["/coop/arm1/joint_trajectory"] == 1
+    assert counts["/coop/left/joint_states"] == sum(len(r["dynamics"].time_from_start) for r in with_left)
     assert counts["/coop/object/wrench"] == sum(len(r["dynamics"].time_from_start) for r in rows)
 
 
@@ -161,21 +166,23 @@ def test_replay_into_a_fresh_dynamics_node_gives_the_recorded_dynamics(demo_run,
     bag = demo_run["bag"]
     recorded = {m.plan_id: m for m in (deserialize_message(r[3], ClosedChainDynamics)
                                        for r in raw_messages(bag, {"/coop/closed_chain_dynamics"}))}
-    assert len(recorded) == 3
+    assert len(recorded) == len(demo.DEFAULT_REQUESTS)
     got = {}
-    ros_client.create_subscription(
+    sub = ros_client.create_subscription(
         ClosedChainDynamics, "/coop/closed_chain_dynamics", lambda m: got.setdefault(m.plan_id, m),
         QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE))
     dyn = NodeProcess("dynamics", tmp_path)
     try:
         dyn.wait_for("ready:")
+        # a volatile subscriber misses what is published before it is matched (slow under load)
+        assert wait_until(lambda: sub.get_publisher_count() >= 1, 20)
         r = subprocess.run([sys.executable, "-m", "coop_record.replay", str(bag), "--rate", "5", "--delay", "2",
                             "--hold", "3", "--topics", r"/coop/\w+/joint_trajectory", "/coop/plan_summary"],
                            capture_output=True, text=True, timeout=120)
         assert r.returncode == 0, r.stderr
         assert "done" in r.stdout
         deadline = time.monotonic() + 20
-        while len(got) < 3 and time.monotonic() < deadline:
+        while len(got) < len(recorded) and time.monotonic() < deadline:
             time.sleep(0.05)
     finally:
         dyn.stop()
@@ -202,7 +209,7 @@ def test_sigterm_closes_the_bag_cleanly(tmp_path):
     rec = NodeProcess("recorder", tmp_path, ["-p", f"output_dir:={tmp_path}", "-p", "bag_name:=termed"])
     rec.wait_for("ready:")
     rec.proc.send_signal(signal.SIGTERM)
-    assert rec.proc.wait(20) == 0
+    assert rec.proc.wait(20) == 0, rec.output()[-3000:]
     rec.stop()
     bag = tmp_path / "termed"
     meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]

@@ -55,7 +55,11 @@ class Options:
     grid intervals per knot segment; random_candidates / starts: size of the
     global phase and number of polished starts; max_iterations: SLSQP
     iterations over all starts; max_seconds: wall-time budget; seed: random
-    seed; zero_end_acceleration: also clamp the end accelerations."""
+    seed; zero_end_acceleration: also clamp the end accelerations;
+    stall_iterations / stall_rtol: a start is done when its best cost has
+    improved by less than stall_rtol (relative) over its last
+    stall_iterations iterations (SLSQP can crawl on for a hundred iterations
+    in the sixth digit where many limits are active at once)."""
     criterion: str = "min_time"
     mu: float = 0.5
     alpha: float = 0.5
@@ -68,6 +72,8 @@ class Options:
     max_seconds: float = 30.0
     seed: int = 0
     zero_end_acceleration: bool = False
+    stall_iterations: int = 10
+    stall_rtol: float = 1e-6
 
 
 @dataclasses.dataclass
@@ -90,6 +96,10 @@ class Result:
 class _Stop(Exception):
     def __init__(self, reason: str):
         self.reason = reason
+
+
+class _Stalled(Exception):
+    """The start being polished no longer improves: it has converged."""
 
 
 ELBOW_MARGIN = math.radians(2.0)   # rad: shapes keep every elbow this far from straight / folded
@@ -346,13 +356,21 @@ class Search:
                     raise _Stop("cancelled")
             if self.iterations >= self.o.max_iterations:
                 raise _Stop("max_iterations")
+            history.append(self._start_best[0] if self._start_best is not None else math.inf)
+            w = self.o.stall_iterations
+            if len(history) > w and history[-1 - w] - history[-1] <= self.o.stall_rtol * abs(history[-1]):
+                raise _Stalled()
 
+        history: list[float] = []
         s0, _ = self.evaluate(x0)
         self._m = len(self._g(s0, T0))
         bounds = [(0.0, 1.0)] * n + [(1e-3 / scale, 1e3 / scale)]
-        res = minimize(f, np.concatenate([x0, [1.0]]), jac=df, method="SLSQP", bounds=bounds,
-                       constraints=[{"type": "ineq", "fun": g, "jac": dg}], callback=callback,
-                       options={"maxiter": max_iter, "ftol": 1e-9})
+        try:
+            res = minimize(f, np.concatenate([x0, [1.0]]), jac=df, method="SLSQP", bounds=bounds,
+                           constraints=[{"type": "ineq", "fun": g, "jac": dg}], callback=callback,
+                           options={"maxiter": max_iter, "ftol": 1e-9})
+        except _Stalled:
+            return True
         return bool(res.success)
 
     # -- the whole search -----------------------------------------------------

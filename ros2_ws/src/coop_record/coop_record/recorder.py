@@ -163,6 +163,11 @@ def main(args=None):
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except Exception:
+        # a signal that shuts the context down in the middle of a callback (a
+        # subscription being created, say) makes that callback raise: still close
+        if rclpy.ok():
+            raise
     status = node.close()
     node.destroy_node()
     rclpy.try_shutdown()
