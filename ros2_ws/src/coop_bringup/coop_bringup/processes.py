@@ -44,9 +44,12 @@ class NodeProcess:
         raise TimeoutError(f"{self.name}: {text!r} not seen within {timeout:.0f} s; its log:\n" + self.output()[-3000:])
 
     def stop(self, timeout: float = 15.0) -> int:
-        """SIGINT, then SIGKILL if it does not exit; returns the exit status."""
+        """SIGINT (SIGTERM when this process ignores SIGINT, as a background
+        job does: the node inherited that), then SIGKILL if it does not exit;
+        returns the exit status."""
         if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGINT)
+            ignored = signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+            self.proc.send_signal(signal.SIGTERM if ignored else signal.SIGINT)
             try:
                 self.proc.wait(timeout)
             except subprocess.TimeoutExpired:

@@ -45,6 +45,10 @@ def main(argv=None):
     except (RuntimeError, TimeoutError) as e:
         print(f"coop: {e}", file=sys.stderr)
         status = 1
+    # a second Ctrl-C or SIGTERM must not interrupt the shutdown (and orphan the nodes)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
+        signal.signal(signal.SIGINT, lambda *_: None)
     for p in reversed(procs):          # the recorder last, so it sees everything
         p.stop()
     print(f"coop stopped{'' if args.no_record else f'; recording: {runs / stamp}'}")
