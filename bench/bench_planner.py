@@ -36,14 +36,16 @@ from coop_dynamics.system import load_config  # noqa: E402
 from coop_planner.planner import Planner, PlanRequest  # noqa: E402
 
 # (scenario, request overrides)
+UNIFORM4 = {"knots": 4, "knot_spacing": "uniform"}          # the thesis's knots
 CASES = [
     ("demo", {}), ("demo", {"mode": "kinematic"}), ("demo", {"criterion": "time_torque"}),
+    ("demo", {"knots": 8, "knot_spacing": "cosine"}),
     ("demo", {"knots": 12, "max_seconds": 60.0, "max_iterations": 1000}),
     ("vertical_3r_time_torque", {}),
-    ("seed_example1", {}), ("seed_example1_dynamic", {}),
-    ("seed_example1_dynamic", {"knots": 12, "max_seconds": 60.0, "max_iterations": 1000}),
-    ("seed_example2", {}), ("seed_example2", {"mode": "dynamic"}),
-    ("seed_example3", {}), ("seed_example3", {"mode": "dynamic"}),
+    ("seed_example1", {}), ("seed_example1", UNIFORM4),
+    ("seed_example1_dynamic", {}), ("seed_example1_dynamic", UNIFORM4),
+    ("seed_example2", {}), ("seed_example2", UNIFORM4), ("seed_example2", {"mode": "dynamic"}),
+    ("seed_example3", {}), ("seed_example3", UNIFORM4), ("seed_example3", {"mode": "dynamic"}),
     ("ur5_box_lift_turn", {}), ("ur5_box_lift_turn", {"criterion": "min_time"}),
     ("baxter_box_transfer", {}), ("baxter_box_transfer", {"criterion": "min_time"}),
 ]
@@ -95,7 +97,8 @@ def straight_guess(planner, plan):
     chain = planner.chain(plan.system)
     sc = planner.config.scenarios[plan.scenario]
     problem = ClosedChainProblem(chain, plan.start, plan.goal, scenario_branches(chain, sc))
-    search = Search(problem, Options(knots=plan.knots, torque_limits=plan.mode == "dynamic"))
+    search = Search(problem, Options(knots=plan.knots, torque_limits=plan.mode == "dynamic",
+                                     knot_spacing=plan.knot_spacing))
     knots = problem.straight(plan.knots)
     try:
         t = search.timing(search.shape(knots))
@@ -139,6 +142,7 @@ def main():
             status = cold_status = "planar only"
         ref = config.scenarios[scenario].reference
         rows.append({"scenario": scenario, "criterion": plan.criterion, "mode": plan.mode, "knots": plan.knots,
+                     "knot_spacing": plan.knot_spacing,
                      "T": plan.T, "T_seed": ref.get("T_seed"), "T_toppra": T_top, "T_collocation": T_col,
                      "collocation_status": status, "plan_time_s": statistics.median(times),
                      "collocation_time_s": col_time, "collocation_cold_status": cold_status,
@@ -151,12 +155,13 @@ def main():
               f"plan {r['plan_time_s']:.2f} s  colloc {_f(r['collocation_time_s'], 2)} s  "
               f"spread {100 * r['seeds_spread']:.2f} %", flush=True)
     print()
-    head = f"{'scenario':<24}{'criterion':<18}{'mode':<10}{'K':>3}{'T':>9}{'T_seed':>8}{'T_toppra':>10}{'T_colloc':>10}{'T/Tc-1':>8}{'plan s':>8}{'colloc s':>9}{'spread':>8}"
+    head = f"{'scenario':<24}{'criterion':<18}{'mode':<10}{'K':>3} {'spacing':<8}{'T':>9}{'T_seed':>8}{'T_toppra':>10}{'T_colloc':>10}{'T/Tc-1':>8}{'plan s':>8}{'colloc s':>9}{'spread':>8}"
     print(head)
     for r in rows:
         seed = f"{r['T_seed']:.2f}" if r["T_seed"] is not None else "-"
         vs = f"{100 * r['vs_collocation']:.1f}%" if r["vs_collocation"] is not None else "-"
-        print(f"{r['scenario']:<24}{r['criterion']:<18}{r['mode']:<10}{r['knots']:>3}{r['T']:>9.4f}{seed:>8}"
+        print(f"{r['scenario']:<24}{r['criterion']:<18}{r['mode']:<10}{r['knots']:>3} {r['knot_spacing']:<8}"
+              f"{r['T']:>9.4f}{seed:>8}"
               f"{r['T_toppra']:>10.4f}{_f(r['T_collocation'], 4):>10}{vs:>8}{r['plan_time_s']:>8.2f}"
               f"{_f(r['collocation_time_s'], 2):>9}{100 * r['seeds_spread']:>7.2f}%")
     out = ROOT / "bench" / "results" / "planner.json"

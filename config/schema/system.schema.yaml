@@ -197,6 +197,9 @@ $defs:
       alpha: {type: number, minimum: 0, maximum: 1}
       mode: {enum: [dynamic, kinematic]}
       knots: {type: integer, minimum: 1, maximum: 12}
+      knot_spacing:
+        description: "the knots' lambda: uniform k/(K+1) (default), or cosine (closer near the ends: for limits without acceleration bounds, where the optimum ramps at once)"
+        enum: [uniform, cosine]
       branches:
         description: "IK branch per arm: elbow sign +1 or -1 (2- and 3-joint planar arms); default: the branch of the start"
         type: object

@@ -53,6 +53,8 @@ scenarios:
     goal: {arm: arm1, q: [0.4484, 0.7853]}
     criterion: min_time
     mode: kinematic
+    knots: 8
+    knot_spacing: cosine          # no acceleration limits: the optimum ramps at once (see coop_planner.spline)
     branches: {arm1: 1, arm2: -1}
     reference:
       T_seed: 0.59
@@ -65,4 +67,6 @@ scenarios:
     goal: {arm: arm1, q: [0.4484, 0.7853]}
     criterion: min_time
     mode: dynamic
+    knots: 8
+    knot_spacing: cosine          # no acceleration limits: the optimum ramps at once (see coop_planner.spline)
     branches: {arm1: 1, arm2: -1}

@@ -48,6 +48,8 @@ scenarios:
     goal: {arm: arm1, q: [-1.04719, -2.87178]}
     criterion: min_time
     mode: kinematic
+    knots: 8
+    knot_spacing: cosine          # no acceleration limits: the optimum ramps at once (see coop_planner.spline)
     branches: {arm1: -1, arm2: -1}
     reference:
       T_seed: 0.50

@@ -152,6 +152,7 @@ class Scenario:
     knots: int
     branches: dict[str, int]
     reference: dict[str, Any]
+    knot_spacing: str = "uniform"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -558,4 +559,5 @@ def _build_scenario(d: dict, i: int, system: System, source: str) -> Scenario:
         goal=_endpoint(d["goal"], f"{key}.goal", system, source),
         criterion=criterion, mu=float(d.get("mu", 0.5)), alpha=float(d.get("alpha", 0.5)),
         mode=d.get("mode", "dynamic"), knots=int(d.get("knots", 4)),
-        branches=branches, reference=dict(d.get("reference", {})))
+        branches=branches, reference=dict(d.get("reference", {})),
+        knot_spacing=d.get("knot_spacing", "uniform"))

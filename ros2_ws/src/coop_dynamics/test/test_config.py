@@ -121,6 +121,8 @@ BROKEN = [
      r"scenarios\[0\]\.start\.q: arm 'left' has 3 joints, got 2 values"),
     ("two arms with one name", ["system", "arms", 1, "name"], "left", r"arm names must be unique"),
     ("wrong type", ["system", "planar"], "yes", r"system\.planar: 'yes' is not of type 'boolean'"),
+    ("unknown knot spacing", ["scenarios", 0, "knot_spacing"], "chebyshev",
+     r"scenarios\[0\]\.knot_spacing: 'chebyshev' is not one of"),
 ]
 
 

@@ -22,7 +22,7 @@ from coop_dynamics.system import Config, planar_pose
 from .criteria import NAMES as CRITERIA
 from .problem import ClosedChainProblem, PlanningError, ShapeError
 from .search import Options, Search
-from .spline import dense_grid
+from .spline import SPACINGS, dense_grid
 from .timescale import Timing
 
 MODES = ("dynamic", "kinematic")
@@ -45,6 +45,7 @@ class PlanRequest:
     alpha: float | None = None
     mode: str | None = None
     knots: int | None = None
+    knot_spacing: str | None = None
     max_iterations: int | None = None
     max_seconds: float | None = None
     seed: int = 0
@@ -77,6 +78,7 @@ class Plan:
     alpha: float
     mode: str
     knots: int
+    knot_spacing: str
     seed: int
     arm_names: list[str]
     joint_names: list[list[str]]
@@ -178,6 +180,10 @@ class Planner:
             raise PlanningError("BAD_MODE", f"unknown mode {s['mode']!r}; modes: {', '.join(MODES)}")
         s["knots"] = sc.knots if req.knots is None else int(req.knots)
         _in("knots", s["knots"], *LIMITS["knots"], "BAD_KNOTS")
+        s["knot_spacing"] = req.knot_spacing or sc.knot_spacing
+        if s["knot_spacing"] not in SPACINGS:
+            raise PlanningError("BAD_KNOTS", f"unknown knot spacing {s['knot_spacing']!r}; spacings: "
+                                f"{', '.join(SPACINGS)}")
         s["max_iterations"] = d.max_iterations if req.max_iterations is None else int(req.max_iterations)
         _in("max_iterations", s["max_iterations"], *LIMITS["max_iterations"], "BAD_BUDGET")
         s["max_seconds"] = d.max_seconds if req.max_seconds is None else float(req.max_seconds)
@@ -225,7 +231,8 @@ class Planner:
                                             for am, q in zip(chain.arms, Q)])
         return Plan(
             scenario=sc.name, system=sc.system, criterion=s["criterion"], mu=s["mu"], alpha=s["alpha"],
-            mode=s["mode"], knots=s["knots"], seed=s["seed"], arm_names=chain.system.arm_names,
+            mode=s["mode"], knots=s["knots"], knot_spacing=s["knot_spacing"], seed=s["seed"],
+            arm_names=chain.system.arm_names,
             joint_names=[am.spec.joint_names for am in chain.arms], t=t, Q=Q,
             Qd=problem.arm_joints(out.Qp / T), Qdd=problem.arm_joints(out.Qpp / T ** 2),
             object=out.X, knot_values=knots, start=s["start"], goal=s["goal"], T=T, cost=final.cost,
@@ -243,7 +250,8 @@ class Planner:
         opts = Options(criterion=s["criterion"], mu=s["mu"], alpha=s["alpha"],
                        torque_limits=s["mode"] == "dynamic", knots=s["knots"], per_segment=d.per_segment,
                        random_candidates=d.random_candidates, starts=d.starts,
-                       max_iterations=s["max_iterations"], max_seconds=s["max_seconds"], seed=s["seed"])
+                       max_iterations=s["max_iterations"], max_seconds=s["max_seconds"], seed=s["seed"],
+                       knot_spacing=s.get("knot_spacing", sc.knot_spacing))
         return Search(problem, opts, progress)
 
     def resample(self, plan: Plan, t: np.ndarray):
@@ -252,6 +260,7 @@ class Planner:
         sc = self.config.scenarios[plan.scenario]
         s = {"scenario": sc, "start": plan.start, "goal": plan.goal, "criterion": plan.criterion,
              "mu": plan.mu, "alpha": plan.alpha, "mode": plan.mode, "knots": plan.knots,
+             "knot_spacing": plan.knot_spacing,
              "max_iterations": 1, "max_seconds": 1.0, "seed": plan.seed}
         search = self._search(s)
         out = search.shape(plan.knot_values, np.asarray(t) / plan.T)
@@ -286,7 +295,7 @@ def _final_timing(search: Search, knots: np.ndarray, rounds: int = 3, near: floa
     the current T (ratios above ``near``), 20 more samples between its
     neighbours, ``rounds`` times. The peaks between samples are then found to
     about (h / 400)^2 of the grid step h, so the limits hold on any grid."""
-    lam = dense_grid(search.o.knots, search.o.per_segment * FINAL_DENSITY)
+    lam = dense_grid(search.o.knots, search.o.per_segment * FINAL_DENSITY, search.o.knot_spacing)
     p = search.p
     for r in range(rounds + 1):
         try:

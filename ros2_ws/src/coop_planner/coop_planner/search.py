@@ -56,6 +56,7 @@ class Options:
     global phase and number of polished starts; max_iterations: SLSQP
     iterations over all starts; max_seconds: wall-time budget; seed: random
     seed; zero_end_acceleration: also clamp the end accelerations;
+    knot_spacing: the knots' abscissae (``spline.SPACINGS``);
     stall_iterations / stall_rtol: a start is done when its best cost has
     improved by less than stall_rtol (relative) over its last
     stall_iterations iterations (SLSQP can crawl on for a hundred iterations
@@ -72,6 +73,7 @@ class Options:
     max_seconds: float = 30.0
     seed: int = 0
     zero_end_acceleration: bool = False
+    knot_spacing: str = "uniform"
     stall_iterations: int = 10
     stall_rtol: float = 1e-6
 
@@ -113,8 +115,8 @@ class Search:
 
     def __init__(self, problem, options: Options, progress: Callable[[Progress], bool] | None = None):
         self.p, self.o, self.progress = problem, options, progress
-        self.lam = dense_grid(options.knots, options.per_segment)
-        self.basis = basis(options.knots, self.lam, options.zero_end_acceleration)
+        self.lam = dense_grid(options.knots, options.per_segment, options.knot_spacing)
+        self.basis = basis(options.knots, self.lam, options.zero_end_acceleration, options.knot_spacing)
         self.Bi = np.stack([B[:, 1:-1] for B in self.basis])    # (3, N, K): d(c, c', c'')/d knots
         self.w = criteria.trapezoid_weights(self.lam)
         self.need_dynamics = options.torque_limits or options.criterion != "min_time"
@@ -140,7 +142,8 @@ class Search:
     def shape(self, knots: np.ndarray, lam: np.ndarray | None = None):
         """JointSamples of the shape through ``knots`` on grid lam (the search
         grid by default; raises ShapeError)."""
-        B = self.basis if lam is None else basis(self.o.knots, lam, self.o.zero_end_acceleration)
+        B = self.basis if lam is None else basis(self.o.knots, lam, self.o.zero_end_acceleration,
+                                                 self.o.knot_spacing)
         y = np.vstack([self.p.start, knots, self.p.goal])
         coords = (B[0] @ y, B[1] @ y, B[2] @ y)
         s = self.p.samples(self.lam if lam is None else lam, *coords, dynamic=self.need_dynamics)

@@ -1,8 +1,15 @@
 """Cubic splines in normalised time lambda in [0, 1] with moving knots.
 
-K interior knots sit at fixed lambda_k = k / (K + 1); their values are the
-decision variables, the start and goal values are fixed (thesis 5.1.2,
-appendix E). Clamped: zero end velocities. With ``zero_end_acceleration`` two
+K interior knots sit at fixed lambda_k; their values are the decision
+variables, the start and goal values are fixed (thesis 5.1.2, appendix E).
+The abscissae are uniform, lambda_k = k / (K + 1) (the thesis's), or
+``cosine``: lambda_k = (1 - cos(pi k / (K + 1))) / 2, closer together near
+the ends. Why the option: the spline starts and ends at rest, so its speed
+ramps up over the first segment and down over the last; where nothing
+limits the acceleration (the seed presets) the optimum ramps at once, and
+the time lost is about half an end segment (10 % with 4 uniform knots,
+measured 8-12 %). Cosine abscissae shorten the end segments (0.7 % of lambda
+with 8 knots). Clamped: zero end velocities. With ``zero_end_acceleration`` two
 auxiliary knots at lambda_1 / 2 and (lambda_K + 1) / 2 take the values that
 also make the end accelerations zero (the spline is linear in its values, so
 they come from one 2 x 2 solve per coordinate). Built on scipy's CubicSpline.
@@ -12,9 +19,19 @@ from __future__ import annotations
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-def knot_lambdas(K: int) -> np.ndarray:
-    """The K + 2 knot abscissae 0, 1/(K+1), ..., 1."""
-    return np.linspace(0.0, 1.0, K + 2)
+SPACINGS = ("uniform", "cosine")
+
+
+def knot_lambdas(K: int, spacing: str = "uniform") -> np.ndarray:
+    """The K + 2 knot abscissae from 0 to 1: uniform k/(K+1), or cosine
+    (1 - cos(pi k/(K+1)))/2."""
+    if spacing == "uniform":
+        return np.linspace(0.0, 1.0, K + 2)
+    if spacing == "cosine":
+        lam = 0.5 * (1.0 - np.cos(np.pi * np.arange(K + 2) / (K + 1)))
+        lam[0], lam[-1] = 0.0, 1.0
+        return lam
+    raise ValueError(f"unknown knot spacing {spacing!r}; spacings: {', '.join(SPACINGS)}")
 
 
 def _spline(lam, y):
@@ -23,12 +40,13 @@ def _spline(lam, y):
     return CubicSpline(lam, y, axis=0, bc_type=((1, zero), (1, zero)))
 
 
-def moving_knot_spline(start, goal, knots, zero_end_acceleration: bool = False) -> CubicSpline:
+def moving_knot_spline(start, goal, knots, zero_end_acceleration: bool = False,
+                       spacing: str = "uniform") -> CubicSpline:
     """Spline through start (d,), the interior knot values knots (K, d) and
     goal (d,), with zero end velocities (and accelerations if asked)."""
     start, goal = np.atleast_1d(np.asarray(start, float)), np.atleast_1d(np.asarray(goal, float))
     knots = np.asarray(knots, float).reshape(-1, start.size)
-    lam = knot_lambdas(len(knots))
+    lam = knot_lambdas(len(knots), spacing)
     y = np.vstack([start, knots, goal])
     if not zero_end_acceleration:
         return _spline(lam, y)
@@ -56,18 +74,18 @@ def evaluate(spline: CubicSpline, lam: np.ndarray):
     return spline(lam), spline(lam, 1), spline(lam, 2)
 
 
-def dense_grid(K: int, per_segment: int) -> np.ndarray:
+def dense_grid(K: int, per_segment: int, spacing: str = "uniform") -> np.ndarray:
     """A lambda grid with ``per_segment`` intervals in each knot segment: it
     contains every knot (where the piecewise-linear second derivative peaks)."""
-    lam = knot_lambdas(K)
+    lam = knot_lambdas(K, spacing)
     parts = [np.linspace(lam[i], lam[i + 1], per_segment + 1)[:-1] for i in range(len(lam) - 1)]
     return np.concatenate(parts + [[1.0]])
 
 
-def basis(K: int, lam: np.ndarray, zero_end_acceleration: bool = False):
+def basis(K: int, lam: np.ndarray, zero_end_acceleration: bool = False, spacing: str = "uniform"):
     """The spline is linear in its values y = (start, K knots, goal): returns
     B0, B1, B2 (N, K + 2) with c = B0 @ y, c' = B1 @ y, c'' = B2 @ y on the
     grid lam (for the search's hot path: one matrix product per shape)."""
     eye = np.eye(K + 2)
-    sp = moving_knot_spline(eye[0], eye[-1], eye[1:-1], zero_end_acceleration)
+    sp = moving_knot_spline(eye[0], eye[-1], eye[1:-1], zero_end_acceleration, spacing)
     return evaluate(sp, lam)

@@ -27,6 +27,7 @@ CASES = [
     ("seed_example2", {}),
     ("seed_example3", {}),
     ("seed_example3", {"mode": "dynamic"}),     # its optimum hugs arm 1's outer reach
+    ("seed_example1", {"knots": 4, "knot_spacing": "uniform"}),   # the thesis's knots
     ("ur5_box_lift_turn", {}),                  # spatial: two UR5 (URDF), 6D rigid grasps
     ("ur5_box_lift_turn", {"criterion": "min_time"}),
     ("baxter_box_transfer", {}),                # spatial: Baxter's 7-joint arms, e0 held
@@ -164,6 +165,7 @@ def test_static_overload_is_rejected(config):
     ({"mode": "quick"}, "BAD_MODE"),
     ({"knots": 0}, "BAD_KNOTS"),
     ({"knots": 13}, "BAD_KNOTS"),
+    ({"knot_spacing": "random"}, "BAD_KNOTS"),
     ({"max_iterations": 0}, "BAD_BUDGET"),
     ({"max_seconds": 0.0}, "BAD_BUDGET"),
     ({"max_seconds": math.inf}, "NON_FINITE"),
