@@ -253,6 +253,13 @@ def ik_numeric(am: ArmModel, grasp_type: str, T_W_E: np.ndarray, q0: np.ndarray,
     q0 = np.array(q0, dtype=float)
     eye = np.eye(len(rows))
     lo, hi = am.spec.limits("lower"), am.spec.limits("upper")
+    reach = am.reach
+    dist = np.linalg.norm(T_W_E[:, :3, 3] - am.spec.base[:3, 3], axis=1)
+    bad = np.flatnonzero(~(dist <= reach))           # NaN too
+    if bad.size:
+        k = int(bad[0])
+        raise IKError(am.spec.name, k, "unreachable", f"tool point at distance {dist[k]:.4g} m from the "
+                      f"arm's base, beyond its reach (at most {reach:.4f} m)")
     for k, T in enumerate(T_W_E):
         if k == 0:
             q = q0.copy()
@@ -281,7 +288,7 @@ def ik_numeric(am: ArmModel, grasp_type: str, T_W_E: np.ndarray, q0: np.ndarray,
                 lam2 = 1e-12 + min(err, 1.0) * 1e-4          # far: damped least squares
                 q[free] += J.T @ np.linalg.solve(J @ J.T + lam2 * eye, e)
             np.clip(q, lo, hi, out=q)                # projected steps: stay within the ranges
-        if err >= tol:
+        if not err < tol:
             raise IKError(am.spec.name, k, "unreachable",
                           f"numeric IK did not converge (residual {err:.3g} after {max_iter} iterations): "
                           "the pose is out of reach or needs a branch switch")

@@ -33,6 +33,16 @@ class ArmModel:
     def n(self) -> int:
         return self.model.nv
 
+    @property
+    def reach(self) -> float:
+        """An upper bound (m) of the distance from the base to the tool point:
+        the sum of the joint-to-joint offsets from the base and the tool's."""
+        m = self.model
+        first = np.linalg.inv(self.spec.base) @ m.jointPlacements[1].homogeneous
+        total = float(np.linalg.norm(first[:3, 3]))
+        total += sum(float(np.linalg.norm(m.jointPlacements[j].translation)) for j in range(2, m.njoints))
+        return total + float(np.linalg.norm(m.frames[self.tool].placement.translation))
+
 
 def _se3(T: np.ndarray) -> pin.SE3:
     return pin.SE3(np.array(T[:3, :3]), np.array(T[:3, 3]))

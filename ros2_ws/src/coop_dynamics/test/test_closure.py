@@ -99,5 +99,6 @@ def test_numeric_ik_unreachable_names_arm_and_sample():
     from coop_dynamics.closure import ik_numeric
     am = planar_arm(3)
     pts = np.array([planar_pose(0.8, 0.0), planar_pose(3.0, 0.0)])
-    with pytest.raises(IKError, match=r"arm a, sample 1: numeric IK did not converge"):
+    with pytest.raises(IKError, match=r"arm a, sample 1: tool point at distance 2\.8\d* m from the arm's base, "
+                       r"beyond its reach \(at most 1\.2000 m\)"):
         ik_numeric(am, "point", pts, q0=np.array([0.1, 0.2, 0.3]))

@@ -109,9 +109,23 @@ def test_unreachable_3d_pose_names_the_arm_and_the_sample(config):
     far = X0.copy()
     far[2, 3] += 1.5                                      # 1.5 m above: out of both arms' reach
     X = np.stack([X0, X0, far])
-    with pytest.raises(IKError, match=r"arm left, sample 2: numeric IK did not converge") as err:
+    with pytest.raises(IKError, match=r"arm left, sample 2: tool point at distance .* beyond its reach") as err:
         solve_ik(chain, X, [0, 0])
     assert err.value.kind == "unreachable" and err.value.sample == 2
+
+
+def test_a_pose_within_reach_but_not_within_the_joint_ranges_does_not_converge(config):
+    """The elbow confined to [0, 0.3] rad: the start pose needs 1.93 rad; the
+    projected steps cannot get there, and the IK says so."""
+    import dataclasses
+    chain = build_chain(config.system_of("ur5_box_lift_turn"))
+    am = chain.arms[0]
+    joints = list(am.spec.joints)
+    joints[2] = dataclasses.replace(joints[2], lower=0.0, upper=0.3)
+    narrow = dataclasses.replace(am, spec=dataclasses.replace(am.spec, joints=tuple(joints)))
+    T = tool_targets(chain, endpoint_pose(chain, config.scenarios["ur5_box_lift_turn"].start)[None])[0]
+    with pytest.raises(IKError, match=r"arm left, sample 0: numeric IK did not converge"):
+        ik_numeric(narrow, "rigid", T, np.array([0.0, -1.0, 0.2, 0.0, 1.0, 0.0]), planar=False)
 
 
 def test_a_jump_between_samples_is_a_branch_switch(config):
@@ -124,3 +138,16 @@ def test_a_jump_between_samples_is_a_branch_switch(config):
     with pytest.raises(IKError, match=r"jumps .* rad between samples 0 and 1") as err:
         ik_numeric(am, "rigid", np.stack([T0, T1]), np.array(am.spec.posture), planar=False)
     assert err.value.kind == "branch"
+
+
+@pytest.mark.parametrize("x", [1e308, np.inf, np.nan])
+def test_absurd_targets_are_unreachable_not_nan_joints(config, x):
+    """(Found by the service fuzzer: a 1e308 m start made the iteration
+    overflow to NaN joints, which passed a NaN >= tol test.)"""
+    chain = build_chain(config.system_of("baxter_box_transfer"))
+    am = chain.arms[0]
+    T = tool_pose(am, np.array(am.spec.posture))
+    T[0, 3] = x
+    with pytest.raises(IKError, match="beyond its reach") as err:
+        ik_numeric(am, "rigid", T[None], np.array(am.spec.posture), planar=False)
+    assert err.value.kind == "unreachable"

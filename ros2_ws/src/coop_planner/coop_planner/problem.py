@@ -224,17 +224,13 @@ class ClosedChainProblem:
 
 def _reach(am) -> float:
     """An upper bound of the distance from an arm's base to its tool point
-    (m): the sum of its links (planar), or of the joint-to-joint offsets and
-    the tip and tool offsets (URDF)."""
+    (m): the sum of its links and tool offset (planar), ``ArmModel.reach``
+    (URDF)."""
     if not am.spec.spatial:
         return sum(l.length for l in am.spec.links) + float(np.linalg.norm(am.spec.tool[:2, 3]))
-    m = am.model
-    first = np.linalg.inv(am.spec.base) @ m.jointPlacements[1].homogeneous      # base to joint 1
-    links = float(np.linalg.norm(first[:3, 3]))
-    links += sum(float(np.linalg.norm(m.jointPlacements[j].translation)) for j in range(2, m.njoints))
-    return links + float(np.linalg.norm(m.frames[am.tool].placement.translation))
+    return am.reach
 
 
 def _fmt(c) -> str:
-    return "(" + ", ".join(f"{v:.4f}" for v in c) + ")"
+    return "(" + ", ".join(f"{v:.6g}" for v in c) + ")"
 

@@ -219,7 +219,7 @@ UR5_START = ((0.0, -0.05, 0.35), (0.0, 0.0, 0.0, 1.0))
 def test_unreachable_3d_goal_is_rejected_with_its_reason(planner):
     code, msg = _code(planner, scenario="ur5_box_lift_turn", start=UR5_START,
                       goal=((0.0, 0.0, 1.6), (0.0, 0.0, 0.0, 1.0)))
-    assert code == "UNREACHABLE" and "goal" in msg and "numeric IK did not converge" in msg, msg
+    assert code == "UNREACHABLE" and "goal" in msg and "beyond its reach" in msg, msg
 
 
 def test_spatial_request_in_any_orientation_is_planned_exactly(planner):
