@@ -254,7 +254,8 @@ def ik_numeric(am: ArmModel, grasp_type: str, T_W_E: np.ndarray, q0: np.ndarray,
     eye = np.eye(len(rows))
     lo, hi = am.spec.limits("lower"), am.spec.limits("upper")
     reach = am.reach
-    dist = np.linalg.norm(T_W_E[:, :3, 3] - am.spec.base[:3, 3], axis=1)
+    with np.errstate(over="ignore", invalid="ignore"):      # absurd targets are just far
+        dist = np.linalg.norm(T_W_E[:, :3, 3] - am.spec.base[:3, 3], axis=1)
     bad = np.flatnonzero(~(dist <= reach))           # NaN too
     if bad.size:
         k = int(bad[0])

@@ -69,6 +69,11 @@ def build_arm_model(arm: Arm, gravity: np.ndarray) -> ArmModel:
         placement = pin.SE3(np.eye(3), np.array([link.length, 0.0, 0.0]))
     tool = model.addFrame(pin.Frame(f"{arm.name}_tool", parent, 0, placement * _se3(arm.tool),
                                     pin.FrameType.OP_FRAME))
+    return _finish(arm, model, tool)
+
+
+def _finish(arm: Arm, model: pin.Model, tool: int) -> ArmModel:
+    """The arm's limits into its model, and the model's data."""
     model.lowerPositionLimit = arm.limits("lower")
     model.upperPositionLimit = arm.limits("upper")
     model.velocityLimit = arm.limits("velocity")
@@ -102,11 +107,7 @@ def _urdf_arm_model(arm: Arm, gravity: np.ndarray) -> ArmModel:
     tip = model.frames[model.getFrameId(arm.urdf.tip)]
     tool = model.addFrame(pin.Frame(f"{arm.name}_tool", tip.parentJoint, 0, tip.placement * _se3(arm.tool),
                                     pin.FrameType.OP_FRAME))
-    model.lowerPositionLimit = arm.limits("lower")
-    model.upperPositionLimit = arm.limits("upper")
-    model.velocityLimit = arm.limits("velocity")
-    model.effortLimit = arm.limits("effort")
-    return ArmModel(arm, model, model.createData(), tool)
+    return _finish(arm, model, tool)
 
 
 def tool_pose(am: ArmModel, q: np.ndarray) -> np.ndarray:
