@@ -109,9 +109,10 @@ $defs:
         properties:
           package: {type: string}
           file: {type: string}
-      tip: {type: string, description: "URDF link at the end of the arm; the chain runs from the URDF root to it, other joints are locked at 0"}
+      tip: {type: string, description: "URDF link at the end of the arm; the chain runs from the root link to it, other joints are locked at 0"}
+      root: {type: string, description: "URDF link where the arm starts (default: the URDF's root link); it is placed at base"}
       prefix: {type: string, description: "prepended to the URDF's joint names (two copies of one robot need distinct names)"}
-      base: {$ref: "#/$defs/pose", description: "placement of the URDF's root link in the world"}
+      base: {$ref: "#/$defs/pose", description: "placement of the root link in the world"}
       tool: {$ref: "#/$defs/pose", description: "tool frame relative to the tip link"}
       acceleration: {$ref: "#/$defs/positive", description: "max |acceleration| of every joint, rad/s^2 (URDF has none; default: none)"}
       limits:

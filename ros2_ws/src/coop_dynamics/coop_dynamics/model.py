@@ -82,15 +82,20 @@ def _finish(arm: Arm, model: pin.Model, tool: int) -> ArmModel:
 
 
 def _urdf_arm_model(arm: Arm, gravity: np.ndarray) -> ArmModel:
-    """The URDF's chain from its root link to ``arm.urdf.tip``: pinocchio reads
-    the file (inertias included), every joint off the chain is locked at 0
-    (its bodies merge into their parents), the root is placed at ``arm.base``
-    and the joints are renamed with the arm's prefix."""
+    """The URDF's chain from its root link (or ``arm.urdf.root``) to
+    ``arm.urdf.tip``: pinocchio reads the file (inertias included), every
+    joint off the chain is locked at 0 (its bodies merge into their parents),
+    the root link is placed at ``arm.base`` and the joints are renamed with
+    the arm's prefix."""
     full = pin.buildModelFromUrdf(arm.urdf.path)
     keep = [full.getJointId(n) for n in arm.urdf.joints]
     lock = [j for j in range(1, full.njoints) if j not in keep]
     model = pin.buildReducedModel(full, lock, pin.neutral(full)) if lock else full
     base = _se3(arm.base)
+    if arm.urdf.root:             # the root link, not the URDF's root, sits at arm.base
+        data = model.createData()
+        pin.framesForwardKinematics(model, data, pin.neutral(model))
+        base = base * data.oMf[model.getFrameId(arm.urdf.root)].inverse()
     for j in range(1, model.njoints):
         if model.parents[j] == 0:
             model.jointPlacements[j] = base * model.jointPlacements[j]

@@ -57,14 +57,16 @@ class Link:
 
 @dataclasses.dataclass(frozen=True)
 class UrdfChain:
-    """An arm taken from a URDF: the file, the tip link (the chain runs from
-    the URDF's root link to it; every joint off that chain is locked at 0),
-    the URDF names of the chain's joints (root to tip) and the prefix that
-    makes them the system's joint names."""
+    """An arm taken from a URDF: the file, the tip link and the root link
+    (the chain runs from the root, by default the URDF's own root, to the tip;
+    every joint off that chain is locked at 0), the URDF names of the chain's
+    joints (root to tip) and the prefix that makes them the system's joint
+    names."""
     path: str
     tip: str
     joints: tuple[str, ...]
     prefix: str
+    root: str = ""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -387,8 +389,9 @@ def _urdf_file(spec: dict, key: str, source: str, config_dir: pathlib.Path | Non
           f"{', '.join(str(t) for t in tried)}")
 
 
-def _urdf_joints(path: pathlib.Path, tip: str, key: str, source: str):
-    """The movable joints (XML elements) from the URDF's root link to ``tip``."""
+def _urdf_joints(path: pathlib.Path, tip: str, key: str, source: str, root: str = ""):
+    """The movable joints (XML elements) from ``root`` (default: the URDF's
+    root link) to ``tip``."""
     import xml.etree.ElementTree as ET
     try:
         robot = ET.parse(path).getroot()
@@ -399,8 +402,10 @@ def _urdf_joints(path: pathlib.Path, tip: str, key: str, source: str):
     if tip not in links:
         _fail(source, f"{key}.tip", f"link {tip!r} is not in {path.name}; links include "
               f"{', '.join(sorted(links)[:12])}...")
+    if root and root not in links:
+        _fail(source, f"{key}.root", f"link {root!r} is not in {path.name}")
     chain, link = [], tip
-    while link in by_child:
+    while link in by_child and link != root:
         j = by_child[link]
         if j.get("type") != "fixed":
             if j.get("type") != "revolute":
@@ -408,12 +413,14 @@ def _urdf_joints(path: pathlib.Path, tip: str, key: str, source: str):
                       f"{j.get('type')}: only revolute joints (with limits) are supported")
             chain.append(j)
         link = j.find("parent").get("link")
+    if root and link != root:
+        _fail(source, f"{key}.root", f"link {root!r} is not between the URDF's root and {tip!r}")
     return chain[::-1]
 
 
 def _build_urdf_arm(d: dict, key: str, source: str, config_dir) -> Arm:
     path = _urdf_file(d["urdf"], f"{key}.urdf", source, config_dir)
-    elements = _urdf_joints(path, d["tip"], key, source)
+    elements = _urdf_joints(path, d["tip"], key, source, d.get("root", ""))
     if not elements:
         _fail(source, f"{key}.tip", f"no movable joint between the root of {path.name} and {d['tip']!r}")
     prefix = d.get("prefix", "")
@@ -451,7 +458,7 @@ def _build_urdf_arm(d: dict, key: str, source: str, config_dir) -> Arm:
     if bad:
         _fail(source, f"{key}.hold", f"unknown joint(s) {bad}; the arm's joints are {names}")
     return Arm(d["name"], _pose(d.get("base"), False), (), tuple(joints), _pose(d.get("tool"), False),
-               UrdfChain(str(path), d["tip"], tuple(urdf_names), prefix),
+               UrdfChain(str(path), d["tip"], tuple(urdf_names), prefix, d.get("root", "")),
                tuple(float(v) for v in posture), hold)
 
 

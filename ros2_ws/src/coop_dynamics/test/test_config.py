@@ -40,6 +40,7 @@ U0 = ["system", "arms", 0]
 URDF_BROKEN = [
     ("unknown tip link", U0 + ["tip"], "tool9", r"system\.arms\[0\]\.tip: link 'tool9' is not in ur5_robot\.urdf"),
     ("missing URDF file", U0 + ["urdf", "file"], "robots/nope.urdf", r"URDF file 'robots/nope\.urdf' not found"),
+    ("unknown root link", U0 + ["root"], "base9", r"system\.arms\[0\]\.root: link 'base9' is not in ur5_robot\.urdf"),
     ("override of an unknown joint", U0 + ["limits", "wrist_4_joint"], {"effort": 1.0},
      r"system\.arms\[0\]\.limits: unknown joint\(s\) \['wrist_4_joint'\]"),
     ("typo in an override", U0 + ["limits", "wrist_1_joint"], {"efort": 1.0}, r"unknown key\(s\) 'efort'"),

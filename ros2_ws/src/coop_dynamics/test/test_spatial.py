@@ -151,3 +151,32 @@ def test_absurd_targets_are_unreachable_not_nan_joints(config, x):
     with pytest.raises(IKError, match="beyond its reach") as err:
         ik_numeric(am, "rigid", T[None], np.array(am.spec.posture), planar=False)
     assert err.value.kind == "unreachable"
+
+
+def test_a_chain_can_start_at_an_inner_link(config, tmp_path):
+    """Baxter's left arm from its arm mount (root: left_arm_mount, placed
+    where the mount is on the robot) is the same arm as from the robot's base."""
+    import yaml
+    from coop_dynamics.system import load_system_file
+    from conftest import CONFIG_DIR
+    chain = build_chain(config.systems["baxter"])
+    am = chain.arms[0]
+    full = pin.buildModelFromUrdf(am.spec.urdf.path)
+    data = full.createData()
+    pin.framesForwardKinematics(full, data, pin.neutral(full))
+    M = data.oMf[full.getFrameId("left_arm_mount")]
+    rpy = pin.rpy.matrixToRpy(M.rotation)
+    doc = yaml.safe_load((CONFIG_DIR / "systems" / "baxter.yaml").read_text())
+    arm = doc["system"]["arms"][0]
+    arm["root"] = "left_arm_mount"
+    arm["base"] = dict(zip(("x", "y", "z"), map(float, M.translation))) | \
+        dict(zip(("roll", "pitch", "yaw"), map(float, rpy)))
+    f = tmp_path / "mount.yaml"
+    f.write_text(yaml.safe_dump(doc))
+    system, _ = load_system_file(f, CONFIG_DIR)
+    mounted = build_chain(system).arms[0]
+    assert mounted.spec.joint_names == am.spec.joint_names
+    for q in np.random.default_rng(2).uniform(-1, 1, (5, 7)):
+        np.testing.assert_allclose(tool_pose(mounted, q), tool_pose(am, q), atol=1e-12)
+    np.testing.assert_allclose(pin.computeGeneralizedGravity(mounted.model, mounted.data, q),
+                               pin.computeGeneralizedGravity(am.model, am.data, q), atol=1e-9)
