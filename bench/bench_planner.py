@@ -15,7 +15,11 @@ limits:
 plan_time_s: median over 5 seeds; seeds_spread: (max - min) / min of their T.
 Writes bench/results/planner.json. Targets (issue 4): T within 2 % of
 T_collocation (minimum time), planning median <= 1 s and <= a tenth of the
-collocation time, seeds_spread <= 0.5 %. Spatial presets (issue 8): planning
+collocation time, seeds_spread <= 0.5 %. collocation_peak_ratio_torque_optimal:
+the peak |torque| / limit of the collocation's trajectory (started from the
+planner's plan) under the planner's torque-optimal load distribution: above 1
+where the optimum relies on internal forces that the linear rule does not
+produce. Spatial presets (issue 8): planning
 median under 10 s; the collocation reference is planar only (their rows
 have toppra as the reference).
 """
@@ -130,7 +134,12 @@ def main():
         minimum = plan if plan.criterion == "min_time" else planner.plan(
             PlanRequest(scenario=scenario, criterion="min_time", **{k: v for k, v in kw.items() if k != "criterion"}))
         if planner.config.systems[plan.system].planar:
-            T_col, warm_time, status = collocation.solve(planner, minimum, torque_limits=dynamic)
+            T_col, warm_time, status, traj = collocation.solve(planner, minimum, torque_limits=dynamic,
+                                                               return_solution=True)
+            # what the collocation optimum asks of the planner's load distribution: the peak
+            # |torque| / limit of its trajectory under the torque-optimal rule (1 = it would do)
+            chain = planner.chain(plan.system)
+            colloc_peak = inverse_dynamics(chain, *[[a[i] for a in traj] for i in range(3)]).peak_ratio
             # the collocation as a method on its own: started from the straight object path
             # (its closed-form T), not from the planner's answer
             T_cold, col_time, cold_status = collocation.solve(planner, straight_guess(planner, minimum),
@@ -138,7 +147,7 @@ def main():
             if cold_status == "solved" and (status != "solved" or T_cold < T_col):
                 T_col, status = T_cold, cold_status
         else:                      # the collocation reference models planar chains only
-            T_col = warm_time = col_time = None
+            T_col = warm_time = col_time = colloc_peak = None
             status = cold_status = "planar only"
         ref = config.scenarios[scenario].reference
         rows.append({"scenario": scenario, "criterion": plan.criterion, "mode": plan.mode, "knots": plan.knots,
@@ -147,6 +156,7 @@ def main():
                      "collocation_status": status, "plan_time_s": statistics.median(times),
                      "collocation_time_s": col_time, "collocation_cold_status": cold_status,
                      "collocation_warm_time_s": warm_time, "seeds_spread": (max(Ts) - min(Ts)) / min(Ts),
+                     "collocation_peak_ratio_torque_optimal": colloc_peak,
                      "vs_collocation": plan.T / T_col - 1 if plan.criterion == "min_time" and T_col else None,
                      "vs_toppra": plan.T / T_top - 1 if plan.criterion == "min_time" else None})
         r = rows[-1]

@@ -87,9 +87,11 @@ def check_against_pinocchio(chain, rng=np.random.default_rng(0), samples=5) -> f
     return err
 
 
-def solve(planner, plan, N: int = 50, torque_limits: bool | None = None, max_iter: int = 3000):
+def solve(planner, plan, N: int = 50, torque_limits: bool | None = None, max_iter: int = 3000,
+          return_solution: bool = False):
     """Minimum T by collocation for a plan's scenario (start, goal, branches
-    from the plan). Returns (T, wall time s, IPOPT status)."""
+    from the plan). Returns (T, wall time s, IPOPT status), and with
+    ``return_solution`` also each arm's (Q, Qd, Qdd) at the nodes."""
     t0 = time.perf_counter()
     chain = planner.chain(plan.system)
     system = chain.system
@@ -202,5 +204,10 @@ def solve(planner, plan, N: int = 50, torque_limits: bool | None = None, max_ite
         sol = opti.solve()
         T_opt, status = float(sol.value(T)), "solved"
     except RuntimeError:
-        T_opt, status = float(opti.debug.value(T)), opti.return_status()
-    return T_opt, time.perf_counter() - t0, status
+        sol, T_opt, status = opti.debug, float(opti.debug.value(T)), opti.return_status()
+    elapsed = time.perf_counter() - t0
+    if not return_solution:
+        return T_opt, elapsed, status
+    # per arm (system order) the joint trajectories at the N + 1 nodes: (Q, Qd, Qdd), each (N + 1, n)
+    traj = [tuple(np.array(sol.value(v)).reshape(v.shape[0], -1).T for v in Qs_var[a]) for a in range(2)]
+    return T_opt, elapsed, status, traj
