@@ -176,8 +176,9 @@ def main(argv=None):
         return 1
     print()
     print(table(res["rows"]))
-    print("(kinematic mode, as in the thesis's examples, limits velocities and accelerations only: its "
-          "torques may exceed their limits, which the dynamics node reports)")
+    if any("kinematic" in r["result"].message.split(":")[0] for r in res["rows"]):
+        print("(kinematic mode, as in the thesis's examples, limits velocities and accelerations only: its "
+              "torques may exceed their limits, which the dynamics node reports)")
     print()
     print(f"recording (rosbag2 / MCAP): {res['bag']}")
     print(f"report (plots + summary):   {res['report']}")
