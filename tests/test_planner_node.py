@@ -177,6 +177,7 @@ BAD = [
     (R(criterion=42), PlanError.BAD_CRITERION),
     (R(mode=9), PlanError.BAD_MODE),
     (R(knots=13), PlanError.BAD_KNOTS),
+    (R(knot_spacing="chebyshev"), PlanError.BAD_KNOTS),
     (R(max_iterations=1000000), PlanError.BAD_BUDGET),
     (R(max_seconds=-1.0), PlanError.BAD_BUDGET),
     (R(max_seconds=601.0), PlanError.BAD_BUDGET),

@@ -75,7 +75,7 @@ def _pose(draw, pose, x, y):
     pose.orientation.z, pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
 
 
-CORRUPT = ["scenario", "criterion", "mu", "alpha", "mode", "knots", "max_iterations", "max_seconds",
+CORRUPT = ["scenario", "criterion", "mu", "alpha", "mode", "knots", "knot_spacing", "max_iterations", "max_seconds",
            "sample_period", "position", "z", "quaternion", "same_pose"]
 
 
@@ -90,6 +90,7 @@ def requests(draw):
     r.alpha = draw(st.one_of(st.just(-1.0), st.floats(0.0, 1.0)))
     r.mode = draw(st.integers(0, 2))
     r.knots = draw(st.one_of(st.just(0), st.integers(1, 5)))
+    r.knot_spacing = draw(st.sampled_from(["", "uniform", "cosine"]))
     r.max_iterations = draw(st.integers(1, 3))         # small budgets keep a thousand requests fast
     r.max_seconds = draw(st.floats(0.2, 2.0))
     r.seed = draw(st.integers(0, 2 ** 32 - 1))
@@ -110,6 +111,8 @@ def requests(draw):
             setattr(r, field, draw(st.one_of(hostile, st.floats(-10, 10))))
         elif field == "knots":
             r.knots = draw(st.integers(13, 2 ** 32 - 1))
+        elif field == "knot_spacing":
+            r.knot_spacing = draw(names.filter(lambda n: n not in ("", "uniform", "cosine")))
         elif field == "max_iterations":
             r.max_iterations = draw(st.integers(100001, 2 ** 32 - 1))
         else:

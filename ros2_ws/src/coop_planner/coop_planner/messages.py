@@ -67,7 +67,8 @@ def plan_request(req) -> PlanRequest:
         criterion=CRITERIA.get(req.criterion), mode=MODES.get(req.mode),
         mu=None if req.mu == 0.0 else req.mu,
         alpha=None if req.alpha == -1.0 else req.alpha,
-        knots=req.knots or None, max_iterations=req.max_iterations or None,
+        knots=req.knots or None, knot_spacing=req.knot_spacing[:MAX_NAME] or None,
+        max_iterations=req.max_iterations or None,
         max_seconds=None if req.max_seconds == 0.0 else req.max_seconds,
         seed=req.seed, sample_period=None if req.sample_period == 0.0 else req.sample_period)
 
