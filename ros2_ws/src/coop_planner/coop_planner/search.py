@@ -74,8 +74,8 @@ class Options:
     seed: int = 0
     zero_end_acceleration: bool = False
     knot_spacing: str = "uniform"
-    stall_iterations: int = 10
-    stall_rtol: float = 1e-6
+    stall_iterations: int = 5
+    stall_rtol: float = 1e-5
 
 
 @dataclasses.dataclass
