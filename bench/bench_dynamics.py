@@ -7,7 +7,6 @@ is reported. Targets: >= 20,000 samples/s for planar presets (issue 3),
 >= 2,000 samples/s for the spatial URDF presets (issue 8).
 Writes bench/results/dynamics.json.
 """
-import json
 import pathlib
 import statistics
 import time
@@ -16,6 +15,8 @@ from coop_dynamics import trajectories
 from coop_dynamics.closed_chain import inverse_dynamics
 from coop_dynamics.model import build_chain
 from coop_dynamics.system import load_config
+
+from benchio import write_results
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 SCENARIOS = {"seed_example1": 1.0, "seed_example2": 1.0, "seed_example3": 0.4, "demo": 1.0,
@@ -44,9 +45,7 @@ def main():
     for r in rows:
         print(f"{r['scenario']:<22}{r['rule']:<16}{r['samples']:>8}{r['median_s'] * 1e3:>11.2f}"
               f"{r['samples_per_s']:>11.0f}{r['spread']:>8.2f}")
-    out = ROOT / "bench" / "results" / "dynamics.json"
-    out.write_text(json.dumps(rows, indent=2) + "\n")
-    print(f"wrote {out.relative_to(ROOT)}")
+    write_results("dynamics", rows)
 
 
 if __name__ == "__main__":

@@ -8,7 +8,6 @@ warm-up request and after the last request. Writes bench/results/pipeline.json.
 Targets: latency median under 1.5 s per planar preset; no memory growth
 beyond noise.
 """
-import json
 import os
 import pathlib
 import random
@@ -17,6 +16,8 @@ import sys
 import tempfile
 import threading
 import time
+
+from benchio import write_results
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 REQUESTS = int(os.environ.get("COOP_BENCH_REQUESTS", "100"))
@@ -120,9 +121,7 @@ def main():
     print("resident memory (MB) after warm-up -> after all requests: "
           + ", ".join(f"{n} {rss0[n]:.1f} -> {rss1[n]:.1f}" for n in rss0))
     print(f"failures: {len(failures)}" + "".join(f"\n  {f}" for f in failures[:10]))
-    out = ROOT / "bench" / "results" / "pipeline.json"
-    out.write_text(json.dumps(rows, indent=2) + "\n")
-    print(f"wrote {out.relative_to(ROOT)}")
+    write_results("pipeline", rows)
     return 1 if failures else 0
 
 

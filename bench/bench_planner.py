@@ -23,7 +23,6 @@ produce. Spatial presets (issue 8): planning
 median under 10 s; the collocation reference is planar only (their rows
 have toppra as the reference).
 """
-import json
 import pathlib
 import statistics
 import sys
@@ -35,6 +34,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "bench"))
 
 import collocation  # noqa: E402
+from benchio import write_results  # noqa: E402
 from coop_dynamics.closed_chain import inverse_dynamics  # noqa: E402
 from coop_dynamics.system import load_config  # noqa: E402
 from coop_planner.planner import Planner, PlanRequest  # noqa: E402
@@ -174,9 +174,7 @@ def main():
               f"{r['T']:>9.4f}{seed:>8}"
               f"{r['T_toppra']:>10.4f}{_f(r['T_collocation'], 4):>10}{vs:>8}{r['plan_time_s']:>8.2f}"
               f"{_f(r['collocation_time_s'], 2):>9}{100 * r['seeds_spread']:>7.2f}%")
-    out = ROOT / "bench" / "results" / "planner.json"
-    out.write_text(json.dumps(rows, indent=2) + "\n")
-    print(f"wrote {out.relative_to(ROOT)}")
+    write_results("planner", rows)
 
 
 if __name__ == "__main__":

@@ -9,7 +9,6 @@ the recorder takes without drops, and its CPU share during a demo run.
    recorder's CPU time (utime + stime from /proc) over the run's wall time.
 Writes bench/results/recorder.json.
 """
-import json
 import os
 import pathlib
 import random
@@ -17,6 +16,8 @@ import subprocess
 import sys
 import tempfile
 import time
+
+from benchio import write_results
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 RATES = [1000, 5000, 20000, 0]        # messages/s; 0 = as fast as the publisher can
@@ -96,9 +97,7 @@ def main():
     print(f"demo run: {demo_row['demo_wall_s']:.1f} s wall; recorder CPU {demo_row['recorder_cpu_s']:.2f} s "
           f"({100 * demo_row['recorder_cpu_share']:.1f} % of one core), planner {demo_row['planner_cpu_s']:.2f} s, "
           f"dynamics {demo_row['dynamics_cpu_s']:.2f} s; bag {demo_row['bag_mb']:.2f} MB")
-    out = ROOT / "bench" / "results" / "recorder.json"
-    out.write_text(json.dumps({"throughput": rows, "demo": demo_row}, indent=2) + "\n")
-    print(f"wrote {out.relative_to(ROOT)}")
+    write_results("recorder", {"throughput": rows, "demo": demo_row})
 
 
 if __name__ == "__main__":

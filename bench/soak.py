@@ -3,13 +3,13 @@ sequential plans of the default scenario through the service, each waited
 for until its closed-chain dynamics arrive. Reports failures, latency
 p50 / p95 / p99 (first and last tenth, to see drift) and each node's resident
 memory after warm-up and at the end. Writes bench/results/soak.json."""
-import json
 import os
 import pathlib
 import sys
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-from bench_pipeline import ROOT, quantile, run  # noqa: E402
+from bench_pipeline import quantile, run  # noqa: E402
+from benchio import write_results  # noqa: E402
 
 N = int(os.environ.get("SOAK_REQUESTS", "1000"))
 
@@ -24,9 +24,7 @@ def main():
            **{f"{n}_rss_mb_start": rss0[n] for n in rss0}, **{f"{n}_rss_mb_end": rss1[n] for n in rss1}}
     for k, v in row.items():
         print(f"{k:<24}{v:.3f}" if isinstance(v, float) else f"{k:<24}{v}")
-    out = ROOT / "bench" / "results" / "soak.json"
-    out.write_text(json.dumps(row, indent=2) + "\n")
-    print(f"wrote {out.relative_to(ROOT)}")
+    write_results("soak", row)
     return 1 if failures else 0
 
 

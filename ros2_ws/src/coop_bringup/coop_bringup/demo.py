@@ -142,6 +142,11 @@ def run(scenario=None, criterion=None, max_iterations=0, runs_dir="runs", out=pr
 BINDING = ["none", "velocity", "acceleration", "torque", "criterion", "torque_upper"]
 
 
+def _mode(result) -> str:
+    """The mode of a plan, from its result message ("<scenario> (<criterion>, <mode>): ...")."""
+    return "kinematic" if "kinematic" in result.message.split(":")[0] else "dynamic"
+
+
 def table(rows) -> str:
     head = ("scenario", "criterion", "mode", "T (s)", "T_v", "T_a", "T_l", "T_r", "binding", "peak |tau|/limit per arm",
             "max internal (N)", "closure (m)", "plan (s)")
@@ -150,7 +155,7 @@ def table(rows) -> str:
         res, d = r["result"], r["dynamics"]
         b = res.bounds
         peaks = " ".join(f"{a.arm} {max(a.peak_ratio):.3f}" for a in d.arms)
-        mode = "kinematic" if "kinematic" in res.message.split(":")[0] else "dynamic"
+        mode = _mode(res)
         lines.append((r["scenario"], r["criterion"], mode, f"{res.transfer_time:.4f}", f"{b.t_velocity:.4f}",
                       f"{b.t_acceleration:.4f}", f"{b.t_torque_lower:.4f}",
                       "inf" if math.isinf(b.t_torque_upper) else f"{b.t_torque_upper:.4f}",
@@ -176,7 +181,7 @@ def main(argv=None):
         return 1
     print()
     print(table(res["rows"]))
-    if any("kinematic" in r["result"].message.split(":")[0] for r in res["rows"]):
+    if any(_mode(r["result"]) == "kinematic" for r in res["rows"]):
         print("(kinematic mode, as in the thesis's examples, limits velocities and accelerations only: its "
               "torques may exceed their limits, which the dynamics node reports)")
     print()

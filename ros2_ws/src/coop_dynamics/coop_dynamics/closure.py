@@ -12,8 +12,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pinocchio as pin
 
-from .model import ArmModel, Chain
+from .model import ROWS, ArmModel, Chain, tool_pose
 
 
 class IKError(ValueError):
@@ -138,8 +139,6 @@ def ik_step(am: ArmModel, grasp_type: str, T_W_E: np.ndarray, Q: np.ndarray, pos
     (N, 6, n) are known: for targets within h of the poses the result is
     within O(h^2) of the exact IK (a spatial arm's free joints square with
     its grasp's rows). Held joints stay."""
-    import pinocchio as pin
-    from .model import ROWS
     rows = ROWS[(False, grasp_type)]
     free = np.flatnonzero(~am.spec.held)
     R = pose[:, :3, :3]
@@ -204,7 +203,6 @@ def closure_residual(chain: Chain, tool_poses: list[np.ndarray]) -> tuple[np.nda
 
 def endpoint_pose(chain: Chain, endpoint) -> np.ndarray:
     """Object pose (4x4) of a scenario endpoint (``system.Endpoint``)."""
-    from .model import tool_pose
     if endpoint.pose is not None:
         return np.array(endpoint.pose)
     a = chain.system.arm_names.index(endpoint.arm)
@@ -242,8 +240,6 @@ def ik_numeric(am: ArmModel, grasp_type: str, T_W_E: np.ndarray, q0: np.ndarray,
     Raises IKError 'unreachable' when a sample does not converge, 'branch'
     when consecutive samples' joints jump by more than ``max_step`` rad (the
     path needs a branch switch or crosses a singularity)."""
-    import pinocchio as pin
-    from .model import ROWS
     m, d, fid = am.model, am.data, am.tool
     rows = ROWS[(planar, grasp_type)]
     free = np.flatnonzero(~am.spec.held) if am.spec.hold else np.arange(am.n)

@@ -36,7 +36,8 @@ class ArmModel:
     @property
     def reach(self) -> float:
         """An upper bound (m) of the distance from the base to the tool point:
-        the sum of the joint-to-joint offsets from the base and the tool's."""
+        the sum of the joint-to-joint offsets from the base and the tool's
+        (planar arms: the sum of the links, the last one with the tool)."""
         m = self.model
         first = np.linalg.inv(self.spec.base) @ m.jointPlacements[1].homogeneous
         total = float(np.linalg.norm(first[:3, 3]))

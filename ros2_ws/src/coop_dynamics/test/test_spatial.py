@@ -56,8 +56,8 @@ def test_twist_and_acceleration_are_the_derivatives_of_the_poses():
         np.testing.assert_allclose(co.of(X[k]), path(lam)[0][k], atol=1e-12)
 
 
-@pytest.mark.parametrize("scenario,urdf_tip", [("ur5_box_lift_turn", "tool0"), ("baxter_box_transfer", None)])
-def test_urdf_arm_matches_pinocchios_full_model(config, scenario, urdf_tip):
+@pytest.mark.parametrize("scenario", ["ur5_box_lift_turn", "baxter_box_transfer"])
+def test_urdf_arm_matches_pinocchios_full_model(config, scenario):
     """Our reduced, placed, renamed arm against the URDF read whole by
     pinocchio: the same tool pose at random joints (other joints at 0)."""
     chain = build_chain(config.system_of(scenario))

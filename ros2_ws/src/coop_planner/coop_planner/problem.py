@@ -152,7 +152,7 @@ class ClosedChainProblem:
         n = 2 if self.planar else 3
         lo, hi = np.full(n, -np.inf), np.full(n, np.inf)
         for am, g in zip(self.chain.arms, self.chain.system.grasps):
-            reach = _reach(am) + float(np.linalg.norm(g.pose[:n, 3]))
+            reach = am.reach + float(np.linalg.norm(g.pose[:n, 3]))
             base = am.spec.base[:n, 3]
             lo, hi = np.maximum(lo, base - reach), np.minimum(hi, base + reach)
         if self.rotates:
@@ -220,15 +220,6 @@ class ClosedChainProblem:
     def arm_joints(self, Q: np.ndarray) -> list[np.ndarray]:
         """Split stacked joint columns (N, n_total) per arm."""
         return [Q[:, s] for s in self.arm_slices]
-
-
-def _reach(am) -> float:
-    """An upper bound of the distance from an arm's base to its tool point
-    (m): the sum of its links and tool offset (planar), ``ArmModel.reach``
-    (URDF)."""
-    if not am.spec.spatial:
-        return sum(l.length for l in am.spec.links) + float(np.linalg.norm(am.spec.tool[:2, 3]))
-    return am.reach
 
 
 def _fmt(c) -> str:

@@ -147,34 +147,36 @@ def plot_plan(plan, system, out: pathlib.Path) -> list[str]:
 
     if dyn is not None and dyn.status == 0:
         td = np.array(dyn.time_from_start)
-        # 3. torques against limits
-        fig, axes = plt.subplots(len(dyn.arms), 1, figsize=(7, 3.2 * len(dyn.arms)), sharex=True)
-        for ax, arm in zip(np.atleast_1d(axes), dyn.arms):
-            n = len(arm.joint_names)
-            E = np.array(arm.effort).reshape(-1, n)
-            for j, name in enumerate(arm.joint_names):
-                line, = ax.plot(td, E[:, j], label=name)
+        def per_arm(name, ylabel, ncol, title, draw):
+            """One panel per arm against t: draw(ax, arm) plots, the rest is shared."""
+            fig, axes = plt.subplots(len(dyn.arms), 1, figsize=(7, 3.2 * len(dyn.arms)), sharex=True)
+            for ax, arm in zip(np.atleast_1d(axes), dyn.arms):
+                draw(ax, arm)
+                ax.set_ylabel(ylabel)
+                ax.set_title(title(arm))
+                ax.legend(fontsize=8, ncol=ncol)
+                ax.grid(alpha=0.3)
+            np.atleast_1d(axes)[-1].set_xlabel("t (s)")
+            save(fig, name)
+
+        def torques(ax, arm):
+            E = np.array(arm.effort).reshape(-1, len(arm.joint_names))
+            for j, joint in enumerate(arm.joint_names):
+                line, = ax.plot(td, E[:, j], label=joint)
                 ax.axhline(arm.effort_limit[j], color=line.get_color(), ls="--", lw=0.8)
                 ax.axhline(-arm.effort_limit[j], color=line.get_color(), ls="--", lw=0.8)
-            ax.set_ylabel("torque (N·m)")
-            ax.set_title(f"{arm.arm}: joint torques (dashed: limits), rule {dyn.distribution_rule}")
-            ax.legend(fontsize=8, ncol=3)
-            ax.grid(alpha=0.3)
-        np.atleast_1d(axes)[-1].set_xlabel("t (s)")
-        save(fig, "torques.png")
-        # 4. contact forces: manipulating and internal
-        fig, axes = plt.subplots(len(dyn.arms), 1, figsize=(7, 3.2 * len(dyn.arms)), sharex=True)
-        for ax, arm in zip(np.atleast_1d(axes), dyn.arms):
+
+        def forces(ax, arm):
             M, I = _forces(arm.wrench_manipulating), _forces(arm.wrench_internal)
             for c, lab in ((0, "f_x"), (1, "f_y"), (2, "f_z"))[:dims]:
                 ax.plot(td, M[:, c], label=f"{lab} manipulating")
                 ax.plot(td, I[:, c], ls="--", label=f"{lab} internal")
-            ax.set_ylabel("force on the object (N)")
-            ax.set_title(f"{arm.arm}: grasp force, world frame")
-            ax.legend(fontsize=8, ncol=2)
-            ax.grid(alpha=0.3)
-        np.atleast_1d(axes)[-1].set_xlabel("t (s)")
-        save(fig, "contact_forces.png")
+
+        # 3. torques against limits; 4. contact forces: manipulating and internal
+        per_arm("torques.png", "torque (N·m)", 3,
+                lambda arm: f"{arm.arm}: joint torques (dashed: limits), rule {dyn.distribution_rule}", torques)
+        per_arm("contact_forces.png", "force on the object (N)", 2,
+                lambda arm: f"{arm.arm}: grasp force, world frame", forces)
 
     # 5. the bounds on T
     b = s.bounds
