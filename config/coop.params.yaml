@@ -9,13 +9,14 @@ coop_planner:
     sample_period: 0.01              # s, output sample period
     search_grid: 8                   # grid intervals per knot segment (final grid: 10x)
     search_starts: 2                 # multi-start count (shapes polished by SLSQP)
+    plan_internal_forces: true       # dynamic mode: plan the squeeze too (limits hold under torque_qp)
     frame_id: world
     topic_namespace: /coop
     service_introspection: true
 coop_dynamics:
   ros__parameters:
     scenario: demo
-    distribution_rule: torque_optimal   # torque_optimal | min_norm | torque_qp
+    distribution_rule: torque_qp        # torque_qp | torque_optimal | min_norm
     pairing_timeout: 5.0
     summary_wait: 3.0
     max_pending: 16

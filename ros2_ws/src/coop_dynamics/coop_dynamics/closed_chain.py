@@ -173,3 +173,19 @@ def torque_split(chain: Chain, Qs, Qps, Qpps, terms, X, Vp, Ap, rule: str = "tor
     w, _, Ablk, _ = _distribute(chain, rule, X, [t.J for t in terms], b, W, split=False)
     psi = np.einsum("nim,nmk->nik", Ablk, w) + b
     return psi[..., 0], psi[..., 1]
+
+
+def internal_torques(chain: Chain, X: np.ndarray, J: list[np.ndarray], N0: np.ndarray) -> np.ndarray:
+    """E (N, n_total, n_int): the normalised torques Gamma / Gamma_max that a
+    unit of each internal wrench direction N0 (``ld.internal_directions``,
+    at the path's start) costs at the poses X (N, 4, 4) with the arms' grasp
+    Jacobians J (list of (N, 6, n_a)). Squeezing by nu changes psi by E nu and
+    nothing in the object's motion."""
+    G = ld.grasp_matrix(chain, X)
+    Nk = ld.internal_basis(G, ld.wrench_weights(chain, X), N0)
+    return np.einsum("nim,nmk->nik", _blocks(chain, J), Nk)
+
+
+def start_internal_directions(chain: Chain, X0: np.ndarray) -> np.ndarray:
+    """``ld.internal_directions`` of the grasp matrix at pose X0 (4, 4)."""
+    return ld.internal_directions(ld.grasp_matrix(chain, X0[None])[0], ld.wrench_weights(chain, X0[None]))

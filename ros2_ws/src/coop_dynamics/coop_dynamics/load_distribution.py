@@ -69,6 +69,29 @@ def min_norm(G: np.ndarray, W: np.ndarray, weights: np.ndarray) -> np.ndarray:
     return np.einsum("nrm,nrk->nmk", Gi, np.linalg.solve(np.einsum("nrm,nsm->nrs", Gi, G), W))
 
 
+def internal_directions(G0: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """A basis (m, m - r) of the internal wrenches null(G0) at one pose (G0
+    (r, m)), orthonormal in the metric of ``weights`` (the min-norm rule's:
+    forces in N, moments in N.m / L)."""
+    s = 1.0 / np.sqrt(weights)
+    _, sv, Vt = np.linalg.svd(G0 * s[None, :])
+    rank = int(np.sum(sv > 1e-10 * sv[0]))
+    return s[:, None] * Vt[rank:].T
+
+
+def internal_basis(G: np.ndarray, weights: np.ndarray, N0: np.ndarray) -> np.ndarray:
+    """The internal wrenches of N0's directions at every pose: (N, m, m - r),
+    N_k = P_k N0 with P_k = I - Q^-1 G_k^T (G_k Q^-1 G_k^T)^-1 G_k the
+    projector onto null(G_k) that the min-norm rule removes (Q = diag(weights)).
+    Smooth along a path (unlike an SVD basis per sample, whose signs and
+    order can jump), so coefficients on it can be splined in time; full rank
+    while null(G_k) stays within 90 degrees of null(G0)."""
+    Gi = G / weights[None, None, :]
+    GN0 = np.einsum("nrm,mi->nri", G, N0)
+    corr = np.einsum("nrm,nri->nmi", Gi, np.linalg.solve(np.einsum("nrm,nsm->nrs", Gi, G), GN0))
+    return N0[None] - corr
+
+
 def torque_optimal(G: np.ndarray, A: np.ndarray, b: np.ndarray, W: np.ndarray) -> np.ndarray:
     """argmin_w ||A w + b||^2 subject to G w = W, by the KKT system. A holds
     the normalised transposed Jacobians (N_a J_a^T blocks), b the normalised

@@ -6,7 +6,9 @@ import pinocchio as pin
 import pytest
 from scipy.integrate import simpson
 
-from coop_dynamics.closed_chain import inverse_dynamics, object_wrench, torque_split
+from coop_dynamics import load_distribution as ld
+from coop_dynamics.closed_chain import (inverse_dynamics, internal_torques, object_wrench,
+                                        start_internal_directions, torque_split)
 from coop_dynamics.kinematics import SingularError, grasp_offsets_world, joint_rates
 from coop_dynamics.model import arm_terms, build_arm_model, build_chain, closed_chain_model
 from coop_dynamics.system import Arm, Joint, Link, planar_pose
@@ -127,6 +129,38 @@ def test_constrained_forward_dynamics_gives_back_the_accelerations(preset, rule)
         tau = np.concatenate([x[k] for x in dyn.tau])
         a = pin.constraintDynamics(model, data, q, v, tau, cmodels, cdatas, prox)
         np.testing.assert_allclose(a, np.concatenate([x[k] for x in Qdd]), atol=1e-7, rtol=1e-7)
+
+
+def test_planned_internal_wrenches_squeeze_without_moving_anything(preset):
+    """The planner's internal directions: N(lambda) spans null(G) along the
+    whole path (smoothly, from N0 at the start), and adding their torques
+    E nu to any rule's torques leaves the motion unchanged under pinocchio's
+    constrained forward dynamics (the squeeze is all the closed chain feels)."""
+    chain, scenario = preset
+    t, X, V, A, Qs, Qd, Qdd = smooth_trajectory(chain, scenario, N=41, seed=3)
+    N0 = start_internal_directions(chain, X[0])
+    G = ld.grasp_matrix(chain, X)
+    r, m = G.shape[1:]
+    assert N0.shape == (m, m - r)
+    Nk = ld.internal_basis(G, ld.wrench_weights(chain, X), N0)
+    np.testing.assert_allclose(np.einsum("nrm,nmi->nri", G, Nk), 0.0, atol=1e-12)
+    np.testing.assert_allclose(Nk[0], N0, atol=1e-12)
+    assert min(np.linalg.svd(Nk[k], compute_uv=False).min() for k in range(len(t))) > 0.1   # full rank
+    assert np.abs(np.diff(Nk, axis=0)).max() < 0.2       # smooth: no sign or order flips
+    dyn = inverse_dynamics(chain, Qs, Qd, Qdd, rule="torque_optimal")
+    terms = [arm_terms(am, Q, dynamics=False) for am, Q in zip(chain.arms, Qs)]
+    E = internal_torques(chain, X, [tm.J for tm in terms], N0)
+    lim = np.concatenate([am.spec.limits("effort") for am in chain.arms])
+    nu = np.random.default_rng(1).normal(0, 20.0, (len(t), m - r))
+    squeezed = np.concatenate(dyn.tau, axis=1) + np.einsum("nji,ni->nj", E, nu) * lim
+    model, data, cmodels, cdatas = constrained(chain)
+    prox = pin.ProximalSettings(1e-14, 1e-10, 200)
+    for k in range(0, len(t), 4):
+        q = np.concatenate([Q[k] for Q in Qs])
+        v = np.concatenate([x[k] for x in Qd])
+        a = pin.constraintDynamics(model, data, q, v, squeezed[k], cmodels, cdatas, prox)
+        np.testing.assert_allclose(a, np.concatenate([x[k] for x in Qdd]), atol=1e-7, rtol=1e-7)
+    assert np.abs(squeezed - np.concatenate(dyn.tau, axis=1)).max() > 1.0   # it did squeeze
 
 
 def test_forward_dynamics_detects_wrong_torques(config):

@@ -55,7 +55,9 @@ class PlannerNode(Node):
             per_segment=p("search_grid", 8, "Search grid intervals per knot segment (the final grid has 10x)",
                           IntegerRange(from_value=2, to_value=64, step=1)),
             starts=p("search_starts", 2, "Shapes polished by SLSQP (multi-start)",
-                     IntegerRange(from_value=1, to_value=16, step=1)))
+                     IntegerRange(from_value=1, to_value=16, step=1)),
+            internal_forces=p("plan_internal_forces", True, "Dynamic mode: also plan the internal (squeeze) "
+                              "wrench, so the limits hold under the torque_qp rule (False: under torque_optimal)"))
         self.frame_id = p("frame_id", "world", "Frame of the object path and the trajectories' headers")
         ns = p("topic_namespace", "/coop", "Outputs go to <ns>/<arm>/joint_trajectory, <ns>/object_path, <ns>/plan_summary")
         introspection = p("service_introspection", True, "Publish the service's requests and responses (contents)")

@@ -5,6 +5,13 @@
 ``ClosedChainProblem`` of its scenario, runs the ``Search``, fixes T on a
 final grid ten times denser than the search grid, and samples the result at
 the requested period (always including t = T).
+
+Load distribution: the search ranks shapes with the torque-optimal rule
+(linear: T in closed form); in dynamic mode the best shape is then polished
+with a planned internal wrench (``Search.refine_internal``), so a plan's
+torque limits hold for the distribution ``torque_qp`` finds (the
+torque-optimal wrenches wherever those are within the limits, the nearest
+ones within the limits elsewhere): the dynamics node's default rule.
 """
 from __future__ import annotations
 
@@ -54,7 +61,9 @@ class PlanRequest:
 
 @dataclasses.dataclass
 class Defaults:
-    """The node's defaults (ROS parameters): scenario, budget, output period (s)."""
+    """The node's defaults (ROS parameters): scenario, budget, output period
+    (s), search settings; internal_forces: plan the internal wrench in
+    dynamic mode (False: the torque-optimal rule's torques must fit)."""
     scenario: str = "demo"
     max_iterations: int = 200
     max_seconds: float = 10.0
@@ -62,6 +71,7 @@ class Defaults:
     per_segment: int = 8
     starts: int = 2
     random_candidates: int = 12
+    internal_forces: bool = True
 
 
 @dataclasses.dataclass
@@ -70,7 +80,10 @@ class Plan:
     (system order) Q, Qd, Qdd: (M, n_a) rad, rad/s, rad/s^2; object: (M, 4, 4)
     poses of the object's centre of mass, world frame; timing: bounds and
     binding of T on the final grid; partial: the budget ran out or the
-    search was cancelled before it converged."""
+    search was cancelled before it converged; internal: the planned internal
+    wrench (``Search.nu_of``), None where the torque-optimal rule's torques
+    fit; distribution: the load-distribution rule under which the torque
+    limits hold (``torque_optimal``, or ``torque_qp`` when internal is set)."""
     scenario: str
     system: str
     criterion: str
@@ -88,6 +101,8 @@ class Plan:
     Qdd: list[np.ndarray]
     object: np.ndarray
     knot_values: np.ndarray
+    internal: np.ndarray | None
+    distribution: str
     start: np.ndarray
     goal: np.ndarray
     T: float
@@ -218,7 +233,8 @@ class Planner:
                 raise PlanningError("CANCELLED", "cancelled before any feasible shape was found")
             raise PlanningError("INFEASIBLE", "no feasible trajectory shape found "
                                 f"({res.evaluations} shapes tried): {search.first_reason or 'unknown'}")
-        knots, final = _final_choice(search, [res.knots] + res.alternatives, compare=1 + res.n_start_bests)
+        (knots, internal), final = _final_choice(search, [(res.knots, res.internal)] + res.alternatives,
+                                                 compare=1 + res.n_start_bests)
         T = final.T
         if s["sample_period"] > T:
             raise PlanningError("SAMPLE_PERIOD_TOO_LONG",
@@ -227,6 +243,7 @@ class Planner:
         t = sample_times(T, s["sample_period"])
         out = search.shape(knots, t / T)
         Q = problem.arm_joints(out.Q)
+        distribution = "torque_qp" if internal is not None else problem.rule
         pos, rot = closure_residual(chain, [arm_terms(am, q, dynamics=False).pose
                                             for am, q in zip(chain.arms, Q)])
         return Plan(
@@ -235,7 +252,7 @@ class Planner:
             arm_names=chain.system.arm_names,
             joint_names=[am.spec.joint_names for am in chain.arms], t=t, Q=Q,
             Qd=problem.arm_joints(out.Qp / T), Qdd=problem.arm_joints(out.Qpp / T ** 2),
-            object=out.X, knot_values=knots, start=s["start"], goal=s["goal"], T=T, cost=final.cost,
+            object=out.X, knot_values=knots, internal=internal, distribution=distribution, start=s["start"], goal=s["goal"], T=T, cost=final.cost,
             timing=final, partial=res.stop_reason != "converged", stop_reason=res.stop_reason,
             iterations=res.iterations, evaluations=res.evaluations,
             feasible_evaluations=res.feasible_evaluations, starts=res.starts,
@@ -251,7 +268,8 @@ class Planner:
                        torque_limits=s["mode"] == "dynamic", knots=s["knots"], per_segment=d.per_segment,
                        random_candidates=d.random_candidates, starts=d.starts,
                        max_iterations=s["max_iterations"], max_seconds=s["max_seconds"], seed=s["seed"],
-                       knot_spacing=s.get("knot_spacing", sc.knot_spacing))
+                       knot_spacing=s.get("knot_spacing", sc.knot_spacing),
+                       internal_forces=d.internal_forces and s["mode"] == "dynamic")
         return Search(problem, opts, progress)
 
     def resample(self, plan: Plan, t: np.ndarray):
@@ -268,18 +286,18 @@ class Planner:
         return p.arm_joints(out.Q), p.arm_joints(out.Qp / T), p.arm_joints(out.Qpp / T ** 2), out.X
 
 
-def _final_choice(search: Search, candidates: list, compare: int = 1) -> tuple[np.ndarray, Timing]:
-    """The shape to plan with: of the first ``compare`` candidates (the best
-    shape of each start), the one with the best cost on the final grid (the
+def _final_choice(search: Search, candidates: list, compare: int = 1) -> tuple[tuple, Timing]:
+    """The shape to plan with, (knots, internal): of the first ``compare``
+    candidates (the best shape of each start), the one with the best cost on the final grid (the
     search grid can rank two optima the other way round); if none of them
     holds on the final grid (a shape can touch the edge of the workspace
     between search samples), the first of the others that does."""
     reasons, good = [], []
-    for i, knots in enumerate(candidates):
+    for i, cand in enumerate(candidates):
         if i >= compare and good:
             break
         try:
-            good.append((knots, _final_timing(search, knots)))
+            good.append((cand, _final_timing(search, *cand)))
         except PlanningError as e:
             reasons.append(str(e))
     if good:
@@ -288,7 +306,8 @@ def _final_choice(search: Search, candidates: list, compare: int = 1) -> tuple[n
                         f"the best: {reasons[0]}")
 
 
-def _final_timing(search: Search, knots: np.ndarray, rounds: int = 3, near: float = 0.98) -> Timing:
+def _final_timing(search: Search, knots: np.ndarray, internal: np.ndarray | None = None, rounds: int = 3,
+                  near: float = 0.98) -> Timing:
     """T of the chosen shape on the final grid (FINAL_DENSITY x denser than
     the search grid), refined where the limits are nearly active: around the
     sample where each joint's velocity, acceleration or torque ratio peaks at
@@ -299,7 +318,7 @@ def _final_timing(search: Search, knots: np.ndarray, rounds: int = 3, near: floa
     p = search.p
     for r in range(rounds + 1):
         try:
-            s = search.shape(knots, lam)
+            s = search.shape(knots, lam, internal)
         except ShapeError as e:
             raise PlanningError("INFEASIBLE", f"the best shape fails on the final grid: {e}") from None
         t = search.timing(s)

@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from coop_dynamics.closed_chain import torque_split
+from coop_dynamics.closed_chain import internal_torques, start_internal_directions, torque_split
 from coop_dynamics.closure import IKError, object_pose, solve_ik
 from coop_dynamics.coordinates import Coordinates
 from coop_dynamics.kinematics import SingularError, joint_rates
@@ -64,6 +64,7 @@ class JointSamples:
     H: np.ndarray | None = None
     G: np.ndarray | None = None
     elbow: np.ndarray | None = None                  # (N, arms) cos of each arm's elbow angle
+    E: np.ndarray | None = None                      # (N, n_total, n_int) psi per unit internal wrench
     coords: tuple | None = None                      # (c, c', c''), set by the search
     cache: dict = dataclasses.field(default_factory=dict)
 
@@ -96,6 +97,9 @@ class ClosedChainProblem:
         self.qd_max = np.concatenate([am.spec.limits("velocity") for am in arms])
         self.qdd_max = np.concatenate([am.spec.limits("acceleration") for am in arms])
         self.lower, self.upper = self._knot_box()
+        self.internal = False           # also compute E, the torques of the internal wrenches
+        self.N0 = start_internal_directions(chain, np.asarray(start, float))
+        self.n_internal = self.N0.shape[1]
 
     # -- coordinates -> joints ------------------------------------------------
     def poses(self, c: np.ndarray) -> np.ndarray:
@@ -126,6 +130,8 @@ class ClosedChainProblem:
         out.cache["geometry"] = terms
         if dynamic:
             out.H, out.G = torque_split(self.chain, Qs, Qp, Qpp, terms, X, Vp, Ap, self.rule)
+            if self.internal:
+                out.E = internal_torques(self.chain, X, [t.J for t in terms], self.N0)
         return out
 
     def elbow_cos(self, Qs: list[np.ndarray]) -> np.ndarray:

@@ -60,7 +60,9 @@ class Options:
     stall_iterations / stall_rtol: a start is done when its best cost has
     improved by less than stall_rtol (relative) over its last
     stall_iterations iterations (SLSQP can crawl on for a hundred iterations
-    in the sixth digit where many limits are active at once)."""
+    in the sixth digit where many limits are active at once);
+    internal_forces: (dynamic mode) after the shape search, polish the best
+    shape together with a planned internal wrench (``Search.refine_internal``)."""
     criterion: str = "min_time"
     mu: float = 0.5
     alpha: float = 0.5
@@ -76,14 +78,17 @@ class Options:
     knot_spacing: str = "uniform"
     stall_iterations: int = 5
     stall_rtol: float = 1e-5
+    internal_forces: bool = False
 
 
 @dataclasses.dataclass
 class Result:
-    """The best shape found: knot values (K, d), its timing on the search
-    grid, alternatives (knot values: the other starts' best shapes, then the
-    next best ones) and the search statistics."""
+    """The best shape found: knot values (K, d), its planned internal
+    wrench (``Search.nu_of``; None: the linear rule's), its timing on the
+    search grid, alternatives ((knots, internal) pairs: the other starts'
+    best shapes, then the next best ones) and the search statistics."""
     knots: np.ndarray
+    internal: np.ndarray | None
     timing: Timing
     alternatives: list
     n_start_bests: int
@@ -105,6 +110,7 @@ class _Stalled(Exception):
 
 
 ELBOW_MARGIN = math.radians(2.0)   # rad: shapes keep every elbow this far from straight / folded
+NU_BOX = 4.0      # bound on the scaled internal-wrench values (1 ~ a full torque limit's worth)
 
 
 class Search:
@@ -130,24 +136,62 @@ class Search:
         self.top: list[tuple[float, np.ndarray]] = []
         self._start_best = None                  # best shape of the start being polished
         self.start_bests: list[tuple[float, np.ndarray]] = []
+        self.n_knot = options.knots * problem.dim
+        self.nu_parts = 0           # internal-wrench splines in x: 0, 1 (H) or 2 (H and G)
+        self.nu_scale = np.ones(2)
+        self.refined = False        # the internal-wrench polish improved on the linear rule
+        self._iteration_cap = options.max_iterations
 
     # -- one shape ------------------------------------------------------------
     def knots_of(self, x: np.ndarray) -> np.ndarray:
         """Knot values (K, d) of a scaled decision vector."""
-        return (self.p.lower + x.reshape(-1, self.p.dim) * self.span)
+        return (self.p.lower + x[:self.n_knot].reshape(-1, self.p.dim) * self.span)
+
+    def nu_of(self, x: np.ndarray) -> np.ndarray | None:
+        """The planned internal wrench of a decision vector: (2, K + 2, n_int)
+        spline values in lambda (on the knots' abscissae, ends included) of
+        its coefficients nu_H (N s^2: the part that scales with 1 / T^2) and
+        nu_G (N: the part that does not), in ``ld.internal_directions``
+        units at the start pose; None for a shape alone."""
+        if len(x) == self.n_knot:
+            return None
+        nu = np.zeros((2, self.o.knots + 2, self.p.n_internal))
+        nu[:self.nu_parts] = x[self.n_knot:].reshape(self.nu_parts, self.o.knots + 2, -1)
+        return nu * self.nu_scale[:, None, None]
 
     def scaled(self, knots: np.ndarray) -> np.ndarray:
         return ((np.asarray(knots) - self.p.lower) / self.span).ravel()
 
-    def shape(self, knots: np.ndarray, lam: np.ndarray | None = None):
+    def shape(self, knots: np.ndarray, lam: np.ndarray | None = None, internal: np.ndarray | None = None):
         """JointSamples of the shape through ``knots`` on grid lam (the search
-        grid by default; raises ShapeError)."""
+        grid by default; raises ShapeError), its torques with the planned
+        internal wrench ``internal`` (``nu_of``) if given."""
         B = self.basis if lam is None else basis(self.o.knots, lam, self.o.zero_end_acceleration,
                                                  self.o.knot_spacing)
         y = np.vstack([self.p.start, knots, self.p.goal])
         coords = (B[0] @ y, B[1] @ y, B[2] @ y)
+        if internal is not None:
+            self.p.internal = True
         s = self.p.samples(self.lam if lam is None else lam, *coords, dynamic=self.need_dynamics)
         s.coords = coords
+        return self._squeeze(s, internal)
+
+    def _nu_basis(self, lam: np.ndarray) -> np.ndarray:
+        """(N, K + 2) values of the internal-wrench splines' basis on lam:
+        clamped cubic splines on the knots' abscissae, like the shape's."""
+        if lam is self.lam:
+            return self.basis[0]
+        return basis(self.o.knots, lam, spacing=self.o.knot_spacing)[0]
+
+    def _squeeze(self, s, internal):
+        """The samples with the torques of the planned internal wrench added:
+        H + E nu_H(lambda), G + E nu_G(lambda) (in place)."""
+        if internal is None or s.H is None:
+            return s
+        v = np.einsum("nk,pki->pni", self._nu_basis(s.lam), internal)
+        s.H = s.H + np.einsum("nji,ni->nj", s.E, v[0])
+        s.G = s.G + np.einsum("nji,ni->nj", s.E, v[1])
+        s.cache["internal"] = internal
         return s
 
     def timing(self, s) -> Timing:
@@ -164,7 +208,7 @@ class Search:
         self._check_budget()
         self.evaluations += 1
         try:
-            s = self.shape(self.knots_of(x))
+            s = self.shape(self.knots_of(x), internal=self.nu_of(x))
         except ShapeError as e:
             self.first_reason = self.first_reason or str(e)
             out = (None, None)
@@ -269,7 +313,8 @@ class Search:
                         self._check_budget()
                         self.evaluations += 1
                         try:
-                            got = (step, self.p.samples(s.lam, *cs, dynamic=self.need_dynamics, near=s))
+                            sp = self.p.samples(s.lam, *cs, dynamic=self.need_dynamics, near=s)
+                            got = (step, self._squeeze(sp, s.cache.get("internal")))
                             break
                         except ShapeError:
                             continue
@@ -300,7 +345,26 @@ class Search:
             return None
         dA = self._local(s, lambda si: self._ab(si)[0])
         dB = self._local(s, lambda si: self._ab(si)[1])
-        return np.hstack([-self._to_knots(dA / (T * T) + dB), self._dg_dT(s, T)[:, None]])
+        blocks = [-self._to_knots(dA / (T * T) + dB)]
+        if len(x) > self.n_knot:
+            blocks.append(self._dg_dnu(s, T))
+        return np.hstack(blocks + [self._dg_dT(s, T)[:, None]])
+
+    def _dg_dnu(self, s, T: float) -> np.ndarray:
+        """d g / d (scaled internal-wrench values): the +-H and +-G columns of
+        ``_ab`` move by +-E(lambda) times the splines' basis, exactly."""
+        A, _ = self._ab(s)
+        N, M = A.shape
+        n = s.H.shape[1]
+        D = np.einsum("nji,nk->njki", s.E, self._nu_basis(s.lam))          # (N, n, K + 2, n_int)
+        col = s.Qp.shape[1] + 2 * len(self.acc_cols)                     # where +H starts in _ab
+        out = np.zeros((N, M, self.nu_parts) + D.shape[2:])
+        for part, factor in ((0, 1.0 / (T * T)), (1, 1.0)):
+            if part < self.nu_parts:
+                d = -D * factor * self.nu_scale[part]
+                out[:, col:col + n, part] = d
+                out[:, col + n:col + 2 * n, part] = -d
+        return out.reshape(N * M, -1)
 
     def cost_gradient(self, x: np.ndarray, T: float):
         """d F / d (x, T) at a shape (None if it is not evaluable)."""
@@ -314,7 +378,30 @@ class Search:
         dS = np.einsum("ockt,k,oki->tic", D, self.w, self.Bi) * self.span   # (nS, K, d)
         S = self._S(s)
         e = np.array(criteria.EXPONENTS[self.o.criterion], dtype=float)
-        return np.concatenate([np.tensordot(T ** e, dS, axes=1).ravel(), [float(np.sum(S * e * T ** (e - 1)))]])
+        grads = [np.tensordot(T ** e, dS, axes=1).ravel()]
+        if n > self.n_knot:
+            grads.append(np.tensordot(T ** e, self._dS_dnu(s), axes=1).ravel())
+        return np.concatenate(grads + [[float(np.sum(S * e * T ** (e - 1)))]])
+
+    def _dS_dnu(self, s) -> np.ndarray:
+        """d S / d (scaled internal-wrench values): (nS, parts, K + 2, n_int).
+        The integrands are quadratic in (H, G): central differences per joint
+        column are exact to rounding."""
+        o, P = self.o, self._P(s)
+        out = []
+        for part in range(self.nu_parts):
+            dD = []
+            for j in range(s.H.shape[1]):
+                val = []
+                for h in (1e-4, -1e-4):
+                    H, G = s.H.copy(), s.G.copy()
+                    (H if part == 0 else G)[:, j] += h
+                    val.append(criteria.integrands(o.criterion, H, G, P, o.mu, o.alpha)[1])
+                dD.append((val[0] - val[1]) / 2e-4)                      # (N, nS)
+            dD = np.stack(dD, axis=1)                                    # (N, n, nS)
+            out.append(np.einsum("njt,nji,nk,n->tki", dD, s.E, self._nu_basis(s.lam), self.w)
+                       * self.nu_scale[part])
+        return np.stack(out, axis=1)
 
     def polish(self, x0: np.ndarray, T0: float, max_iter: int) -> bool:
         """SLSQP on the epigraph from (x0, T0); True if it converged."""
@@ -357,7 +444,7 @@ class Search:
                                             time.monotonic() - self.t0))
                 if ok is False:
                     raise _Stop("cancelled")
-            if self.iterations >= self.o.max_iterations:
+            if self.iterations >= self._iteration_cap:
                 raise _Stop("max_iterations")
             history.append(self._start_best[0] if self._start_best is not None else math.inf)
             w = self.o.stall_iterations
@@ -367,7 +454,8 @@ class Search:
         history: list[float] = []
         s0, _ = self.evaluate(x0)
         self._m = len(self._g(s0, T0))
-        bounds = [(0.0, 1.0)] * n + [(1e-3 / scale, 1e3 / scale)]
+        bounds = [(0.0, 1.0)] * self.n_knot + [(-NU_BOX, NU_BOX)] * (n - self.n_knot) \
+            + [(1e-3 / scale, 1e3 / scale)]
         try:
             res = minimize(f, np.concatenate([x0, [1.0]]), jac=df, method="SLSQP", bounds=bounds,
                            constraints=[{"type": "ineq", "fun": g, "jac": dg}], callback=callback,
@@ -414,18 +502,55 @@ class Search:
                 finally:
                     if self._start_best is not None:
                         self.start_bests.append(self._start_best)
+            if self.o.internal_forces and self.o.torque_limits and self.best is not None \
+                    and self._torque_active(self.best[1], self.best[2].T):
+                converged &= self.refine_internal()
         except _Stop as e:
             stop = e.reason
         if stop == "converged" and not converged and self.best is not None:
-            stop = "max_iterations" if self.iterations >= self.o.max_iterations else "converged"
+            stop = "max_iterations" if self.iterations >= self._iteration_cap else "converged"
         if self.best is None:
-            return Result(np.empty((0, self.p.dim)), None, [], 0, self.iterations, self.evaluations,
+            return Result(np.empty((0, self.p.dim)), None, None, [], 0, self.iterations, self.evaluations,
                           self.feasible, starts, time.monotonic() - self.t0, stop)
         _, x, t = self.best
         # the other starts' best shapes first (the search grid can rank two
         # optima the other way round from the final grid), then near-bests
         others = sorted((r for r in self.start_bests if r[1].tobytes() != x.tobytes()), key=lambda r: r[0])
-        alternatives = [self.knots_of(xa) for _, xa in others + self.top[1:]]
-        return Result(self.knots_of(x), t, alternatives, len(others), self.iterations, self.evaluations,
-                      self.feasible, starts,
-                      time.monotonic() - self.t0, stop)
+        alternatives = [(self.knots_of(xa), self.nu_of(xa)) for _, xa in others + self.top[1:]]
+        return Result(self.knots_of(x), self.nu_of(x), t, alternatives, len(others), self.iterations,
+                      self.evaluations, self.feasible, starts, time.monotonic() - self.t0, stop)
+
+    def _torque_active(self, x: np.ndarray, T: float, near: float = 0.99) -> bool:
+        """Whether a torque limit is nearly active (|psi| >= near) at T: only
+        then can internal wrenches shorten T."""
+        s, _ = self.evaluate(x)
+        return bool(np.abs(s.H / (T * T) + s.G).max() >= near)
+
+    def refine_internal(self) -> bool:
+        """Polish the best shape together with a planned internal wrench
+        (dynamic mode): the grasp wrenches become w_rule + N(lambda) nu(lambda)
+        with N the internal directions (``ld.internal_basis``) and
+        nu = nu_H / T^2 + nu_G clamped cubic splines on the knots' abscissae,
+        whose values join the decision variables. The closed chain is
+        redundantly actuated: squeezing the object moves torque from the
+        joints at their limits to joints with margin, which the linear rule
+        (the least torque at every instant) never does. Torques stay
+        psi = H' / T^2 + G' (H' = H + E nu_H, G' = G + E nu_G), so T keeps its
+        closed form; derivatives in nu are exact. nu_G only where gravity loads
+        the joints. Starts from nu = 0 (the linear rule's plan, which it can
+        only improve); up to max_iterations more SLSQP iterations. True if it
+        converged."""
+        _, x0, t0 = self.best
+        self.p.internal = True
+        self._cache.clear()
+        s, _ = self.evaluate(x0)
+        self.nu_parts = 2 if np.abs(s.G).max() > 0.0 else 1
+        sigma = 1.0 / max(float(np.abs(s.E).max()), 1e-12)       # a unit moves psi by <= 1
+        self.nu_scale = np.array([t0.T ** 2 * sigma, sigma])
+        x = np.concatenate([x0, np.zeros(self.nu_parts * (self.o.knots + 2) * self.p.n_internal)])
+        self._start_best = None
+        self._iteration_cap = self.iterations + self.o.max_iterations
+        cost0 = self.best[0]
+        converged = self.polish(x, t0.T, self.o.max_iterations)
+        self.refined = self.best[0] < cost0
+        return converged

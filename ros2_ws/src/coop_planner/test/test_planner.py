@@ -54,8 +54,11 @@ def test_limits_hold_on_a_ten_times_denser_grid(planner, plan_of, scenario, kw):
         assert np.all(q >= spec.limits("lower") - tol) and np.all(q <= spec.limits("upper") + tol)
         assert np.max(np.abs(qd) / spec.limits("velocity")) <= 1 + tol
         assert np.max(np.abs(qdd) / spec.limits("acceleration")) <= 1 + tol
-    dyn = inverse_dynamics(chain, Q, Qd, Qdd)
+    # the torques of the rule the plan states (torque_qp where it planned the
+    # internal wrench: some distribution within the limits at every sample)
+    dyn = inverse_dynamics(chain, Q, Qd, Qdd, rule=plan.distribution)
     if plan.mode == "dynamic":
+        assert not dyn.qp_infeasible.any(), f"no distribution fits at t = {t[dyn.qp_infeasible][:5]}"
         assert dyn.peak_ratio <= 1 + tol, f"peak |torque|/limit {dyn.peak_ratio}"
     # some limit is active: the plan is not needlessly slow (minimum time) ...
     if plan.criterion == "min_time":
@@ -118,6 +121,31 @@ def test_bitwise_identical_across_processes(plan_of):
 def test_search_converges_across_seeds(config):
     Ts = [Planner(config).plan(PlanRequest(scenario="seed_example1", seed=s)).T for s in range(3)]
     assert (max(Ts) - min(Ts)) / min(Ts) < 5e-3
+
+
+def test_planned_internal_wrench_shortens_a_torque_bound_transfer(config, plan_of):
+    """Seed example 1 with torque limits: the torque-optimal rule's best
+    shape is torque bound; planning the squeeze too makes the transfer
+    faster, and that plan's torques fit only with the squeeze: torque_qp
+    keeps every limit on a dense grid, the torque-optimal rule exceeds one."""
+    linear = Planner(config, Defaults(internal_forces=False)).plan(PlanRequest(scenario="seed_example1_dynamic"))
+    squeezed = plan_of("seed_example1_dynamic")
+    assert linear.distribution == "torque_optimal" and linear.internal is None
+    assert squeezed.distribution == "torque_qp" and squeezed.internal is not None
+    assert squeezed.T < 0.97 * linear.T                      # measured 0.5066 vs 0.5315 s
+    chain = Planner(config).chain(squeezed.system)
+    Q, Qd, Qdd, _ = Planner(config).resample(squeezed, np.linspace(0.0, squeezed.T, 801))
+    assert inverse_dynamics(chain, Q, Qd, Qdd, rule="torque_optimal").peak_ratio > 1.05
+    qp = inverse_dynamics(chain, Q, Qd, Qdd, rule="torque_qp")
+    assert qp.peak_ratio <= 1 + 1e-9 and not qp.qp_infeasible.any()
+
+
+def test_kinematic_and_unbound_plans_keep_the_linear_rule(plan_of):
+    """Where no torque limit binds (kinematic mode), no internal wrench is
+    planned: the plan is the torque-optimal rule's."""
+    for scenario, kw in (("seed_example1", {}), ("demo", {"mode": "kinematic"})):
+        plan = plan_of(scenario, **kw)
+        assert plan.internal is None and plan.distribution == "torque_optimal"
 
 
 def _with_system(config, name, **changes):

@@ -57,9 +57,11 @@ def test_basis_reproduces_the_spline():
 @pytest.mark.parametrize("scenario,criterion", [("demo", "min_time"), ("demo", "time_torque_power"),
                                                 ("seed_example1", "time_torque"),
                                                 ("ur5_box_lift_turn", "time_torque_power")])
-def test_sample_local_jacobians_match_finite_differences_in_the_knots(config, scenario, criterion):
+@pytest.mark.parametrize("internal", [False, True], ids=["shape", "shape+internal_wrench"])
+def test_sample_local_jacobians_match_finite_differences_in_the_knots(config, scenario, criterion, internal):
     """The search's derivatives (per-sample sensitivities chained through the
-    spline basis) against plain forward differences of whole shapes."""
+    spline basis; with the planned internal wrench, also in its spline
+    values) against plain forward differences of whole shapes."""
     from coop_dynamics.closure import endpoint_pose, scenario_branches
     from coop_dynamics.model import build_chain
     from coop_planner.problem import ClosedChainProblem
@@ -68,7 +70,11 @@ def test_sample_local_jacobians_match_finite_differences_in_the_knots(config, sc
     p = ClosedChainProblem(chain, endpoint_pose(chain, sc.start), endpoint_pose(chain, sc.goal),
                            scenario_branches(chain, sc))
     s = Search(p, Options(criterion=criterion, knots=3, torque_limits=True, per_segment=6, mu=0.4, alpha=0.3))
-    x = s.scaled(p.straight(3)) + np.random.default_rng(0).normal(0, 0.003, 3 * p.dim)
+    rng = np.random.default_rng(0)
+    x = s.scaled(p.straight(3)) + rng.normal(0, 0.003, 3 * p.dim)
+    if internal:            # both parts, whatever gravity does: the derivatives hold either way
+        p.internal, s.nu_parts, s.nu_scale = True, 2, np.array([0.3, 2.0])
+        x = np.concatenate([x, rng.normal(0, 0.2, 2 * 5 * p.n_internal)])
     T = 0.7
     J = s.constraint_jacobian(x, T)
     grad = s.cost_gradient(x, T)
