@@ -19,7 +19,11 @@ collocation time, seeds_spread <= 0.5 %. collocation_peak_ratio_torque_optimal:
 the peak |torque| / limit of the collocation's trajectory (started from the
 planner's plan) under the planner's torque-optimal load distribution: above 1
 where the optimum relies on internal forces that the linear rule does not
-produce. Spatial presets (issue 8): planning
+produce. T_linear_rule (dynamic minimum-time rows): the planner without the
+planned internal wrench (``Defaults(internal_forces=False)``: limits under
+the torque-optimal rule), seed 0. In dynamic mode T_toppra times the plan's
+path under the torque-optimal rule (toppra needs a rule linear in the
+accelerations): a plan that squeezes can be faster than it. Spatial presets (issue 8): planning
 median under 10 s; the collocation reference is planar only (their rows
 have toppra as the reference).
 """
@@ -37,14 +41,14 @@ import collocation  # noqa: E402
 from benchio import write_results  # noqa: E402
 from coop_dynamics.closed_chain import inverse_dynamics  # noqa: E402
 from coop_dynamics.system import load_config  # noqa: E402
-from coop_planner.planner import Planner, PlanRequest  # noqa: E402
+from coop_planner.planner import Defaults, Planner, PlanRequest  # noqa: E402
 
 # (scenario, request overrides)
 UNIFORM4 = {"knots": 4, "knot_spacing": "uniform"}          # the thesis's knots
 CASES = [
     ("demo", {}), ("demo", {"mode": "kinematic"}), ("demo", {"criterion": "time_torque"}),
-    ("demo", {"knots": 8, "knot_spacing": "cosine"}),
-    ("demo", {"knots": 12, "max_seconds": 60.0, "max_iterations": 1000}),
+    ("demo", UNIFORM4),
+    ("demo", {"knots": 12, "knot_spacing": "uniform", "max_seconds": 60.0, "max_iterations": 1000}),
     ("vertical_3r_time_torque", {}),
     ("seed_example1", {}), ("seed_example1", UNIFORM4),
     ("seed_example1_dynamic", {}), ("seed_example1_dynamic", UNIFORM4),
@@ -149,15 +153,21 @@ def main():
         else:                      # the collocation reference models planar chains only
             T_col = warm_time = col_time = colloc_peak = None
             status = cold_status = "planar only"
+        T_lin = None
+        if dynamic and plan.criterion == "min_time":
+            T_lin = Planner(config, Defaults(internal_forces=False)).plan(
+                PlanRequest(scenario=scenario, **kw)).T
         ref = config.scenarios[scenario].reference
         rows.append({"scenario": scenario, "criterion": plan.criterion, "mode": plan.mode, "knots": plan.knots,
                      "knot_spacing": plan.knot_spacing,
-                     "T": plan.T, "T_seed": ref.get("T_seed"), "T_toppra": T_top, "T_collocation": T_col,
+                     "T": plan.T, "distribution": plan.distribution, "T_linear_rule": T_lin,
+                     "T_seed": ref.get("T_seed"), "T_toppra": T_top, "T_collocation": T_col,
                      "collocation_status": status, "plan_time_s": statistics.median(times),
                      "collocation_time_s": col_time, "collocation_cold_status": cold_status,
                      "collocation_warm_time_s": warm_time, "seeds_spread": (max(Ts) - min(Ts)) / min(Ts),
                      "collocation_peak_ratio_torque_optimal": colloc_peak,
                      "vs_collocation": plan.T / T_col - 1 if plan.criterion == "min_time" and T_col else None,
+                     "linear_rule_vs_collocation": T_lin / T_col - 1 if T_lin and T_col else None,
                      "vs_toppra": plan.T / T_top - 1 if plan.criterion == "min_time" else None})
         r = rows[-1]
         print(f"{scenario:<24}{r['criterion']:<12}{r['mode']:<10}{r['knots']:>3}  T {r['T']:.4f}  "
@@ -165,13 +175,14 @@ def main():
               f"plan {r['plan_time_s']:.2f} s  colloc {_f(r['collocation_time_s'], 2)} s  "
               f"spread {100 * r['seeds_spread']:.2f} %", flush=True)
     print()
-    head = f"{'scenario':<24}{'criterion':<18}{'mode':<10}{'K':>3} {'spacing':<8}{'T':>9}{'T_seed':>8}{'T_toppra':>10}{'T_colloc':>10}{'T/Tc-1':>8}{'plan s':>8}{'colloc s':>9}{'spread':>8}"
+    head = (f"{'scenario':<24}{'criterion':<18}{'mode':<10}{'K':>3} {'spacing':<8}{'T':>9}{'T_lin':>9}{'T_seed':>8}"
+            f"{'T_toppra':>10}{'T_colloc':>10}{'T/Tc-1':>8}{'plan s':>8}{'colloc s':>9}{'spread':>8}")
     print(head)
     for r in rows:
         seed = f"{r['T_seed']:.2f}" if r["T_seed"] is not None else "-"
         vs = f"{100 * r['vs_collocation']:.1f}%" if r["vs_collocation"] is not None else "-"
         print(f"{r['scenario']:<24}{r['criterion']:<18}{r['mode']:<10}{r['knots']:>3} {r['knot_spacing']:<8}"
-              f"{r['T']:>9.4f}{seed:>8}"
+              f"{r['T']:>9.4f}{_f(r['T_linear_rule'], 4):>9}{seed:>8}"
               f"{r['T_toppra']:>10.4f}{_f(r['T_collocation'], 4):>10}{vs:>8}{r['plan_time_s']:>8.2f}"
               f"{_f(r['collocation_time_s'], 2):>9}{100 * r['seeds_spread']:>7.2f}%")
     write_results("planner", rows)

@@ -28,7 +28,7 @@ from coop_dynamics.closed_chain import internal_torques, start_internal_directio
 from coop_dynamics.closure import IKError, object_pose, solve_ik
 from coop_dynamics.coordinates import Coordinates
 from coop_dynamics.kinematics import SingularError, joint_rates
-from coop_dynamics.model import Chain, tool_pose
+from coop_dynamics.model import ArmTerms, Chain, tool_pose
 
 
 class PlanningError(ValueError):
@@ -134,6 +134,21 @@ class ClosedChainProblem:
                 out.E = internal_torques(self.chain, X, [t.J for t in terms], self.N0)
         return out
 
+    def probe_samples(self, base: JointSamples, probes: list, dynamic: bool = True) -> list[JointSamples]:
+        """``samples`` of several probes of one shape in one stacked call
+        (the per-sample work is the same, the per-call overhead is paid
+        once): probes are (c, c', c'') on base's grid, all moving c or none
+        of them (then base's joints and geometry are reused). Raises
+        ShapeError if any probe fails."""
+        P, N = len(probes), len(base.lam)
+        coords = [np.concatenate([pr[i] for pr in probes]) for i in range(3)]
+        near = JointSamples(np.tile(base.lam, P), np.tile(base.c, (P, 1)), base.X, np.tile(base.Q, (P, 1)),
+                            base.Qp, base.Qpp)
+        near.cache["geometry"] = [ArmTerms(np.tile(t.pose, (P, 1, 1)), np.tile(t.J, (P, 1, 1)), None, None, None)
+                                  for t in base.cache["geometry"]]
+        out = self.samples(near.lam, *coords, dynamic=dynamic, near=near)
+        return [_rows(out, slice(i * N, (i + 1) * N)) for i in range(P)]
+
     def elbow_cos(self, Qs: list[np.ndarray]) -> np.ndarray:
         """cos of each planar arm's elbow angle (N, arms): +-1 where an arm is
         stretched or folded (the edge of its workspace, a singularity); None
@@ -226,6 +241,14 @@ class ClosedChainProblem:
     def arm_joints(self, Q: np.ndarray) -> list[np.ndarray]:
         """Split stacked joint columns (N, n_total) per arm."""
         return [Q[:, s] for s in self.arm_slices]
+
+
+def _rows(s: JointSamples, rows: slice) -> JointSamples:
+    """The samples ``rows`` of s (views; a fresh cache)."""
+    def cut(a):
+        return None if a is None else a[rows]
+    return JointSamples(s.lam[rows], s.c[rows], s.X[rows], s.Q[rows], s.Qp[rows], s.Qpp[rows],
+                        cut(s.H), cut(s.G), cut(s.elbow), cut(s.E))
 
 
 def _fmt(c) -> str:

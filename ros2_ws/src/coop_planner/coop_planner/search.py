@@ -300,27 +300,50 @@ class Search:
         """The shape with one of c, c', c'' (order o) moved in one coordinate
         at every sample at once: 3 d grid evaluations, whatever K is. Samples
         are independent (IK, rates and load distribution are per sample), so
-        each gives every sample's sensitivity to its own local variable."""
+        each gives every sample's sensitivity to its own local variable.
+        Evaluated stacked (``problem.probe_samples``: the moves of c in one
+        call, those of c' and c'', which keep the IK, in another); a group
+        that fails (a probe beyond the workspace) is redone probe by probe,
+        each forward, else backward."""
         if "pert" not in s.cache:
-            out = []
-            for o in range(3):
-                for c in range(self.p.dim):
-                    h = 1e-7 * max(1.0, float(np.abs(s.coords[o][:, c]).max()))
-                    got = None
-                    for step in (h, -h):
-                        cs = [a.copy() for a in s.coords]
-                        cs[o][:, c] += step
-                        self._check_budget()
-                        self.evaluations += 1
-                        try:
-                            sp = self.p.samples(s.lam, *cs, dynamic=self.need_dynamics, near=s)
-                            got = (step, self._squeeze(sp, s.cache.get("internal")))
-                            break
-                        except ShapeError:
-                            continue
-                    out.append((o, c, got))
-            s.cache["pert"] = out
+            steps = {(o, c): 1e-7 * max(1.0, float(np.abs(s.coords[o][:, c]).max()))
+                     for o in range(3) for c in range(self.p.dim)}
+            got = {}
+            for group in ([k for k in steps if k[0] == 0], [k for k in steps if k[0] > 0]):
+                if hasattr(self.p, "probe_samples"):
+                    self._check_budget()
+                    self.evaluations += len(group)
+                    try:
+                        probes = self.p.probe_samples(s, [self._moved(s, o, c, steps[o, c]) for o, c in group],
+                                                      dynamic=self.need_dynamics)
+                    except ShapeError:
+                        pass
+                    else:
+                        got.update((k, (steps[k], self._squeeze(sp, s.cache.get("internal"))))
+                                   for k, sp in zip(group, probes))
+                        continue
+                for o, c in group:
+                    got[o, c] = self._probe(s, o, c, steps[o, c])
+            s.cache["pert"] = [(o, c, got[o, c]) for o, c in steps]
         return s.cache["pert"]
+
+    @staticmethod
+    def _moved(s, o: int, c: int, step: float) -> list:
+        cs = [a.copy() for a in s.coords]
+        cs[o][:, c] += step
+        return cs
+
+    def _probe(self, s, o: int, c: int, h: float):
+        """(step, samples) of one probe, forward else backward; None if both fail."""
+        for step in (h, -h):
+            self._check_budget()
+            self.evaluations += 1
+            try:
+                sp = self.p.samples(s.lam, *self._moved(s, o, c, step), dynamic=self.need_dynamics, near=s)
+                return step, self._squeeze(sp, s.cache.get("internal"))
+            except ShapeError:
+                continue
+        return None
 
     def _local(self, s, fun) -> np.ndarray:
         """d fun / d(local variables): (3, d, N, ...) for fun(samples) (N, ...)."""
