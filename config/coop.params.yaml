@@ -7,7 +7,7 @@ coop_planner:
     default_max_iterations: 200      # SLSQP iterations over all starts
     default_max_seconds: 10.0        # s, wall-time budget of one request
     sample_period: 0.01              # s, output sample period
-    search_grid: 8                   # grid intervals per knot segment (final grid: 10x)
+    search_grid: 4                   # grid intervals per knot segment (final grid: 10x)
     search_starts: 2                 # multi-start count (shapes polished by SLSQP)
     plan_internal_forces: true       # dynamic mode: plan the squeeze too (limits hold under torque_qp)
     frame_id: world

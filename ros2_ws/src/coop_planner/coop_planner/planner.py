@@ -68,7 +68,7 @@ class Defaults:
     max_iterations: int = 200
     max_seconds: float = 10.0
     sample_period: float = 0.01
-    per_segment: int = 8
+    per_segment: int = 4
     starts: int = 2
     random_candidates: int = 12
     internal_forces: bool = True

@@ -68,7 +68,7 @@ class Options:
     alpha: float = 0.5
     torque_limits: bool = True
     knots: int = 4
-    per_segment: int = 8
+    per_segment: int = 4
     random_candidates: int = 12
     starts: int = 3
     max_iterations: int = 200
