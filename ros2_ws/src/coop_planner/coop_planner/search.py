@@ -76,8 +76,8 @@ class Options:
     seed: int = 0
     zero_end_acceleration: bool = False
     knot_spacing: str = "uniform"
-    stall_iterations: int = 5
-    stall_rtol: float = 1e-5
+    stall_iterations: int = 4
+    stall_rtol: float = 1e-4
     internal_forces: bool = False
 
 
