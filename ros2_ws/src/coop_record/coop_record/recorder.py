@@ -56,6 +56,8 @@ class RecorderNode(Node):
         self.exclude = [re.compile(x) for x in p("exclude", [""], "Regular expressions: topics not to record ('' = none)") if x]
         period = p("discovery_period", 0.5, "s: how often the graph is polled for new topics")
         flush = p("flush_period", 1.0, "s: how often the chunk in progress is written out")
+        self.depth = p("queue_depth", 10000, "Messages queued per topic while the recorder catches up with a burst "
+                       "(discovery does not carry the publishers' depth; memory is used only while behind)")
         self.bag_dir = pathlib.Path(out) / (name or utc_stamp())
         self.failed = None
         self.bag = BagWriter(self.bag_dir)
@@ -86,7 +88,7 @@ class RecorderNode(Node):
                 self.skipped.add(topic)
                 self.get_logger().warn(f"not recording {topic}: type {msgtype} is not installed")
                 continue
-            qos, offered = self._qos(pubs)
+            qos, offered = self._qos(pubs, self.depth)
             try:
                 type_hash = str(pubs[0].topic_type_hash)
                 self.bag.add_topic(topic, msgtype, offered, "" if type_hash == "INVALID" else type_hash)
@@ -102,11 +104,14 @@ class RecorderNode(Node):
                                    f"{' (latched)' if qos.durability == DurabilityPolicy.TRANSIENT_LOCAL else ''}")
 
     @staticmethod
-    def _qos(pubs):
-        """A subscription QoS that matches every publisher, and the offered profiles."""
+    def _qos(pubs, depth: int):
+        """A subscription QoS that matches every publisher (``depth`` deep:
+        the publishers' own depth is not known from discovery, it reads 0,
+        and a plan's per-sample streams come in bursts of thousands), and
+        the offered profiles."""
         latched = all(p.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in pubs)
         reliable = all(p.qos_profile.reliability == ReliabilityPolicy.RELIABLE for p in pubs)
-        depth = max([p.qos_profile.depth for p in pubs] + [100])
+        depth = max([p.qos_profile.depth for p in pubs] + [depth])
         qos = QoSProfile(depth=depth, history=HistoryPolicy.KEEP_LAST,
                          reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
