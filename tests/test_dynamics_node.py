@@ -93,7 +93,7 @@ def test_dynamics_node_publishes_the_closed_chain_dynamics(io, scenario_name):
     msg = result_for(io, f"plan-{scenario_name}")
     assert msg.status == ClosedChainDynamics.STATUS_OK, msg.status_message
     assert msg.scenario == scenario_name and msg.distribution_rule == "torque_qp"
-    expected = inverse_dynamics(chain, Qs, Qd, Qdd)
+    expected = inverse_dynamics(chain, Qs, Qd, Qdd, rule="torque_qp")
     for a, arm in enumerate(msg.arms):
         np.testing.assert_allclose(convert.effort_array(arm), expected.tau[a], rtol=1e-12, atol=1e-12)
         internal = np.array([[w.force.x, w.force.y, w.torque.z] for w in arm.wrench_internal])

@@ -130,6 +130,8 @@ def test_every_preset_end_to_end(pipe, scenario, criterion):
     s = summaries.find(lambda m: m.plan_id == resp.plan_id)
     assert s[0].success and s[0].transfer_time == resp.transfer_time
     assert same_stamp(s[0].header.stamp, stamp)
+    # the rule under which its limits hold: the torque-bound seed example squeezes
+    assert s[0].distribution_rule == ("torque_qp" if scenario == "seed_example1_dynamic" else "torque_optimal")
 
 
 def test_latched_outputs_reach_a_late_subscriber(ros_client, pipe):

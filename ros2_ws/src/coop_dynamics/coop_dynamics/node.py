@@ -112,6 +112,10 @@ class DynamicsNode(Node):
         """(system name, scenario, plan id) of a pair, or None to wait for its summary."""
         summary = self.summaries.get(key)
         if summary is not None and summary.scenario in self.config.scenarios:
+            if summary.distribution_rule and summary.distribution_rule != self.rule:
+                self.get_logger().warn(
+                    f"plan {summary.plan_id} keeps its torque limits under rule {summary.distribution_rule}; "
+                    f"this node distributes by {self.rule}, so its torques may exceed them")
             return self.config.scenarios[summary.scenario].system, summary.scenario, summary.plan_id
         candidates = [n for n, s in self.config.systems.items() if set(s.arm_names) == arms]
         if not candidates:

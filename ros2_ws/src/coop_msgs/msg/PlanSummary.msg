@@ -15,6 +15,8 @@ string message
 bool partial                      # best plan so far (cancelled / budget exhausted)
 float64 transfer_time             # T, s
 float64 criterion_value           # F(T) of the chosen criterion (s for minimum time)
+string distribution_rule          # load-distribution rule under which the torque limits hold: torque_optimal,
+                                  # or torque_qp where the plan squeezes the object ("" if the request failed)
 TimeBounds bounds
 SearchStats stats
 string[] arm_names

@@ -128,6 +128,7 @@ def summary(stamp: Time, plan_id: str, req: PlanRequest, plan: Plan | None, code
         msg.mu, msg.alpha, msg.mode = plan.mu, plan.alpha, MODE_CODES[plan.mode]
         msg.start, msg.goal = pose_msg(plan.start), pose_msg(plan.goal)
         msg.partial, msg.transfer_time, msg.criterion_value = plan.partial, plan.T, plan.cost
+        msg.distribution_rule = plan.distribution
         msg.bounds, msg.stats, msg.arm_names = bounds(plan), stats(plan), list(plan.arm_names)
     return msg
 
@@ -136,5 +137,7 @@ def one_line(plan: Plan) -> str:
     """The log line / response message of a successful plan."""
     tm = plan.timing
     return (f"{plan.scenario} ({plan.criterion}, {plan.mode}): T = {plan.T:.4f} s, bound by {tm.binding}"
-            f"{' (' + tm.binding_detail + ')' if tm.binding_detail else ''}; {plan.iterations} iterations, "
+            f"{' (' + tm.binding_detail + ')' if tm.binding_detail else ''}"
+            f"{'; squeeze planned (limits hold under torque_qp)' if plan.internal is not None else ''}; "
+            f"{plan.iterations} iterations, "
             f"{plan.evaluations} shapes, {plan.wall_time:.2f} s{', PARTIAL: ' + plan.stop_reason if plan.partial else ''}")
