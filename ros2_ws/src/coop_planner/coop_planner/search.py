@@ -19,6 +19,10 @@ sample depends only on its own (c, c', c''), so 3 d grid evaluations give all
 per-sample sensitivities, chained through the (constant) spline basis to the
 knot values, whatever K is; exact in T. Deterministic for a given seed as long as the wall
 time budget does not bind.
+
+In dynamic mode, where a torque limit binds, the best shape is then polished
+once more with the internal wrench (the squeeze) as further variables
+(``Search.refine_internal``): H and G gain its torques, T keeps its closed form.
 """
 from __future__ import annotations
 
@@ -139,7 +143,6 @@ class Search:
         self.n_knot = options.knots * problem.dim
         self.nu_parts = 0           # internal-wrench splines in x: 0, 1 (H) or 2 (H and G)
         self.nu_scale = np.ones(2)
-        self.refined = False        # the internal-wrench polish improved on the linear rule
         self._iteration_cap = options.max_iterations
 
     # -- one shape ------------------------------------------------------------
@@ -165,7 +168,8 @@ class Search:
     def shape(self, knots: np.ndarray, lam: np.ndarray | None = None, internal: np.ndarray | None = None):
         """JointSamples of the shape through ``knots`` on grid lam (the search
         grid by default; raises ShapeError), its torques with the planned
-        internal wrench ``internal`` (``nu_of``) if given."""
+        internal wrench ``internal`` (``nu_of``) if given (from then on the
+        problem also computes the internal wrenches' torques E)."""
         B = self.basis if lam is None else basis(self.o.knots, lam, self.o.zero_end_acceleration,
                                                  self.o.knot_spacing)
         y = np.vstack([self.p.start, knots, self.p.goal])
@@ -573,7 +577,5 @@ class Search:
         x = np.concatenate([x0, np.zeros(self.nu_parts * (self.o.knots + 2) * self.p.n_internal)])
         self._start_best = None
         self._iteration_cap = self.iterations + self.o.max_iterations
-        cost0 = self.best[0]
         converged = self.polish(x, t0.T, self.o.max_iterations)
-        self.refined = self.best[0] < cost0
         return converged
