@@ -40,8 +40,8 @@ class DynamicsNode(Node):
         config_dir = p("config_dir", "", "Configuration directory (empty: $COOP_CONFIG_DIR or the repository's config/)")
         self.default_scenario = p("scenario", "demo", "Scenario whose system is assumed when a plan has no summary")
         self.rule = p("distribution_rule", "torque_qp", f"Load-distribution rule: {', '.join(RULES)} "
-                      "(torque_qp: the torque-optimal wrenches where they fit the limits, the nearest that fit elsewhere; "
-                      "the rule under which dynamic plans keep their limits)")
+                      "(torque_qp: the torque-optimal wrenches where they fit the limits, the nearest that "
+                      "fit elsewhere; the rule under which dynamic plans keep their limits)")
         self.timeout = p("pairing_timeout", 5.0, "s: an unpaired trajectory is rejected after this long")
         self.summary_wait = p("summary_wait", 3.0, "s: how long a pair waits for its plan summary "
                               "(a node that joins late gets the latched plan and its summary over two topics)")

@@ -139,5 +139,5 @@ def one_line(plan: Plan) -> str:
     return (f"{plan.scenario} ({plan.criterion}, {plan.mode}): T = {plan.T:.4f} s, bound by {tm.binding}"
             f"{' (' + tm.binding_detail + ')' if tm.binding_detail else ''}"
             f"{'; squeeze planned (limits hold under torque_qp)' if plan.internal is not None else ''}; "
-            f"{plan.iterations} iterations, "
-            f"{plan.evaluations} shapes, {plan.wall_time:.2f} s{', PARTIAL: ' + plan.stop_reason if plan.partial else ''}")
+            f"{plan.iterations} iterations, {plan.evaluations} shapes, {plan.wall_time:.2f} s"
+            f"{', PARTIAL: ' + plan.stop_reason if plan.partial else ''}")

@@ -252,7 +252,8 @@ class Planner:
             arm_names=chain.system.arm_names,
             joint_names=[am.spec.joint_names for am in chain.arms], t=t, Q=Q,
             Qd=problem.arm_joints(out.Qp / T), Qdd=problem.arm_joints(out.Qpp / T ** 2),
-            object=out.X, knot_values=knots, internal=internal, distribution=distribution, start=s["start"], goal=s["goal"], T=T, cost=final.cost,
+            object=out.X, knot_values=knots, internal=internal, distribution=distribution,
+            start=s["start"], goal=s["goal"], T=T, cost=final.cost,
             timing=final, partial=res.stop_reason != "converged", stop_reason=res.stop_reason,
             iterations=res.iterations, evaluations=res.evaluations,
             feasible_evaluations=res.feasible_evaluations, starts=res.starts,
@@ -288,8 +289,8 @@ class Planner:
 
 def _final_choice(search: Search, candidates: list, compare: int = 1) -> tuple[tuple, Timing]:
     """The shape to plan with, (knots, internal): of the first ``compare``
-    candidates (the best shape of each start), the one with the best cost on the final grid (the
-    search grid can rank two optima the other way round); if none of them
+    candidates (the best shape of each start), the one with the best cost on
+    the final grid (the search grid can rank two optima the other way round); if none of them
     holds on the final grid (a shape can touch the edge of the workspace
     between search samples), the first of the others that does."""
     reasons, good = [], []

@@ -74,7 +74,9 @@ class ClosedChainProblem:
 
     chain: the built chain; start, goal: object poses (4x4, world frame);
     branches: elbow branch per planar arm; rule: a linear load-distribution
-    rule (``coop_dynamics.load_distribution.LINEAR_RULES``)."""
+    rule (``coop_dynamics.load_distribution.LINEAR_RULES``). N0: the
+    internal wrench directions at the start (``ld.internal_directions``);
+    with ``internal`` set, samples also carry E, their torques."""
 
     def __init__(self, chain: Chain, start: np.ndarray, goal: np.ndarray, branches: list[int],
                  rule: str = "torque_optimal"):
@@ -142,8 +144,8 @@ class ClosedChainProblem:
         ShapeError if any probe fails."""
         P, N = len(probes), len(base.lam)
         coords = [np.concatenate([pr[i] for pr in probes]) for i in range(3)]
-        near = JointSamples(np.tile(base.lam, P), np.tile(base.c, (P, 1)), base.X, np.tile(base.Q, (P, 1)),
-                            base.Qp, base.Qpp)
+        near = JointSamples(np.tile(base.lam, P), *(np.tile(a, (P,) + (1,) * (a.ndim - 1))
+                                                    for a in (base.c, base.X, base.Q, base.Qp, base.Qpp)))
         near.cache["geometry"] = [ArmTerms(np.tile(t.pose, (P, 1, 1)), np.tile(t.J, (P, 1, 1)), None, None, None)
                                   for t in base.cache["geometry"]]
         out = self.samples(near.lam, *coords, dynamic=dynamic, near=near)
