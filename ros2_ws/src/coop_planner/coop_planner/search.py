@@ -143,7 +143,6 @@ class Search:
         self.n_knot = options.knots * problem.dim
         self.nu_parts = 0           # internal-wrench splines in x: 0, 1 (H) or 2 (H and G)
         self.nu_scale = np.ones(2)
-        self._iteration_cap = options.max_iterations
 
     # -- one shape ------------------------------------------------------------
     def knots_of(self, x: np.ndarray) -> np.ndarray:
@@ -471,7 +470,7 @@ class Search:
                                             time.monotonic() - self.t0))
                 if ok is False:
                     raise _Stop("cancelled")
-            if self.iterations >= self._iteration_cap:
+            if self.iterations >= self.o.max_iterations:
                 raise _Stop("max_iterations")
             history.append(self._start_best[0] if self._start_best is not None else math.inf)
             w = self.o.stall_iterations
@@ -530,12 +529,13 @@ class Search:
                     if self._start_best is not None:
                         self.start_bests.append(self._start_best)
             if self.o.internal_forces and self.o.torque_limits and self.best is not None \
+                    and self.iterations < self.o.max_iterations \
                     and self._torque_active(self.best[1], self.best[2].T):
                 converged &= self.refine_internal()
         except _Stop as e:
             stop = e.reason
         if stop == "converged" and not converged and self.best is not None:
-            stop = "max_iterations" if self.iterations >= self._iteration_cap else "converged"
+            stop = "max_iterations" if self.iterations >= self.o.max_iterations else "converged"
         if self.best is None:
             return Result(np.empty((0, self.p.dim)), None, None, [], 0, self.iterations, self.evaluations,
                           self.feasible, starts, time.monotonic() - self.t0, stop)
@@ -565,8 +565,8 @@ class Search:
         psi = H' / T^2 + G' (H' = H + E nu_H, G' = G + E nu_G), so T keeps its
         closed form; derivatives in nu are exact. nu_G only where gravity loads
         the joints. Starts from nu = 0 (the linear rule's plan, which it can
-        only improve); up to max_iterations more SLSQP iterations. True if it
-        converged."""
+        only improve), with the iterations the shape search left of
+        max_iterations. True if it converged."""
         _, x0, t0 = self.best
         self.p.internal = True
         self._cache.clear()
@@ -576,6 +576,4 @@ class Search:
         self.nu_scale = np.array([t0.T ** 2 * sigma, sigma])
         x = np.concatenate([x0, np.zeros(self.nu_parts * (self.o.knots + 2) * self.p.n_internal)])
         self._start_best = None
-        self._iteration_cap = self.iterations + self.o.max_iterations
-        converged = self.polish(x, t0.T, self.o.max_iterations)
-        return converged
+        return self.polish(x, t0.T, self.o.max_iterations - self.iterations)
