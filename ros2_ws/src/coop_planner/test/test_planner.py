@@ -216,6 +216,10 @@ def test_budget_exhaustion_returns_the_best_plan_marked_partial(planner):
     assert plan.partial and plan.stop_reason == "max_iterations"
     full = planner.plan(PlanRequest(scenario="demo"))
     assert not full.partial and full.T <= plan.T + 1e-12
+    # the budget bounds the whole search, the squeeze's polish included
+    for budget in (40, 70):
+        plan = planner.plan(PlanRequest(scenario="seed_example1_dynamic", max_iterations=budget))
+        assert plan.iterations <= budget and plan.partial == (plan.stop_reason != "converged")
 
 
 def test_progress_reports_and_cancels(planner):
