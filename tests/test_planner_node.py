@@ -83,7 +83,7 @@ CASES += [("ur5_box_lift_turn", 0), ("ur5_box_lift_turn", R.CRITERION_TIME_TORQU
 
 
 @pytest.mark.parametrize("scenario,criterion", CASES)
-def test_every_preset_end_to_end(pipe, scenario, criterion):
+def test_every_preset_end_to_end(pipe, nodes, scenario, criterion):
     client, dyn, summaries = pipe
     resp = call(client, R(scenario=scenario, criterion=criterion))
     assert resp.success and resp.error_code == PlanError.OK, resp.message
@@ -132,6 +132,8 @@ def test_every_preset_end_to_end(pipe, scenario, criterion):
     assert same_stamp(s[0].header.stamp, stamp)
     # the rule under which its limits hold: the torque-bound seed example squeezes
     assert s[0].distribution_rule == ("torque_qp" if scenario == "seed_example1_dynamic" else "torque_optimal")
+    # ... which the dynamics node's torque_qp honours: no warning about it
+    assert f"plan {resp.plan_id} keeps its torque limits" not in nodes[1].output()
 
 
 def test_latched_outputs_reach_a_late_subscriber(ros_client, pipe):

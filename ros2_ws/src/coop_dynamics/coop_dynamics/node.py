@@ -112,7 +112,8 @@ class DynamicsNode(Node):
         """(system name, scenario, plan id) of a pair, or None to wait for its summary."""
         summary = self.summaries.get(key)
         if summary is not None and summary.scenario in self.config.scenarios:
-            if summary.distribution_rule and summary.distribution_rule != self.rule:
+            # torque_qp keeps the limits wherever any distribution can; another rule only its own plans
+            if summary.distribution_rule not in ("", self.rule) and self.rule != "torque_qp":
                 self.get_logger().warn(
                     f"plan {summary.plan_id} keeps its torque limits under rule {summary.distribution_rule}; "
                     f"this node distributes by {self.rule}, so its torques may exceed them")

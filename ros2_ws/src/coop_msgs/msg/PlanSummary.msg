@@ -15,8 +15,9 @@ string message
 bool partial                      # best plan so far (cancelled / budget exhausted)
 float64 transfer_time             # T, s
 float64 criterion_value           # F(T) of the chosen criterion (s for minimum time)
-string distribution_rule          # load-distribution rule under which the torque limits hold: torque_optimal,
-                                  # or torque_qp where the plan squeezes the object ("" if the request failed)
+string distribution_rule          # load-distribution rule the plan's torques assume: torque_optimal, or
+                                  # torque_qp where it squeezes the object (dynamic mode: the torque limits
+                                  # hold under it; kinematic mode limits no torque; "" if the request failed)
 TimeBounds bounds
 SearchStats stats
 string[] arm_names
