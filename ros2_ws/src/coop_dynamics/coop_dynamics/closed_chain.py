@@ -94,13 +94,12 @@ def _blocks(chain: Chain, J: list[np.ndarray]) -> np.ndarray:
     return A
 
 
-def _distribute(chain, rule, X, J, b, W, split: bool = True):
+def _distribute(chain, rule, X, G, A, b, W, split: bool = True):
     """Wrenches (N, m, k) for normalised free-arm torques b (N, n, k) and
-    object wrenches W (N, r, k); also the manipulating part (None unless
+    object wrenches W (N, r, k), with the grasp matrix G and the blocks A
+    (``_blocks``) at the poses X; also the manipulating part (None unless
     ``split`` or the rule needs it) and QP flags."""
-    G = ld.grasp_matrix(chain, X)
     manip = ld.min_norm(G, W, ld.wrench_weights(chain, X)) if split or rule == "min_norm" else None
-    A = _blocks(chain, J)
     infeasible = np.zeros(len(X), dtype=bool)
     if rule == "torque_optimal":
         w = ld.torque_optimal(G, A, b, W)
@@ -111,7 +110,7 @@ def _distribute(chain, rule, X, J, b, W, split: bool = True):
         w = w1[..., None]
     else:
         raise ValueError(f"unknown load-distribution rule {rule!r}; rules: {', '.join(ld.RULES)}")
-    return w, manip, A, infeasible
+    return w, manip, infeasible
 
 
 def _split(chain: Chain, v: np.ndarray) -> list[np.ndarray]:
@@ -139,7 +138,8 @@ def inverse_dynamics(chain: Chain, Qs, Qds, Qdds, rule: str = "torque_optimal") 
     W = Wfull[:, chain.object_rows, None]
     limits = [am.spec.limits("effort") for am in chain.arms]
     b = np.concatenate([t.tau / lim for t, lim in zip(terms, limits)], axis=1)[..., None]
-    w, manip, Ablk, infeasible = _distribute(chain, rule, X, [t.J for t in terms], b, W)
+    G, Ablk = ld.grasp_matrix(chain, X), _blocks(chain, [t.J for t in terms])
+    w, manip, infeasible = _distribute(chain, rule, X, G, Ablk, b, W)
     psi = (np.einsum("nim,nmk->nik", Ablk, w) + b)[..., 0]
     ratio, tau, i = [], [], 0
     for am, lim in zip(chain.arms, limits):
@@ -152,11 +152,14 @@ def inverse_dynamics(chain: Chain, Qs, Qds, Qdds, rule: str = "torque_optimal") 
     return ChainDynamics(rule, tau, ratio, wrench, manipulating, internal, Wfull, pos, rot, infeasible)
 
 
-def torque_split(chain: Chain, Qs, Qps, Qpps, terms, X, Vp, Ap, rule: str = "torque_optimal"):
+def torque_split(chain: Chain, Qs, Qps, Qpps, terms, X, Vp, Ap, rule: str = "torque_optimal",
+                 internal: np.ndarray | None = None):
     """H, G (N, n_total): normalised torques psi = H / T^2 + G of a shape in
     normalised time (primes: d/dlambda; Vp, Ap: object twist and acceleration
     at T = 1). ``terms``: the arms' ArmTerms at (Q, Q') (pose, J). Only linear
-    rules split."""
+    rules split. With ``internal`` (internal wrench directions N0 at the
+    path's start) also E, their torques (``internal_torques``), from the same
+    grasp matrix."""
     if rule not in ld.LINEAR_RULES:
         raise ValueError(f"rule {rule!r} is not linear: no H/T^2 + G split (use {' or '.join(ld.LINEAR_RULES)})")
     tau_h, tau_g = [], []
@@ -170,9 +173,12 @@ def torque_split(chain: Chain, Qs, Qps, Qpps, terms, X, Vp, Ap, rule: str = "tor
     W = np.stack([object_wrench(chain, X, Vp, Ap, gravity=zero)[:, chain.object_rows],
                   object_wrench(chain, X, np.zeros_like(Vp), np.zeros_like(Ap))[:, chain.object_rows]],
                  axis=2)
-    w, _, Ablk, _ = _distribute(chain, rule, X, [t.J for t in terms], b, W, split=False)
+    G, Ablk = ld.grasp_matrix(chain, X), _blocks(chain, [t.J for t in terms])
+    w, _, _ = _distribute(chain, rule, X, G, Ablk, b, W, split=False)
     psi = np.einsum("nim,nmk->nik", Ablk, w) + b
-    return psi[..., 0], psi[..., 1]
+    if internal is None:
+        return psi[..., 0], psi[..., 1]
+    return psi[..., 0], psi[..., 1], _internal_torques(chain, X, G, Ablk, internal)
 
 
 def internal_torques(chain: Chain, X: np.ndarray, J: list[np.ndarray], N0: np.ndarray) -> np.ndarray:
@@ -181,9 +187,12 @@ def internal_torques(chain: Chain, X: np.ndarray, J: list[np.ndarray], N0: np.nd
     at the path's start) costs at the poses X (N, 4, 4) with the arms' grasp
     Jacobians J (list of (N, 6, n_a)). Squeezing by nu changes psi by E nu and
     nothing in the object's motion."""
-    G = ld.grasp_matrix(chain, X)
+    return _internal_torques(chain, X, ld.grasp_matrix(chain, X), _blocks(chain, J), N0)
+
+
+def _internal_torques(chain: Chain, X, G, A, N0) -> np.ndarray:
     Nk = ld.internal_basis(G, ld.wrench_weights(chain, X), N0)
-    return np.einsum("nim,nmk->nik", _blocks(chain, J), Nk)
+    return np.einsum("nim,nmk->nik", A, Nk)
 
 
 def start_internal_directions(chain: Chain, X0: np.ndarray) -> np.ndarray:

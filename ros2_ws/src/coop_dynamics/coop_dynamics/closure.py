@@ -232,8 +232,8 @@ def ik_numeric(am: ArmModel, grasp_type: str, T_W_E: np.ndarray, q0: np.ndarray,
     """Joint angles (N, n) putting the tool at T_W_E (N, 4, 4) for any arm, by
     damped least squares on pinocchio's kinematics. Along a path each sample
     starts from the previous solutions (linear extrapolation; q0 for the
-    first), so the solution follows one branch continuously. Held joints (``Arm.hold``) stay at q0's values: the
-    arm's stated redundancy resolution. Steps are projected onto the joint
+    first), so the solution follows one branch continuously. Held joints
+    (``Arm.hold``) stay at q0's values: the arm's stated redundancy resolution. Steps are projected onto the joint
     ranges, so a solution inside them is found where one exists near the
     start. A rigid grasp matches the full pose
     (pinocchio log6, LOCAL frame), a point grasp the tool point's position.

@@ -99,13 +99,10 @@ def joint_rates(chain: Chain, Qs: list[np.ndarray], X: np.ndarray, V: np.ndarray
     Qd, Qdd, terms = [], [], []
     for a, (am, rows, Q, (VE, AE)) in enumerate(zip(chain.arms, chain.grasp_rows, Qs, tool_motion(chain, X, V, A))):
         free = np.flatnonzero(~am.spec.held)           # held joints do not move
+        t0 = arm_terms(am, Q, dynamics=False) if geometry is None else geometry[a]
+        Jr = t0.J[:, rows][:, :, free]
         if geometry is None:
-            t0 = arm_terms(am, Q, dynamics=False)
-            Jr = t0.J[:, rows][:, :, free]
             check_rank(am.spec.name, Jr)
-        else:
-            t0 = geometry[a]
-            Jr = t0.J[:, rows][:, :, free]
         qd = np.zeros(Q.shape)
         qd[:, free] = np.linalg.solve(Jr, VE[:, rows, None])[..., 0]
         drift = arm_drift(am, np.ascontiguousarray(Q, dtype=float), qd)

@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from coop_dynamics.closed_chain import internal_torques, start_internal_directions, torque_split
+from coop_dynamics.closed_chain import start_internal_directions, torque_split
 from coop_dynamics.closure import IKError, object_pose, solve_ik
 from coop_dynamics.coordinates import Coordinates
 from coop_dynamics.kinematics import SingularError, joint_rates
@@ -75,8 +75,7 @@ class ClosedChainProblem:
     chain: the built chain; start, goal: object poses (4x4, world frame);
     branches: elbow branch per planar arm; rule: a linear load-distribution
     rule (``coop_dynamics.load_distribution.LINEAR_RULES``). N0: the
-    internal wrench directions at the start (``ld.internal_directions``);
-    with ``internal`` set, samples also carry E, their torques."""
+    internal wrench directions at the start (``ld.internal_directions``)."""
 
     def __init__(self, chain: Chain, start: np.ndarray, goal: np.ndarray, branches: list[int],
                  rule: str = "torque_optimal"):
@@ -99,7 +98,6 @@ class ClosedChainProblem:
         self.qd_max = np.concatenate([am.spec.limits("velocity") for am in arms])
         self.qdd_max = np.concatenate([am.spec.limits("acceleration") for am in arms])
         self.lower, self.upper = self._knot_box()
-        self.internal = False           # also compute E, the torques of the internal wrenches
         self.N0 = start_internal_directions(chain, np.asarray(start, float))
         self.n_internal = self.N0.shape[1]
 
@@ -108,9 +106,11 @@ class ClosedChainProblem:
         """Object poses (N, 4, 4) of coordinates (N, d)."""
         return self.coordinates.poses(c)
 
-    def samples(self, lam, c, cp, cpp, dynamic: bool = True, near: JointSamples | None = None) -> JointSamples:
+    def samples(self, lam, c, cp, cpp, dynamic: bool = True, near: JointSamples | None = None,
+                internal: bool = False) -> JointSamples:
         """Joints, their lambda-derivatives and (if ``dynamic``) the torque
-        split of the object coordinates c, c', c'' (N, d) on grid lam.
+        split of the object coordinates c, c', c'' (N, d) on grid lam; with
+        ``internal`` also E, the torques of the internal wrench directions N0.
         ``near``: samples of a nearby shape on the same grid (a derivative
         probe): its joints and arm geometry are reused when c is unchanged,
         else URDF arms take one Newton step from its joints.
@@ -131,12 +131,14 @@ class ClosedChainProblem:
         out = JointSamples(lam, c, X, np.hstack(Qs), np.hstack(Qp), np.hstack(Qpp), elbow=self.elbow_cos(Qs))
         out.cache["geometry"] = terms
         if dynamic:
-            out.H, out.G = torque_split(self.chain, Qs, Qp, Qpp, terms, X, Vp, Ap, self.rule)
-            if self.internal:
-                out.E = internal_torques(self.chain, X, [t.J for t in terms], self.N0)
+            split = torque_split(self.chain, Qs, Qp, Qpp, terms, X, Vp, Ap, self.rule,
+                                 self.N0 if internal else None)
+            out.H, out.G = split[:2]
+            out.E = split[2] if internal else None
         return out
 
-    def probe_samples(self, base: JointSamples, probes: list, dynamic: bool = True) -> list[JointSamples]:
+    def probe_samples(self, base: JointSamples, probes: list, dynamic: bool = True,
+                      internal: bool = False) -> list[JointSamples]:
         """``samples`` of several probes of one shape in one stacked call
         (the per-sample work is the same, the per-call overhead is paid
         once): probes are (c, c', c'') on base's grid, all moving c or none
@@ -148,7 +150,7 @@ class ClosedChainProblem:
                                                     for a in (base.c, base.X, base.Q, base.Qp, base.Qpp)))
         near.cache["geometry"] = [ArmTerms(np.tile(t.pose, (P, 1, 1)), np.tile(t.J, (P, 1, 1)), None, None, None)
                                   for t in base.cache["geometry"]]
-        out = self.samples(near.lam, *coords, dynamic=dynamic, near=near)
+        out = self.samples(near.lam, *coords, dynamic=dynamic, near=near, internal=internal)
         return [_rows(out, slice(i * N, (i + 1) * N)) for i in range(P)]
 
     def elbow_cos(self, Qs: list[np.ndarray]) -> np.ndarray:

@@ -167,15 +167,13 @@ class Search:
     def shape(self, knots: np.ndarray, lam: np.ndarray | None = None, internal: np.ndarray | None = None):
         """JointSamples of the shape through ``knots`` on grid lam (the search
         grid by default; raises ShapeError), its torques with the planned
-        internal wrench ``internal`` (``nu_of``) if given (from then on the
-        problem also computes the internal wrenches' torques E)."""
+        internal wrench ``internal`` (``nu_of``) if given."""
         B = self.basis if lam is None else basis(self.o.knots, lam, self.o.zero_end_acceleration,
                                                  self.o.knot_spacing)
         y = np.vstack([self.p.start, knots, self.p.goal])
         coords = (B[0] @ y, B[1] @ y, B[2] @ y)
-        if internal is not None:
-            self.p.internal = True
-        s = self.p.samples(self.lam if lam is None else lam, *coords, dynamic=self.need_dynamics)
+        s = self.p.samples(self.lam if lam is None else lam, *coords, dynamic=self.need_dynamics,
+                           internal=internal is not None)
         s.coords = coords
         return self._squeeze(s, internal)
 
@@ -318,7 +316,7 @@ class Search:
                     self.evaluations += len(group)
                     try:
                         probes = self.p.probe_samples(s, [self._moved(s, o, c, steps[o, c]) for o, c in group],
-                                                      dynamic=self.need_dynamics)
+                                                      dynamic=self.need_dynamics, internal=s.E is not None)
                     except ShapeError:
                         pass
                     else:
@@ -342,7 +340,8 @@ class Search:
             self._check_budget()
             self.evaluations += 1
             try:
-                sp = self.p.samples(s.lam, *self._moved(s, o, c, step), dynamic=self.need_dynamics, near=s)
+                sp = self.p.samples(s.lam, *self._moved(s, o, c, step), dynamic=self.need_dynamics, near=s,
+                                    internal=s.E is not None)
                 return step, self._squeeze(sp, s.cache.get("internal"))
             except ShapeError:
                 continue
@@ -568,12 +567,11 @@ class Search:
         only improve), with the iterations the shape search left of
         max_iterations. True if it converged."""
         _, x0, t0 = self.best
-        self.p.internal = True
-        self._cache.clear()
         s, _ = self.evaluate(x0)
         self.nu_parts = 2 if np.abs(s.G).max() > 0.0 else 1
+        x = np.concatenate([x0, np.zeros(self.nu_parts * (self.o.knots + 2) * self.p.n_internal)])
+        s, _ = self.evaluate(x)                                  # nu = 0: the same shape, with E
         sigma = 1.0 / max(float(np.abs(s.E).max()), 1e-12)       # a unit moves psi by <= 1
         self.nu_scale = np.array([t0.T ** 2 * sigma, sigma])
-        x = np.concatenate([x0, np.zeros(self.nu_parts * (self.o.knots + 2) * self.p.n_internal)])
         self._start_best = None
         return self.polish(x, t0.T, self.o.max_iterations - self.iterations)

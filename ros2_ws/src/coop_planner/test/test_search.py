@@ -23,7 +23,7 @@ class DoubleIntegrator:
         self.qd_max, self.qdd_max = np.array([np.inf]), np.array([a_max])
         self.joint_names = ["q"]
 
-    def samples(self, lam, c, cp, cpp, dynamic=True, near=None):
+    def samples(self, lam, c, cp, cpp, dynamic=True, near=None, internal=False):
         return JointSamples(lam, c, None, c, cp, cpp)
 
     def straight(self, K):
@@ -73,7 +73,7 @@ def test_sample_local_jacobians_match_finite_differences_in_the_knots(config, sc
     rng = np.random.default_rng(0)
     x = s.scaled(p.straight(3)) + rng.normal(0, 0.003, 3 * p.dim)
     if internal:            # both parts, whatever gravity does: the derivatives hold either way
-        p.internal, s.nu_parts, s.nu_scale = True, 2, np.array([0.3, 2.0])
+        s.nu_parts, s.nu_scale = 2, np.array([0.3, 2.0])
         x = np.concatenate([x, rng.normal(0, 0.2, 2 * 5 * p.n_internal)])
     T = 0.7
     J = s.constraint_jacobian(x, T)
