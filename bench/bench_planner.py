@@ -154,8 +154,8 @@ def main():
             T_col = warm_time = col_time = colloc_peak = None
             status = cold_status = "planar only"
         T_lin = None
-        if dynamic and plan.criterion == "min_time":
-            T_lin = Planner(config, Defaults(internal_forces=False)).plan(
+        if dynamic and plan.criterion == "min_time":       # a plan without a squeeze is the linear rule's
+            T_lin = plan.T if plan.internal is None else Planner(config, Defaults(internal_forces=False)).plan(
                 PlanRequest(scenario=scenario, **kw)).T
         ref = config.scenarios[scenario].reference
         rows.append({"scenario": scenario, "criterion": plan.criterion, "mode": plan.mode, "knots": plan.knots,

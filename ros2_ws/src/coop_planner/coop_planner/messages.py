@@ -2,7 +2,6 @@
 types only, no rclpy node: tested with plain pytest)."""
 from __future__ import annotations
 
-
 import numpy as np
 import pinocchio as pin
 from builtin_interfaces.msg import Time
