@@ -13,6 +13,7 @@ from nav_msgs.msg import Path
 from rclpy.action import ActionClient
 from trajectory_msgs.msg import JointTrajectory
 
+from coop_bringup import actions
 from coop_dynamics import convert
 from coop_dynamics.closure import closure_residual
 from coop_dynamics.model import arm_terms, build_chain
@@ -241,7 +242,7 @@ def test_action_feedback_cancel_and_busy(ros_client, pipe):
     assert action.wait_for_server(timeout_sec=20)
     feedback = []
     goal = PlanTransferAction.Goal(scenario="seed_example3", max_iterations=100000, max_seconds=60.0)
-    send = action.send_goal_async(goal, feedback_callback=lambda f: feedback.append(f.feedback))
+    send = actions.send_goal(ros_client, action, goal, lambda f: feedback.append(f.feedback))
     assert wait_until(send.done, 20)
     handle = send.result()
     assert handle.accepted
@@ -249,9 +250,9 @@ def test_action_feedback_cancel_and_busy(ros_client, pipe):
     # while it plans, a service request is answered at once: busy
     busy = call(client, R(scenario="seed_example1"), timeout=5.0)
     assert busy.error_code == PlanError.BUSY and "busy" in busy.message
-    cancel = handle.cancel_goal_async()
+    cancel = actions.cancel(ros_client, handle)
     assert wait_until(cancel.done, 10)
-    res = handle.get_result_async()
+    res = actions.get_result(ros_client, handle)
     assert wait_until(res.done, 30)
     result = res.result().result
     assert result.success and result.partial and result.stats.stop_reason == "cancelled"

@@ -61,9 +61,10 @@ def _wait(pred, timeout):
     return False
 
 
-def request_plan(action, scenario: str, criterion: str, max_iterations: int, out=print):
+def request_plan(node, action, scenario: str, criterion: str, max_iterations: int, out=print):
     """Send one goal, print progress, return the result."""
     from coop_msgs.action import PlanTransfer
+    from .actions import get_result, send_goal
     goal = PlanTransfer.Goal(scenario=scenario, criterion=CRITERIA[criterion], max_iterations=max_iterations)
     last = [0.0]
 
@@ -74,10 +75,10 @@ def request_plan(action, scenario: str, criterion: str, max_iterations: int, out
             out(f"    iteration {f.iteration:4d}  shapes {f.evaluations:5d}  best T {f.best_transfer_time:.4f} s  "
                 f"{f.elapsed:5.2f} s")
     t0 = time.monotonic()
-    send = action.send_goal_async(goal, feedback_callback=feedback)
+    send = send_goal(node, action, goal, feedback)
     if not _wait(send.done, 20) or not send.result().accepted:
         raise DemoError(f"{scenario}: the goal was not accepted")
-    res = send.result().get_result_async()
+    res = get_result(node, send.result())
     if not _wait(res.done, 120):
         raise DemoError(f"{scenario}: no result within 120 s")
     result = res.result().result
@@ -106,10 +107,10 @@ def run(scenario=None, criterion=None, max_iterations=0, runs_dir="runs", out=pr
             procs[name].wait_for("ready:")
         wait_recorded(procs["recorder"])
         client = _client()
-        _, _, action, dyn, _ = client
+        _, node, action, dyn, _ = client
         for sc, cr in requests:
             out(f"== planning {sc} ({cr})")
-            result, wall = request_plan(action, sc, cr, max_iterations, out)
+            result, wall = request_plan(node, action, sc, cr, max_iterations, out)
             if not result.success:
                 raise DemoError(f"{sc} ({cr}): planning failed with code {result.error_code}: {result.message}")
             out(f"   {result.message}")
