@@ -51,6 +51,18 @@ else
   say "pinned packages already installed"
 fi
 
+# Foxglove's own decoders for the recording tests (pinned in tests/foxglove/package-lock.json)
+FOX="$ROOT/tests/foxglove"
+FOXSTAMP="$FOX/node_modules/.coop-lock.sha256"
+if ! command -v npm >/dev/null 2>&1 || ! command -v node >/dev/null 2>&1; then
+  say "WARNING: node/npm not found: tests/test_recording_readers.py (Foxglove's decoders) will fail;"
+  say "         install Node.js >= 18 with npm (Debian/Ubuntu: apt-get install nodejs npm) and rerun"
+elif [ "$(cat "$FOXSTAMP" 2>/dev/null)" != "$(sha256sum "$FOX/package-lock.json" | cut -d' ' -f1)" ]; then
+  say "installing Foxglove's decoders for the tests (npm ci in tests/foxglove)"
+  (cd "$FOX" && npm ci --no-audit --no-fund --loglevel=error >/dev/null) || die "npm ci in $FOX failed"
+  sha256sum "$FOX/package-lock.json" | cut -d' ' -f1 > "$FOXSTAMP"
+fi
+
 # shellcheck source=/dev/null
 source "$ROOT/env.sh" --no-workspace
 say "building ros2_ws with colcon"

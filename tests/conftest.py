@@ -76,6 +76,13 @@ def ros_client():
     rclpy.try_shutdown()
 
 
+@pytest.fixture(scope="session")
+def demo_run(tmp_path_factory):
+    """The pipeline `make demo` runs (a smaller budget), once per session: rows, bag, report."""
+    from coop_bringup import demo
+    return demo.run(max_iterations=15, runs_dir=tmp_path_factory.mktemp("runs"), out=lambda *_: None)
+
+
 def wait_until(predicate, timeout=20.0, period=0.02):
     end = time.monotonic() + timeout
     while time.monotonic() < end:

@@ -15,11 +15,6 @@ from coop_bringup.processes import NodeProcess
 from conftest import wait_until
 
 
-@pytest.fixture(scope="module")
-def demo_run(tmp_path_factory):
-    return demo.run(max_iterations=15, runs_dir=tmp_path_factory.mktemp("runs"), out=lambda *_: None)
-
-
 def test_demo_pipeline_plans_computes_and_reports(demo_run):
     rows = demo_run["rows"]
     assert [(r["scenario"], r["criterion"]) for r in rows] == demo.DEFAULT_REQUESTS
