@@ -6,7 +6,10 @@ and measures for each the time from the call to the ClosedChainDynamics
 message of the same plan id. Resident memory (VmRSS) of each node after a
 warm-up request and after the last request. Writes bench/results/pipeline.json.
 Targets: latency median under 1.5 s per planar preset; no memory growth
-beyond noise.
+beyond noise. Then a burst (``coop_bringup.burst``): BURST requests back to
+back (long plans at fine sample periods, every fourth malformed) with the
+recorder running, and what the recording holds against what the plans imply
+(target: nothing lost).
 """
 import os
 import pathlib
@@ -21,6 +24,7 @@ from benchio import write_results
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 REQUESTS = int(os.environ.get("COOP_BENCH_REQUESTS", "100"))
+BURST = int(os.environ.get("COOP_BENCH_BURST", "60"))
 SCENARIOS = ["demo", "seed_example1", "seed_example2", "seed_example3"]
 
 
@@ -121,8 +125,17 @@ def main():
     print("resident memory (MB) after warm-up -> after all requests: "
           + ", ".join(f"{n} {rss0[n]:.1f} -> {rss1[n]:.1f}" for n in rss0))
     print(f"failures: {len(failures)}" + "".join(f"\n  {f}" for f in failures[:10]))
+    from coop_bringup import burst
+    b = burst.run(BURST)
+    rows.append({"scenario": "burst", "requests": b.requests, "plans": b.plans, "refused": b.refused,
+                 "stream_messages_expected": b.expected_messages, "stream_messages_recorded": b.recorded_messages,
+                 "stream_messages_lost": b.lost_messages, "plans_missing_dynamics": len(b.missing_dynamics),
+                 "plans_missing_trajectories": len(b.missing_trajectories), "burst_duration_s": b.duration_s})
+    print(f"burst: {b.requests} requests, {b.plans} plans, {b.expected_messages} stream messages expected, "
+          f"{b.recorded_messages} recorded, {b.lost_messages} lost, {len(b.missing_dynamics)} plans without "
+          f"dynamics, in {b.duration_s:.1f} s")
     write_results("pipeline", rows)
-    return 1 if failures else 0
+    return 1 if failures or b.lost_messages or b.missing_dynamics or b.missing_trajectories else 0
 
 
 if __name__ == "__main__":

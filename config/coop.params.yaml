@@ -29,4 +29,4 @@ coop_recorder:
     exclude: [""]
     discovery_period: 0.5
     flush_period: 1.0
-    queue_depth: 10000               # per topic, for the per-sample streams' bursts
+    burst: 200                       # messages of one topic written per executor round while catching up

@@ -4,6 +4,7 @@ import math
 import threading
 
 import numpy as np
+import rclpy
 from builtin_interfaces.msg import Time
 import pytest
 from sensor_msgs.msg import JointState
@@ -173,3 +174,47 @@ def test_unpaired_trajectory_expires_and_node_keeps_serving(io, dynamics_node):
     send(io, "demo", msgs, stamp, "after-bad")
     assert result_for(io, "after-bad").status == ClosedChainDynamics.STATUS_OK
     assert dynamics_node.proc.poll() is None
+
+
+def test_a_subscriber_that_takes_nothing_cuts_the_streams_short_with_a_warning(ros_client, tmp_path):
+    """The streams keep every message until their subscribers have it; a
+    keep-all subscriber that never takes any (a stuck process) fills DDS's
+    queue, and after ``stream_timeout`` the rest of that plan's streams is
+    dropped, said at warning level with the plan id and the count; the node
+    serves on. Own topic namespace, so no other dynamics node joins in."""
+    from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+    from geometry_msgs.msg import WrenchStamped
+    ns = "/coop_stuck"
+    node = NodeProcess("coop_dynamics.node", tmp_path, "-p", "stream_timeout:=1.0", "-p", f"stream_namespace:={ns}",
+                       "-p", f"trajectory_topic:={ns}/{{arm}}/joint_trajectory",
+                       "-p", f"dynamics_topic:={ns}/closed_chain_dynamics", "-p", f"summary_topic:={ns}/plan_summary")
+    stuck = rclpy.create_node("coop_test_stuck")     # never spun: takes nothing
+    try:
+        node.wait_for("ready:")
+        stuck.create_subscription(WrenchStamped, f"{ns}/object/wrench", lambda m: None,
+                                  QoSProfile(depth=1, history=HistoryPolicy.KEEP_ALL,
+                                             reliability=ReliabilityPolicy.RELIABLE))
+        config = load_config(REPO / "config")
+        chain = build_chain(config.system_of("demo"))
+        pubs = {a.spec.name: ros_client.create_publisher(JointTrajectory, f"{ns}/{a.spec.name}/joint_trajectory",
+                                                         LATCHED) for a in chain.arms}
+        summary = ros_client.create_publisher(PlanSummary, f"{ns}/plan_summary", SUMMARY)
+        assert wait_until(lambda: all(p.get_subscription_count() > 0 for p in pubs.values()), 20)
+        for plan_id, n in (("plan-stuck", 20000), ("plan-after", 40)):
+            stamp = next_stamp()
+            *_, msgs = make_pair(chain, config.scenarios["demo"], stamp, N=n)
+            summary.publish(PlanSummary(plan_id=plan_id, scenario="demo", header=msgs["left"].header))
+            for arm, m in msgs.items():
+                pubs[arm].publish(m)
+            if plan_id == "plan-stuck":
+                node.wait_for("plan plan-stuck: per-sample streams cut short", 120)
+                line = next(l for l in node.output().splitlines() if "cut short" in l)
+                assert line.startswith("[WARN]") and f"of {20000 * 5} messages not published" in line
+                stuck.destroy_node()                 # gone: the next plan streams freely
+                stuck = None
+        node.wait_for("plan plan-after: 40 samples", 30)
+        assert node.output().count("cut short") == 1
+    finally:
+        if stuck is not None:
+            stuck.destroy_node()
+        node.stop()

@@ -19,6 +19,7 @@ import rclpy
 from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
+from rclpy._rclpy_pybind11 import RCLError
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Header
 from trajectory_msgs.msg import JointTrajectory
@@ -30,7 +31,7 @@ from .closed_chain import inverse_dynamics
 from .kinematics import SingularError
 from .load_distribution import RULES
 from .model import build_chain
-from .qos import LATCHED, STREAM, SUMMARIES
+from .qos import INPUT, LATCHED, STREAM
 from .system import load_config
 
 class DynamicsNode(Node):
@@ -45,9 +46,12 @@ class DynamicsNode(Node):
         self.timeout = p("pairing_timeout", 5.0, "s: an unpaired trajectory is rejected after this long")
         self.summary_wait = p("summary_wait", 3.0, "s: how long a pair waits for its plan summary "
                               "(a node that joins late gets the latched plan and its summary over two topics)")
-        self.max_pending = p("max_pending", 16, "Most plans waiting for their partner trajectory")
+        self.max_pending = p("max_pending", 16, "Most plans waiting for their partner trajectory (the oldest is "
+                             "rejected beyond it; paired plans waiting for their summary do not count)")
         self.closure_tolerance = p("closure_tolerance", 1e-6, "m / rad: largest closure gap accepted")
         self.streams = p("publish_streams", True, "Publish the per-sample JointState / WrenchStamped streams")
+        self.stream_timeout = p("stream_timeout", 30.0, "s: how long a plan's streams wait for subscribers that "
+                                "fall behind before the rest is dropped (with a warning naming the plan and count)")
         traj_topic = p("trajectory_topic", "/coop/{arm}/joint_trajectory", "Per-arm trajectory input ({arm}: arm name)")
         out_topic = p("dynamics_topic", "/coop/closed_chain_dynamics", "Closed-chain dynamics output (latched)")
         summary_topic = p("summary_topic", "/coop/plan_summary", "Plan summaries (plan id and scenario per stamp)")
@@ -58,6 +62,9 @@ class DynamicsNode(Node):
         if self.default_scenario not in self.config.scenarios:
             raise SystemExit(f"scenario {self.default_scenario!r} unknown; known: {', '.join(self.config.scenarios)}")
         self.chains = {name: build_chain(s) for name, s in self.config.systems.items()}
+        # waits (pairing, summary) count from when the node last stopped being busy: a message
+        # that sat in a DDS queue while a long plan was computed and streamed has not waited
+        self.idle_since = time.monotonic()
         self.pending: dict[tuple, dict] = {}
         self.summaries: dict[tuple, PlanSummary] = {}
         self.pub = self.create_publisher(ClosedChainDynamics, out_topic, LATCHED)
@@ -65,12 +72,12 @@ class DynamicsNode(Node):
         self.stream_pubs = {}
         for arm in arms:
             self.create_subscription(JointTrajectory, traj_topic.format(arm=arm),
-                                     lambda m, arm=arm: self.on_trajectory(arm, m), LATCHED)
+                                     lambda m, arm=arm: self.on_trajectory(arm, m), INPUT)
             self.stream_pubs[arm] = (
                 self.create_publisher(JointState, f"{stream_ns}/{arm}/joint_states", STREAM),
                 self.create_publisher(WrenchStamped, f"{stream_ns}/{arm}/grasp_wrench", STREAM))
         self.object_pub = self.create_publisher(WrenchStamped, f"{stream_ns}/object/wrench", STREAM)
-        self.create_subscription(PlanSummary, summary_topic, self.on_summary, SUMMARIES)
+        self.create_subscription(PlanSummary, summary_topic, self.on_summary, INPUT)
         self.create_timer(0.1, self.on_timer)
         self.get_logger().info(f"ready: arms {arms}, rule {self.rule}, systems {list(self.chains)}")
 
@@ -88,21 +95,29 @@ class DynamicsNode(Node):
         key = convert.stamp_key(msg.header.stamp)
         entry = self.pending.get(key)
         if entry is None:
-            if len(self.pending) >= self.max_pending:
-                oldest = min(self.pending, key=lambda k: self.pending[k]["since"])
+            # the bound is on plans still missing a partner (complete pairs only wait for their
+            # summary, which is queued behind them when a burst arrives while the node streams)
+            unpaired = [k for k, e in self.pending.items() if len(e["msgs"]) < 2]
+            if len(unpaired) >= self.max_pending:
+                oldest = min(unpaired, key=lambda k: self.pending[k]["since"])
                 self.reject(oldest, self.pending.pop(oldest), "dropped: too many unpaired plans waiting")
             entry = self.pending[key] = {"since": time.monotonic(), "msgs": {}, "header": msg.header}
         entry["msgs"][arm] = msg
         if len(entry["msgs"]) >= 2:
             self.try_complete(key)
 
+    def waited(self, entry) -> float:
+        """s a pending plan has waited while the node was free to take its other messages."""
+        return time.monotonic() - max(entry["since"], self.idle_since)
+
     def on_timer(self):
-        now = time.monotonic()
         for key in list(self.pending):
-            entry = self.pending[key]
+            entry = self.pending.get(key)
+            if entry is None:
+                continue
             if len(entry["msgs"]) >= 2:
                 self.try_complete(key)
-            elif now - entry["since"] > self.timeout:
+            elif self.waited(entry) > self.timeout:
                 self.pending.pop(key)
                 self.reject(key, entry, f"unpaired: only {list(entry['msgs'])}'s trajectory arrived "
                             f"within {self.timeout:.1f} s")
@@ -121,7 +136,7 @@ class DynamicsNode(Node):
         candidates = [n for n, s in self.config.systems.items() if set(s.arm_names) == arms]
         if not candidates:
             return "", "", ""
-        if time.monotonic() - self.pending[key]["since"] < self.summary_wait:
+        if self.waited(self.pending[key]) < self.summary_wait:
             return None                  # the summary travels on another topic: give it time
         default = self.config.scenarios[self.default_scenario]
         system = default.system if default.system in candidates else candidates[0]
@@ -142,6 +157,8 @@ class DynamicsNode(Node):
             self.compute(entry, system, scenario, plan_id)
         except (convert.TrajectoryError, SingularError, ValueError) as e:
             self.reject(key, entry, str(e), plan_id, scenario)
+        finally:
+            self.idle_since = time.monotonic()
 
     def compute(self, entry, system, scenario, plan_id):
         chain = self.chains[system]
@@ -177,20 +194,47 @@ class DynamicsNode(Node):
         else:
             self.get_logger().info(line)
         if self.streams:
-            self.publish_streams(chain, header.stamp, t, arrays, dyn)
+            self.publish_streams(plan_id, chain, header.stamp, t, arrays, dyn)
 
-    def publish_streams(self, chain, stamp, t, arrays, dyn):
+    def publish_streams(self, plan_id, chain, stamp, t, arrays, dyn):
+        """One JointState and grasp WrenchStamped per arm and one object
+        WrenchStamped per sample. The publishers keep every message until
+        their subscribers have it (QoS STREAM); a subscriber that stops
+        taking them makes a publish fail after DDS's blocking time: then the
+        stream is retried for up to ``stream_timeout`` s and, if still
+        blocked, cut short with a warning that names the plan and the count."""
         grasp = [convert.wrenches(w) for w in dyn.wrench]
         obj = convert.wrenches(dyn.object_wrench)
+        deadline = time.monotonic() + self.stream_timeout
         for k in range(len(t)):
             h = Header(stamp=convert.add_time(stamp, float(t[k])), frame_id="world")
+            sample = []
             for a, am in enumerate(chain.arms):
                 js_pub, w_pub = self.stream_pubs[am.spec.name]
-                js_pub.publish(JointState(header=h, name=am.spec.joint_names,
-                                          position=arrays[a][1][k].tolist(), velocity=arrays[a][2][k].tolist(),
-                                          effort=dyn.tau[a][k].tolist()))
-                w_pub.publish(WrenchStamped(header=h, wrench=grasp[a][k]))
-            self.object_pub.publish(WrenchStamped(header=h, wrench=obj[k]))
+                sample.append((js_pub, JointState(header=h, name=am.spec.joint_names,
+                                                  position=arrays[a][1][k].tolist(),
+                                                  velocity=arrays[a][2][k].tolist(), effort=dyn.tau[a][k].tolist())))
+                sample.append((w_pub, WrenchStamped(header=h, wrench=grasp[a][k])))
+            sample.append((self.object_pub, WrenchStamped(header=h, wrench=obj[k])))
+            for i, (pub, msg) in enumerate(sample):
+                if not self._publish_blocking(pub, msg, deadline):
+                    lost = (len(t) - k) * len(sample) - i
+                    self.get_logger().warning(
+                        f"plan {plan_id}: per-sample streams cut short at sample {k} of {len(t)}: {lost} of "
+                        f"{len(t) * len(sample)} messages not published (a subscriber took none for "
+                        f"{self.stream_timeout:.0f} s)")
+                    return
+
+    @staticmethod
+    def _publish_blocking(pub, msg, deadline) -> bool:
+        """Publish, retrying while the keep-all history is full; False once past ``deadline``."""
+        while True:
+            try:
+                pub.publish(msg)
+                return True
+            except RCLError:
+                if time.monotonic() > deadline:
+                    return False
 
     def reject(self, key, entry, reason, plan_id="", scenario=""):
         summary = self.summaries.get(key)

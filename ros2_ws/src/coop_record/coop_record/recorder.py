@@ -12,6 +12,7 @@ full, directory not writable) is logged and the recorder exits with status 1.
 from __future__ import annotations
 
 import datetime
+import time
 import importlib
 import pathlib
 import re
@@ -56,8 +57,7 @@ class RecorderNode(Node):
         self.exclude = [re.compile(x) for x in p("exclude", [""], "Regular expressions: topics not to record ('' = none)") if x]
         period = p("discovery_period", 0.5, "s: how often the graph is polled for new topics")
         flush = p("flush_period", 1.0, "s: how often the chunk in progress is written out")
-        self.depth = p("queue_depth", 10000, "Messages queued per topic while the recorder catches up with a burst "
-                       "(discovery does not carry the publishers' depth; memory is used only while behind)")
+        self.burst = p("burst", 200, "Messages of one topic written per executor round while catching up")
         self.bag_dir = pathlib.Path(out) / (name or utc_stamp())
         self.failed = None
         self.bag = BagWriter(self.bag_dir)
@@ -88,7 +88,7 @@ class RecorderNode(Node):
                 self.skipped.add(topic)
                 self.get_logger().warn(f"not recording {topic}: type {msgtype} is not installed")
                 continue
-            qos, offered = self._qos(pubs, self.depth)
+            qos, offered = self._qos(pubs)
             try:
                 type_hash = str(pubs[0].topic_type_hash)
                 self.bag.add_topic(topic, msgtype, offered, "" if type_hash == "INVALID" else type_hash)
@@ -104,15 +104,16 @@ class RecorderNode(Node):
                                    f"{' (latched)' if qos.durability == DurabilityPolicy.TRANSIENT_LOCAL else ''}")
 
     @staticmethod
-    def _qos(pubs, depth: int):
-        """A subscription QoS that matches every publisher (``depth`` deep:
-        the publishers' own depth is not known from discovery, it reads 0,
-        and a plan's per-sample streams come in bursts of thousands), and
-        the offered profiles."""
+    def _qos(pubs):
+        """A subscription QoS that matches every publisher, and the offered
+        profiles. Keep-all: DDS holds every message until the recorder takes
+        it (a keep-last queue overwrites the oldest silently when a burst
+        outruns the recorder; the publishers' own depth is not known from
+        discovery, it reads 0). Reliable where every publisher is, so a
+        keep-all publisher waits for the recorder instead of losing messages."""
         latched = all(p.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in pubs)
         reliable = all(p.qos_profile.reliability == ReliabilityPolicy.RELIABLE for p in pubs)
-        depth = max([p.qos_profile.depth for p in pubs] + [depth])
-        qos = QoSProfile(depth=depth, history=HistoryPolicy.KEEP_LAST,
+        qos = QoSProfile(depth=1, history=HistoryPolicy.KEEP_ALL,
                          reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
         offered = [qos_dict("keep_last", p.qos_profile.depth, p.qos_profile.reliability.name.lower(),
@@ -120,12 +121,42 @@ class RecorderNode(Node):
         return qos, offered
 
     def on_message(self, topic: str, data: bytes):
+        """Write a message, then every message already queued on its topic
+        (taken straight from the subscription: one executor round per burst
+        instead of one per message, so a burst of per-sample streams is
+        drained at the speed of the writer)."""
         if self.failed:
             return
         try:
             self.bag.write(topic, data, self.get_clock().now().nanoseconds)
+            self.drain(topic, self.burst)
         except OSError as e:
             self.fail(e)
+
+    def drain(self, topic: str, limit: int) -> int:
+        """Write up to ``limit`` messages queued on ``topic``; how many."""
+        sub, n = self.subs[topic], 0
+        with sub.handle:
+            while n < limit:
+                taken = sub.handle.take_message(sub.msg_type, True)
+                if taken is None:
+                    break
+                self.bag.write(topic, taken[0], self.get_clock().now().nanoseconds)
+                n += 1
+        return n
+
+    def drain_all(self, quiet: float = 0.5, limit: float = 30.0) -> int:
+        """Before closing: write what the subscriptions still hold, until none
+        has had a message for ``quiet`` s (at most ``limit`` s); how many."""
+        total, last, end = 0, time.monotonic(), time.monotonic() + limit
+        while time.monotonic() - last < quiet and time.monotonic() < end and not self.failed:
+            n = sum(self.drain(t, 1000) for t in list(self.subs))
+            total += n
+            if n:
+                last = time.monotonic()
+            else:
+                time.sleep(0.02)
+        return total
 
     def flush(self):
         if self.failed:
@@ -142,10 +173,17 @@ class RecorderNode(Node):
         rclpy.try_shutdown()
 
     def close(self) -> int:
-        """Close the bag; the exit status (1 after a write error)."""
+        """Write what is still queued, close the bag; the exit status (1 after a write error)."""
         if self.failed:
             return 1
         try:
+            try:
+                drained = self.drain_all()
+            except Exception as e:          # the context already shut down: nothing more can be taken
+                print(f"coop_recorder: could not take what was still queued at the stop: {e}", flush=True)
+                drained = 0
+            if drained:
+                print(f"coop_recorder: wrote {drained} messages still queued at the stop", flush=True)
             self.bag.close()
         except OSError as e:
             print(f"coop_recorder: closing {self.bag_dir} failed: {e}", file=sys.stderr, flush=True)

@@ -1,0 +1,157 @@
+"""A client in a hurry: requests sent back to back to the suite while the
+recorder runs, then what the recording holds of every plan against what the
+plans imply (issue 22's load; the reliability test and bench_pipeline).
+
+    python -m coop_bringup.burst --requests 40 [--runs-dir DIR]
+
+Starts the recorder, the dynamics node and the planning node, sends the
+requests over the service (valid ones with long transfers and fine sample
+periods, mixed with malformed ones), waits for the dynamics of every plan,
+stops the nodes and counts, per plan: its two trajectories, its
+ClosedChainDynamics and every per-sample stream message
+(``coop_record.audit``).
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import pathlib
+import sys
+import tempfile
+import threading
+import time
+
+# (scenario, sample period s): long plans and fine periods; a few hundred to a few thousand samples
+VALID = [("demo", 0.002), ("seed_example3", 0.002), ("seed_example1", 0.001), ("seed_example2", 0.0005),
+         ("ur5_box_lift_turn", 0.004)]
+MALFORMED = [{"scenario": "no_such_scenario"}, {"scenario": "demo", "knots": 99}, {"scenario": "demo", "mu": -3.0}]
+
+
+@dataclasses.dataclass
+class BurstResult:
+    requests: int
+    plans: int                      # successful plans
+    refused: int                    # requests answered with an error code
+    duration_s: float               # first request sent -> last plan's dynamics received
+    expected_messages: int          # stream messages the plans imply (samples x stream topics)
+    recorded_messages: int          # of those, in the recording
+    lost_messages: int
+    incomplete_plans: list          # plan ids whose recording lacks something
+    missing_dynamics: list          # plan ids with no ClosedChainDynamics in the recording
+    missing_trajectories: list      # plan ids with fewer than two trajectories in the recording
+    bag: str
+
+
+def requests(n: int, max_iterations: int = 2):
+    """``n`` requests: every fourth malformed, the others valid round robin."""
+    from coop_msgs.srv import PlanTransfer
+    out = []
+    for i in range(n):
+        if i % 4 == 3:
+            out.append(PlanTransfer.Request(**MALFORMED[(i // 4) % len(MALFORMED)]))
+        else:
+            scenario, period = VALID[i % len(VALID)]
+            out.append(PlanTransfer.Request(scenario=scenario, sample_period=period,
+                                            max_iterations=max_iterations, seed=i))
+    return out
+
+
+def run(n: int, runs_dir=None, max_iterations: int = 2, timeout: float = 600.0) -> BurstResult:
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from coop_msgs.msg import ClosedChainDynamics
+    from coop_msgs.srv import PlanTransfer
+    from coop_dynamics.qos import LATCHED
+    from coop_record.audit import plan_streams, stream_topics
+    from coop_record.reading import decoded
+    from .processes import NodeProcess, wait_recorded
+    out = pathlib.Path(runs_dir or tempfile.mkdtemp(prefix="coop_burst_"))
+    out.mkdir(parents=True, exist_ok=True)
+    rec = NodeProcess("recorder", out, ["-p", f"output_dir:={out}", "-p", "bag_name:=burst"])
+    procs = [rec]
+    ctx = None
+    try:
+        rec.wait_for("ready:")
+        procs += [NodeProcess("dynamics", out), NodeProcess("planner", out)]
+        for p in procs[1:]:
+            p.wait_for("ready:")
+        streams = stream_topics(["left", "right", "arm1", "arm2"])
+        wait_recorded(rec, tuple(streams) + ("/coop/plan_summary", "/coop/closed_chain_dynamics"))
+        ctx = rclpy.Context()
+        rclpy.init(context=ctx)
+        node = rclpy.create_node("coop_burst_client", context=ctx)
+        done, lock = set(), threading.Lock()
+
+        def on_dynamics(m):
+            with lock:
+                done.add(m.plan_id)
+        from rclpy.qos import HistoryPolicy, QoSProfile
+        node.create_subscription(ClosedChainDynamics, "/coop/closed_chain_dynamics", on_dynamics,
+                                 QoSProfile(depth=1, history=HistoryPolicy.KEEP_ALL,
+                                            reliability=LATCHED.reliability, durability=LATCHED.durability))
+        client = node.create_client(PlanTransfer, "/coop_planner/plan_transfer")
+        ex = SingleThreadedExecutor(context=ctx)
+        ex.add_node(node)
+        threading.Thread(target=ex.spin, daemon=True).start()
+        if not client.wait_for_service(timeout_sec=30):
+            raise RuntimeError("the planning service did not appear")
+        t0 = time.monotonic()
+        plans, refused = [], 0
+        for req in requests(n, max_iterations):
+            fut = client.call_async(req)
+            while not fut.done():
+                time.sleep(0.001)
+            res = fut.result()
+            if res.success:
+                plans.append(res.plan_id)
+            else:
+                refused += 1
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            with lock:
+                if done >= set(plans):
+                    break
+            time.sleep(0.05)
+        duration = time.monotonic() - t0
+        ex.shutdown()
+        node.destroy_node()
+    finally:
+        if ctx is not None:
+            ctx.try_shutdown()
+        for p in reversed(procs):
+            p.stop(60.0)              # the dynamics node may still stream its last plan; the recorder drains
+    bag = out / "burst"
+    audit = {p.plan_id: p for p in plan_streams(bag)}
+    trajectories = {}
+    summaries = {}
+    topics = {f"/coop/{a}/joint_trajectory" for a in ("left", "right", "arm1", "arm2")} | {"/coop/plan_summary"}
+    for topic, _, msg in decoded(bag, topics):
+        key = (msg.header.stamp.sec, msg.header.stamp.nanosec)
+        if topic == "/coop/plan_summary":
+            summaries[msg.plan_id] = key
+        else:
+            trajectories[key] = trajectories.get(key, 0) + 1
+    expected = sum(a.expected for a in audit.values())
+    recorded = sum(sum(a.recorded.values()) for a in audit.values())
+    return BurstResult(
+        requests=n, plans=len(plans), refused=refused, duration_s=duration,
+        expected_messages=expected, recorded_messages=recorded, lost_messages=expected - recorded,
+        incomplete_plans=[p for p, a in audit.items() if a.missing],
+        missing_dynamics=[p for p in plans if p not in audit],
+        missing_trajectories=[p for p in plans if trajectories.get(summaries.get(p), 0) < 2],
+        bag=str(bag))
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description="Send requests back to back and audit the recording")
+    ap.add_argument("--requests", type=int, default=40)
+    ap.add_argument("--runs-dir", default=None)
+    args = ap.parse_args(argv)
+    r = run(args.requests, args.runs_dir)
+    print(json.dumps(dataclasses.asdict(r), indent=1))
+    return 0 if not (r.lost_messages or r.missing_dynamics or r.missing_trajectories) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
