@@ -218,3 +218,38 @@ def test_a_subscriber_that_takes_nothing_cuts_the_streams_short_with_a_warning(r
         if stuck is not None:
             stuck.destroy_node()
         node.stop()
+
+
+def test_a_singular_configuration_is_reported_failed_not_rejected(io):
+    """Well-formed trajectories through a stretched arm: the dynamics cannot
+    be computed there (STATUS_FAILED, naming arm and sample), which is not
+    bad input (STATUS_REJECTED)."""
+    config = io[0]
+    chain = build_chain(config.system_of("seed_example1"))
+    Q = np.array([[0.1, 0.5], [0.1, 0.2], [0.1, 0.0], [0.1, -0.1]])      # sample 2: stretched
+    stamp = next_stamp()
+    msgs = {}
+    for am in chain.arms:
+        m = JointTrajectory(joint_names=am.spec.joint_names)
+        m.header.stamp = stamp
+        for k, q in enumerate(Q):
+            m.points.append(JointTrajectoryPoint(positions=q.tolist(), velocities=[0.0, 0.0],
+                                                 accelerations=[0.0, 0.0],
+                                                 time_from_start=convert.s_to_duration(0.1 * k)))
+        msgs[am.spec.name] = m
+    send(io, "seed_example1", msgs, stamp, "plan-singular")
+    r = result_for(io, "plan-singular")
+    assert r.status == ClosedChainDynamics.STATUS_FAILED and "sample 2: singular" in r.status_message
+
+
+def test_a_bad_configuration_ends_the_node_with_the_reason_not_a_traceback(tmp_path):
+    import shutil
+    cfg = tmp_path / "config"
+    shutil.copytree(REPO / "config", cfg)
+    f = cfg / "systems" / "seed_example2.yaml"
+    f.write_text(f.read_text().replace("velocity:", "velocty:", 1))
+    node = NodeProcess("coop_dynamics.node", tmp_path, "-p", f"config_dir:={cfg}")
+    assert node.proc.wait(60) == 2
+    out = node.output()
+    node.stop()
+    assert "Traceback" not in out and "seed_example2.yaml" in out and "velocty" in out

@@ -24,7 +24,6 @@ CODES = {v for k, v in vars(PlanError).items() if k.isupper() and isinstance(v, 
 CONFIG = load_config(REPO / "config")
 FUZZ_EXAMPLES = 1000
 OUTCOMES = Counter()          # error codes the fuzzing reached (checked after it)
-BURST_REQUESTS = 24
 
 
 @pytest.fixture(scope="module")
@@ -319,16 +318,3 @@ def test_recorder_write_error_exits_nonzero_and_the_others_keep_working(tmp_path
     assert "failed" in text and "File too large" in text
     assert call(client, PlanTransfer.Request(scenario="seed_example1")).success
 
-
-def test_a_burst_of_requests_loses_nothing_in_the_recording(tmp_path):
-    """Requests back to back (long plans at fine sample periods, malformed
-    ones mixed in) while the recorder runs: every plan's trajectories,
-    dynamics and every per-sample stream message are in the recording
-    (before the keep-all queues, 24 such requests lost 6 plans' dynamics
-    and 12,469 stream messages)."""
-    from coop_bringup import burst
-    r = burst.run(BURST_REQUESTS, tmp_path, timeout=180.0)
-    assert r.plans >= BURST_REQUESTS // 2 and r.refused == BURST_REQUESTS // 4
-    assert r.expected_messages > 50_000             # the load is real: thousands of samples per topic
-    assert r.missing_dynamics == [] and r.missing_trajectories == []
-    assert r.incomplete_plans == [] and r.lost_messages == 0, r

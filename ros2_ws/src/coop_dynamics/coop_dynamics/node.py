@@ -32,7 +32,7 @@ from .kinematics import SingularError
 from .load_distribution import RULES
 from .model import build_chain
 from .qos import INPUT, LATCHED, STREAM
-from .system import load_config
+from .system import ConfigError, load_config
 
 class DynamicsNode(Node):
     def __init__(self):
@@ -129,7 +129,7 @@ class DynamicsNode(Node):
         if summary is not None and summary.scenario in self.config.scenarios:
             # torque_qp keeps the limits wherever any distribution can; another rule only its own plans
             if summary.distribution_rule not in ("", self.rule) and self.rule != "torque_qp":
-                self.get_logger().warn(
+                self.get_logger().warning(
                     f"plan {summary.plan_id} keeps its torque limits under rule {summary.distribution_rule}; "
                     f"this node distributes by {self.rule}, so its torques may exceed them")
             return self.config.scenarios[summary.scenario].system, summary.scenario, summary.plan_id
@@ -155,7 +155,9 @@ class DynamicsNode(Node):
             return
         try:
             self.compute(entry, system, scenario, plan_id)
-        except (convert.TrajectoryError, SingularError, ValueError) as e:
+        except SingularError as e:          # well-formed input the dynamics cannot be computed for
+            self.reject(key, entry, str(e), plan_id, scenario, ClosedChainDynamics.STATUS_FAILED)
+        except (convert.TrajectoryError, ValueError) as e:
             self.reject(key, entry, str(e), plan_id, scenario)
         finally:
             self.idle_since = time.monotonic()
@@ -190,7 +192,7 @@ class DynamicsNode(Node):
                 f"{dyn.max_internal_force:.3f} N, closure {gap_p:.2e} m / {gap_r:.2e} rad")
         # (rclpy fixes the severity of each call site: one call per severity)
         if over:
-            self.get_logger().warn(line)
+            self.get_logger().warning(line)
         else:
             self.get_logger().info(line)
         if self.streams:
@@ -236,22 +238,23 @@ class DynamicsNode(Node):
                 if time.monotonic() > deadline:
                     return False
 
-    def reject(self, key, entry, reason, plan_id="", scenario=""):
+    def reject(self, key, entry, reason, plan_id="", scenario="", status=ClosedChainDynamics.STATUS_REJECTED):
         summary = self.summaries.get(key)
         plan_id = plan_id or (summary.plan_id if summary else f"stamp-{key[0]}.{key[1]:09d}")
         msg = ClosedChainDynamics(header=Header(stamp=entry["header"].stamp, frame_id="world"),
                                   plan_id=plan_id, scenario=scenario or (summary.scenario if summary else ""),
-                                  status=ClosedChainDynamics.STATUS_REJECTED, status_message=reason,
+                                  status=status, status_message=reason,
                                   distribution_rule=self.rule, feasible=False)
         self.pub.publish(msg)
-        self.get_logger().error(f"plan {plan_id} rejected: {reason}")
+        word = "rejected" if status == ClosedChainDynamics.STATUS_REJECTED else "failed"
+        self.get_logger().error(f"plan {plan_id} {word}: {reason}")
 
 
 def main(args=None):
     rclpy.init(args=args)
     try:
         node = DynamicsNode()
-    except SystemExit as e:
+    except (SystemExit, ConfigError) as e:
         print(f"coop_dynamics: {e}", flush=True)
         rclpy.try_shutdown()
         raise SystemExit(2)

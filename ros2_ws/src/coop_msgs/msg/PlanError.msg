@@ -19,6 +19,7 @@ uint8 INFEASIBLE = 14             # no shape found that satisfies every limit
 uint8 BUSY = 15                   # another request is being planned (policy: answered at once)
 uint8 CANCELLED = 16              # cancelled before any feasible shape was found
 uint8 BAD_MODE = 17               # unknown mode
+uint8 MISSING_POSE = 18           # a start pose without a goal or a goal without a start (library requests)
 uint8 INTERNAL_ERROR = 255        # a bug: please report it with the request
 
 uint8 code

@@ -133,7 +133,7 @@ class PlannerNode(Node):
             self.traj_pubs[arm].publish(traj)
         self.path_pub.publish(path)
         if plan.partial:            # (rclpy fixes each call site's severity)
-            log.warn(f"{plan_id}: {line}")
+            log.warning(f"{plan_id}: {line}")
         else:
             log.info(f"{plan_id}: {line}")
         return {"success": True, "error_code": PlanError.OK, "message": line, "plan_id": plan_id,

@@ -207,7 +207,8 @@ class Planner:
         _in("sample_period", s["sample_period"], *LIMITS["sample_period"], "BAD_SAMPLE_PERIOD")
         chain = self.chain(sc.system)
         if (req.start is None) != (req.goal is None):
-            raise PlanningError("NON_FINITE", "give both start and goal poses, or neither")
+            raise PlanningError("MISSING_POSE", f"{'goal' if req.goal is None else 'start'} pose missing: give both "
+                                "start and goal poses, or neither (the scenario's)")
         if req.start is None:
             s["start"], s["goal"] = endpoint_pose(chain, sc.start), endpoint_pose(chain, sc.goal)
         else:

@@ -34,6 +34,8 @@ from typing import Callable
 import numpy as np
 from scipy.optimize import minimize
 
+from coop_dynamics.closure import IKError
+
 from . import criteria
 from .problem import ShapeError
 from .spline import basis, dense_grid
@@ -497,7 +499,7 @@ class Search:
         base = [p.straight(K)]
         try:
             base += p.joint_interpolations(K)
-        except Exception:          # an endpoint an arm cannot interpolate from
+        except IKError:            # an endpoint an arm cannot interpolate from
             pass
         rng = np.random.default_rng(self.o.seed)
         amp = np.maximum(np.abs(p.goal - p.start), 0.05) * 0.3

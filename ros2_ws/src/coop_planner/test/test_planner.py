@@ -275,3 +275,15 @@ def test_baxter_plan_keeps_the_held_joints_at_the_posture(planner, plan_of):
         held = am.spec.held
         assert held.any() and np.all(Q[:, held] == np.array(am.spec.posture)[held]) and np.all(Qd[:, held] == 0)
         assert np.abs(Qd[:, ~held]).max() > 0.1          # the other joints do move
+
+
+def test_a_start_without_a_goal_is_missing_pose(config):
+    from coop_dynamics.closure import endpoint_pose
+    from coop_dynamics.model import build_chain
+    from coop_planner.planner import Planner, PlanRequest
+    from coop_planner.problem import PlanningError
+    planner = Planner(config)
+    start = endpoint_pose(build_chain(config.system_of("demo")), config.scenarios["demo"].start)
+    with pytest.raises(PlanningError) as e:
+        planner.plan(PlanRequest(scenario="demo", start=start))
+    assert e.value.code == "MISSING_POSE" and "goal pose missing" in str(e.value)

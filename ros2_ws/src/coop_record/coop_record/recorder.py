@@ -86,7 +86,7 @@ class RecorderNode(Node):
             cls = message_class(msgtype)
             if cls is None:
                 self.skipped.add(topic)
-                self.get_logger().warn(f"not recording {topic}: type {msgtype} is not installed")
+                self.get_logger().warning(f"not recording {topic}: type {msgtype} is not installed")
                 continue
             qos, offered = self._qos(pubs)
             try:
@@ -94,7 +94,7 @@ class RecorderNode(Node):
                 self.bag.add_topic(topic, msgtype, offered, "" if type_hash == "INVALID" else type_hash)
             except DefinitionError as e:
                 self.skipped.add(topic)
-                self.get_logger().warn(f"not recording {topic}: no definition of {msgtype}: {e}")
+                self.get_logger().warning(f"not recording {topic}: no definition of {msgtype}: {e}")
                 continue
             except OSError as e:
                 return self.fail(e)
