@@ -1,6 +1,12 @@
 """Start the coop suite: planning node, dynamics node and (optionally) the recorder.
 
     ros2 launch coop_bringup coop.launch.py [config_dir:=...] [scenario:=demo] [record:=true] [output_dir:=runs]
+        [left_trajectory:=/left_arm_controller/joint_trajectory] [right_trajectory:=...]
+
+left_trajectory / right_trajectory remap the planning node's per-arm
+trajectories of the arms named left and right (the demo, UR5 and Baxter
+presets) onto the topics two joint_trajectory_controllers listen on (the
+dynamics node reads them there too).
 """
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument
@@ -14,15 +20,22 @@ def generate_launch_description():
     config_dir = LaunchConfiguration("config_dir")
     scenario = LaunchConfiguration("scenario")
     params = PathJoinSubstitution([FindPackageShare("coop_bringup"), "config", "coop.params.yaml"])
+    remap = [("/coop/left/joint_trajectory", LaunchConfiguration("left_trajectory")),
+             ("/coop/right/joint_trajectory", LaunchConfiguration("right_trajectory"))]
     return LaunchDescription([
         DeclareLaunchArgument("config_dir", default_value="", description="configuration directory ('' = $COOP_CONFIG_DIR)"),
         DeclareLaunchArgument("scenario", default_value="demo", description="default scenario"),
         DeclareLaunchArgument("record", default_value="true", description="record everything to MCAP"),
         DeclareLaunchArgument("output_dir", default_value="runs", description="where recordings go"),
+        DeclareLaunchArgument("left_trajectory", default_value="/coop/left/joint_trajectory",
+                              description="topic of the left arm's trajectory (a controller's joint_trajectory)"),
+        DeclareLaunchArgument("right_trajectory", default_value="/coop/right/joint_trajectory",
+                              description="topic of the right arm's trajectory"),
         Node(package="coop_planner", executable="planner_node", name="coop_planner", output="screen",
-             parameters=[params, {"config_dir": config_dir, "default_scenario": scenario}]),
+             parameters=[params, {"config_dir": config_dir, "default_scenario": scenario}],
+             remappings=remap),
         Node(package="coop_dynamics", executable="dynamics_node", name="coop_dynamics", output="screen",
-             parameters=[params, {"config_dir": config_dir, "scenario": scenario}]),
+             parameters=[params, {"config_dir": config_dir, "scenario": scenario}], remappings=remap),
         Node(package="coop_record", executable="recorder", name="coop_recorder", output="screen",
              parameters=[params, {"output_dir": LaunchConfiguration("output_dir")}],
              condition=IfCondition(LaunchConfiguration("record"))),

@@ -20,6 +20,11 @@ uint8 BUSY = 15                   # another request is being planned (policy: an
 uint8 CANCELLED = 16              # cancelled before any feasible shape was found
 uint8 BAD_MODE = 17               # unknown mode
 uint8 MISSING_POSE = 18           # a start pose without a goal or a goal without a start (library requests)
+uint8 START_STATE_MISSING = 19    # start_from_current: no joint state received for some joints (named)
+uint8 STALE_STATE = 20            # start_from_current: the newest joint state is older than max_state_age
+uint8 START_MOVING = 21           # start_from_current: the arms are moving (plans start from rest)
+uint8 START_STATE_INCONSISTENT = 22  # start_from_current: the arms do not hold one object, or another IK branch
+uint8 BAD_START_DELAY = 23        # start_delay out of range
 uint8 INTERNAL_ERROR = 255        # a bug: please report it with the request
 
 uint8 code

@@ -69,7 +69,8 @@ def plan_request(req) -> PlanRequest:
         knots=req.knots or None, knot_spacing=req.knot_spacing[:MAX_NAME] or None,
         max_iterations=req.max_iterations or None,
         max_seconds=None if req.max_seconds == 0.0 else req.max_seconds,
-        seed=req.seed, sample_period=None if req.sample_period == 0.0 else req.sample_period)
+        seed=req.seed, sample_period=None if req.sample_period == 0.0 else req.sample_period,
+        effort=True if req.effort else None)
 
 
 def pose_msg(X: np.ndarray) -> Pose:
@@ -82,18 +83,35 @@ def pose_msg(X: np.ndarray) -> Pose:
 
 
 def trajectories(plan: Plan, stamp: Time, frame_id: str = "world") -> list[JointTrajectory]:
-    """One JointTrajectory per arm (system order), header stamp = plan start:
-    positions, velocities, accelerations at every sample, time_from_start
-    strictly increasing, the last point at T."""
+    """One JointTrajectory per arm (system order), header stamp = the plan's
+    start (t = 0, as joint_trajectory_controller reads it): positions,
+    velocities, accelerations (and the feed-forward efforts where the plan has
+    them) at every point, time_from_start strictly increasing, the last point at T."""
     out = []
     durations = [s_to_duration(float(t)) for t in plan.t]
-    for names, Q, Qd, Qdd in zip(plan.joint_names, plan.Q, plan.Qd, plan.Qdd):
+    efforts = plan.effort if plan.effort is not None else [None] * len(plan.Q)
+    for names, Q, Qd, Qdd, E in zip(plan.joint_names, plan.Q, plan.Qd, plan.Qdd, efforts):
         pts = [JointTrajectoryPoint(positions=q.tolist(), velocities=qd.tolist(), accelerations=qdd.tolist(),
-                                    time_from_start=d)
-               for q, qd, qdd, d in zip(Q, Qd, Qdd, durations)]
+                                    effort=[] if E is None else E[k].tolist(), time_from_start=d)
+               for k, (q, qd, qdd, d) in enumerate(zip(Q, Qd, Qdd, durations))]
         out.append(JointTrajectory(header=Header(stamp=stamp, frame_id=frame_id), joint_names=list(names),
                                    points=pts))
     return out
+
+
+def combined(trajectories: list[JointTrajectory]) -> JointTrajectory:
+    """Both arms as one trajectory of all joints (one controller over both
+    arms): the same stamp and points, the arms' joints side by side."""
+    first = trajectories[0]
+    pts = []
+    for k, p in enumerate(first.points):
+        parts = [t.points[k] for t in trajectories]
+        pts.append(JointTrajectoryPoint(
+            positions=[x for q in parts for x in q.positions], velocities=[x for q in parts for x in q.velocities],
+            accelerations=[x for q in parts for x in q.accelerations], effort=[x for q in parts for x in q.effort],
+            time_from_start=p.time_from_start))
+    return JointTrajectory(header=first.header, joint_names=[n for t in trajectories for n in t.joint_names],
+                           points=pts)
 
 
 def object_path(plan: Plan, stamp: Time, frame_id: str = "world") -> Path:

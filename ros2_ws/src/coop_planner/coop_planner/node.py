@@ -5,14 +5,19 @@ latched topics.
   (contents), and action ``~/plan_transfer`` (coop_msgs/action/PlanTransfer:
   feedback per iteration; cancel returns the best plan so far, partial);
 - on success, latched: ``<ns>/<arm>/joint_trajectory`` (trajectory_msgs/
-  JointTrajectory, both stamped with the plan's start time),
-  ``<ns>/object_path`` (nav_msgs/Path); after every request that was
-  planned or rejected: ``<ns>/plan_summary`` (coop_msgs/PlanSummary).
+  JointTrajectory, both stamped with the plan's start instant: publish time
+  + start_delay, when joint_trajectory_controller starts them),
+  ``<ns>/joint_trajectory`` (both arms in one), ``<ns>/object_path``
+  (nav_msgs/Path); after every request that was planned or rejected:
+  ``<ns>/plan_summary`` (coop_msgs/PlanSummary).
+- in: the arms' measured joint states (``joint_states_topic``), for
+  requests that start from the current state.
 - One request at a time: one that arrives while another is being planned is
   answered at once with BUSY. Budgets bound every request's time.
 """
 from __future__ import annotations
 
+import dataclasses
 import threading
 import time
 import traceback
@@ -27,6 +32,8 @@ from rclpy.node import Node
 from rclpy.qos import qos_profile_services_default
 from rclpy.service_introspection import ServiceIntrospectionState
 from nav_msgs.msg import Path
+from rclpy.duration import Duration
+from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
 from coop_dynamics.qos import LATCHED, SUMMARIES
@@ -37,6 +44,9 @@ from coop_msgs.srv import PlanTransfer
 
 from . import messages
 from .planner import LIMITS, Defaults, Planner, PlanningError, PlanRequest
+from .start_state import StartTolerances, check_plan_start, measured_joints, start_pose
+
+START_DELAY_MAX = 60.0      # s
 
 class PlannerNode(Node):
     def __init__(self):
@@ -61,6 +71,17 @@ class PlannerNode(Node):
         self.frame_id = p("frame_id", "world", "Frame of the object path and the trajectories' headers")
         ns = p("topic_namespace", "/coop", "Outputs go to <ns>/<arm>/joint_trajectory, <ns>/object_path, <ns>/plan_summary")
         introspection = p("service_introspection", True, "Publish the service's requests and responses (contents)")
+        self.start_delay = p("start_delay", 0.3, "s from publishing a plan to its header.stamp (t = 0: when the "
+                             "trajectory controllers start it; both arms at one instant)",
+                             FloatingPointRange(from_value=0.0, to_value=START_DELAY_MAX))
+        d.effort = p("effort_feed_forward", False, "Fill the points' effort with the closed-chain torques "
+                     "(under the plan's load-distribution rule) unless a request asks for them")
+        states = p("joint_states_topic", "/joint_states", "sensor_msgs/JointState input: the arms' measured "
+                   "state, for start_from_current (one merged publisher or one per arm)")
+        self.start_tol = StartTolerances(
+            max_age=p("max_state_age", 0.5, "s: oldest joint state start_from_current accepts"),
+            velocity=p("start_velocity_tolerance", 0.01, "rad/s: largest |velocity| taken as rest"),
+            closure=p("start_closure_tolerance", 1e-3, "m / rad: largest gap between the arms' views of the object"))
         try:
             self.config = load_config(config_dir or None)
         except ConfigError as e:
@@ -74,6 +95,10 @@ class PlannerNode(Node):
         self.traj_pubs = {a: self.create_publisher(JointTrajectory, f"{ns}/{a}/joint_trajectory", LATCHED)
                           for a in arms}
         self.path_pub = self.create_publisher(Path, f"{ns}/object_path", LATCHED)
+        self.both_pub = self.create_publisher(JointTrajectory, f"{ns}/joint_trajectory", LATCHED)
+        self.state: dict[str, tuple[float, float, int]] = {}       # joint -> (position, velocity, stamp ns)
+        self.state_lock = threading.Lock()
+        self.create_subscription(JointState, states, self.on_joint_state, 10)
         self.summary_pub = self.create_publisher(PlanSummary, f"{ns}/plan_summary", SUMMARIES)
         group = ReentrantCallbackGroup()
         self.srv = self.create_service(PlanTransfer, "~/plan_transfer", self.on_service, callback_group=group)
@@ -96,6 +121,27 @@ class PlannerNode(Node):
             desc.floating_point_range = [value_range]
         return self.declare_parameter(name, default, desc).value
 
+    def on_joint_state(self, msg: JointState):
+        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        stamp = stamp or self.get_clock().now().nanoseconds          # unstamped: as received
+        with self.state_lock:
+            for k, name in enumerate(msg.name):
+                if k < len(msg.position):
+                    v = msg.velocity[k] if k < len(msg.velocity) else 0.0
+                    self.state[name] = (float(msg.position[k]), float(v), stamp)
+
+    def current_start(self, preq: PlanRequest):
+        """The request with its start where the arms are; the measured joints."""
+        name = preq.scenario or self.planner.defaults.scenario
+        if name not in self.config.scenarios:
+            return preq, None                       # the planner says UNKNOWN_SCENARIO
+        chain = self.planner.chain(self.config.scenarios[name].system)
+        now = self.get_clock().now().nanoseconds
+        with self.state_lock:
+            state = {n: (q, v, (now - s) * 1e-9) for n, (q, v, s) in self.state.items()}
+        q = measured_joints(chain, state, self.start_tol)
+        return dataclasses.replace(preq, start=None, start_pose=start_pose(chain, q, self.start_tol)), (chain, q)
+
     # -- one request ---------------------------------------------------------------
     def serve(self, req, progress=None) -> dict:
         """Plan a service request / action goal; publish; return the response
@@ -117,20 +163,32 @@ class PlannerNode(Node):
         preq = None
         try:
             preq = messages.plan_request(req)
-            log.info(f"{plan_id}: planning {preq.scenario or self.planner.defaults.scenario!r}")
+            delay = self.start_delay if req.start_delay == -1.0 else req.start_delay
+            if not 0.0 <= delay <= START_DELAY_MAX:
+                raise PlanningError("BAD_START_DELAY", f"start_delay = {delay:g} s is out of range; accepted: "
+                                    f"[0, {START_DELAY_MAX:g}] s, or -1 for the node's ({self.start_delay:g} s)")
+            measured = None
+            if req.start_from_current:
+                preq, measured = self.current_start(preq)
+            log.info(f"{plan_id}: planning {preq.scenario or self.planner.defaults.scenario!r}"
+                     f"{' from the current state' if measured else ''}")
             plan = self.planner.plan(preq, self._progress(plan_id, progress))
+            if measured:
+                check_plan_start(measured[0], measured[1], [Q[0] for Q in plan.Q], self.start_tol)
         except (PlanningError, messages.RequestError) as e:
             return self._failed(plan_id, stamp, preq, e.code, str(e))
         except Exception as e:        # a bug: say so, keep serving
             log.error(f"{plan_id}: internal error\n{traceback.format_exc()}")
             return self._failed(plan_id, stamp, preq, "INTERNAL_ERROR", f"internal error: {type(e).__name__}: {e}")
-        stamp = self.get_clock().now().to_msg()         # the plan starts when it is published
+        # both arms start at one instant, in the future: when the controllers start them
+        stamp = (self.get_clock().now() + Duration(seconds=delay)).to_msg()
         trajs = messages.trajectories(plan, stamp, self.frame_id)
         path = messages.object_path(plan, stamp, self.frame_id)
         line = messages.one_line(plan)
         self.summary_pub.publish(messages.summary(stamp, plan_id, preq, plan, "OK", line, self.frame_id))
         for arm, traj in zip(plan.arm_names, trajs):
             self.traj_pubs[arm].publish(traj)
+        self.both_pub.publish(messages.combined(trajs))
         self.path_pub.publish(path)
         if plan.partial:            # (rclpy fixes each call site's severity)
             log.warning(f"{plan_id}: {line}")

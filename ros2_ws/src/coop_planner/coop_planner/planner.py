@@ -22,6 +22,7 @@ import time
 import numpy as np
 import pinocchio as pin
 
+from coop_dynamics.closed_chain import inverse_dynamics
 from coop_dynamics.closure import closure_residual, endpoint_pose, scenario_branches
 from coop_dynamics.model import arm_terms, build_chain
 from coop_dynamics.system import Config, planar_pose
@@ -29,7 +30,8 @@ from coop_dynamics.system import Config, planar_pose
 from .criteria import NAMES as CRITERIA
 from .problem import ClosedChainProblem, PlanningError, ShapeError
 from .search import Options, Search
-from .spline import SPACINGS, dense_grid
+from .points import controller_times
+from .spline import SPACINGS, dense_grid, knot_lambdas
 from .timescale import Timing
 
 MODES = ("dynamic", "kinematic")
@@ -57,6 +59,8 @@ class PlanRequest:
     max_seconds: float | None = None
     seed: int = 0
     sample_period: float | None = None
+    effort: bool | None = None
+    start_pose: np.ndarray | None = None     # 4x4 object pose: overrides start (the arms' measured state)
 
 
 @dataclasses.dataclass
@@ -72,6 +76,7 @@ class Defaults:
     starts: int = 2
     random_candidates: int = 12
     internal_forces: bool = True
+    effort: bool = False
 
 
 @dataclasses.dataclass
@@ -117,6 +122,7 @@ class Plan:
     wall_time: float
     closure_position: float
     closure_orientation: float
+    effort: list[np.ndarray] | None = None
 
 
 def _finite(label: str, v) -> None:
@@ -204,8 +210,14 @@ class Planner:
         s["max_seconds"] = d.max_seconds if req.max_seconds is None else float(req.max_seconds)
         _in("max_seconds", s["max_seconds"], *LIMITS["max_seconds"], "BAD_BUDGET", lo_open=True)
         s["sample_period"] = d.sample_period if req.sample_period is None else float(req.sample_period)
+        s["effort"] = d.effort if req.effort is None else bool(req.effort)
         _in("sample_period", s["sample_period"], *LIMITS["sample_period"], "BAD_SAMPLE_PERIOD")
         chain = self.chain(sc.system)
+        if req.start_pose is not None:       # from the arms' state: the goal is the request's or the scenario's
+            s["start"] = np.asarray(req.start_pose, dtype=float)
+            s["goal"] = (endpoint_pose(chain, sc.goal) if req.goal is None
+                         else request_endpoint("goal", req.goal, chain.system.planar))
+            return s
         if (req.start is None) != (req.goal is None):
             raise PlanningError("MISSING_POSE", f"{'goal' if req.goal is None else 'start'} pose missing: give both "
                                 "start and goal poses, or neither (the scenario's)")
@@ -241,10 +253,13 @@ class Planner:
             raise PlanningError("SAMPLE_PERIOD_TOO_LONG",
                                 f"sample_period = {s['sample_period']:g} s is longer than the planned "
                                 f"transfer T = {T:.4f} s; accepted: at most T")
-        t = sample_times(T, s["sample_period"])
+        distribution = "torque_qp" if internal is not None else problem.rule
+        t = self._point_times(search, knots, T, s, distribution)
         out = search.shape(knots, t / T)
         Q = problem.arm_joints(out.Q)
-        distribution = "torque_qp" if internal is not None else problem.rule
+        Qd, Qdd = problem.arm_joints(out.Qp / T), problem.arm_joints(out.Qpp / T ** 2)
+        effort = (inverse_dynamics(chain, Q, Qd, Qdd, rule=distribution).tau
+                  if s["effort"] else None)
         pos, rot = closure_residual(chain, [arm_terms(am, q, dynamics=False).pose
                                             for am, q in zip(chain.arms, Q)])
         return Plan(
@@ -252,7 +267,7 @@ class Planner:
             mode=s["mode"], knots=s["knots"], knot_spacing=s["knot_spacing"], seed=s["seed"],
             arm_names=chain.system.arm_names,
             joint_names=[am.spec.joint_names for am in chain.arms], t=t, Q=Q,
-            Qd=problem.arm_joints(out.Qp / T), Qdd=problem.arm_joints(out.Qpp / T ** 2),
+            Qd=Qd, Qdd=Qdd, effort=effort,
             object=out.X, knot_values=knots, internal=internal, distribution=distribution,
             start=s["start"], goal=s["goal"], T=T, cost=final.cost,
             timing=final, partial=res.stop_reason != "converged", stop_reason=res.stop_reason,
@@ -260,6 +275,26 @@ class Planner:
             feasible_evaluations=res.feasible_evaluations, starts=res.starts,
             wall_time=time.monotonic() - t0, closure_position=float(pos.max()),
             closure_orientation=float(rot.max()))
+
+    def _point_times(self, search: Search, knots, T: float, s: dict, distribution: str) -> np.ndarray:
+        """The published points' times: the fixed-period grid, the spline's
+        knots, and wherever a trajectory controller's interpolation between
+        them would stray from the plan (``points.controller_times``)."""
+        p, chain = search.p, self.chain(s["scenario"].system)
+        grid = np.concatenate([sample_times(T, s["sample_period"]),
+                               knot_lambdas(s["knots"], s["knot_spacing"]) * T])
+
+        def motion(t):
+            out = search.shape(knots, np.clip(t / T, 0.0, 1.0))
+            return out.Q, out.Qp / T, out.Qpp / T ** 2
+
+        effort = effort_max = None
+        if s["effort"]:
+            def effort(t, Q, Qd, Qdd):
+                d = inverse_dynamics(chain, p.arm_joints(Q), p.arm_joints(Qd), p.arm_joints(Qdd), rule=distribution)
+                return np.hstack(d.tau)
+            effort_max = np.concatenate([am.spec.limits("effort") for am in chain.arms])
+        return controller_times(motion, grid, p.qd_max, p.qdd_max, effort, effort_max)
 
 
     def _search(self, s: dict, progress=None) -> Search:
