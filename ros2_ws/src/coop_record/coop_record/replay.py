@@ -56,10 +56,19 @@ def select(messages, include, exclude, start_offset: float):
     return out
 
 
+ACK_TIMEOUT = 5.0        # s a latched message waits for its subscribers before the next overwrites it
+
+
 def play(node, msgs, rate: float, loop: bool, log=print) -> int:
-    """Publish msgs (from ``select``) with their recorded spacing / rate."""
+    """Publish msgs (from ``select``) with their recorded spacing / rate. A
+    latched topic keeps only its last message: before the next one is
+    published, every matched subscriber must have acknowledged the previous
+    one (at most ACK_TIMEOUT s; past that the replay says so), so a loaded
+    subscriber does not lose plans that its own queue would have held."""
+    from rclpy.duration import Duration
+    from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
     from .recorder import message_class
-    pubs = {}
+    pubs, latched = {}, set()
     for topic, msgtype, _, _, qos in msgs:
         if topic not in pubs:
             cls = message_class(msgtype)
@@ -67,7 +76,11 @@ def play(node, msgs, rate: float, loop: bool, log=print) -> int:
                 log(f"replay: skipping {topic}: type {msgtype} is not installed")
                 pubs[topic] = None
             else:
-                pubs[topic] = node.create_publisher(cls, topic, qos_of(qos))
+                profile = qos_of(qos)
+                pubs[topic] = node.create_publisher(cls, topic, profile)
+                if (profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
+                        and profile.reliability == ReliabilityPolicy.RELIABLE):
+                    latched.add(topic)
     sent = 0
     while True:
         t_rec0, t_wall0 = msgs[0][2], time.monotonic()
@@ -77,6 +90,9 @@ def play(node, msgs, rate: float, loop: bool, log=print) -> int:
             if delay > 0:
                 time.sleep(delay)
             if pubs[topic] is not None:
+                if topic in latched and not pubs[topic].wait_for_all_acked(Duration(seconds=ACK_TIMEOUT)):
+                    log(f"replay: {topic}: a subscriber has not acknowledged the previous message within "
+                        f"{ACK_TIMEOUT:g} s; the next one replaces it")
                 pubs[topic].publish(data)        # raw CDR bytes
                 sent += 1
         if not loop:
