@@ -8,9 +8,14 @@ limits:
   of that path can do;
 - T_collocation: direct collocation (casadi + IPOPT, ``collocation.py``) of
   the minimum-time transfer on the closed chain with the internal forces free
-  (the physical limit of the task): the better of two solves, one started
-  from the planner's plan, one from the straight object path;
-  collocation_time_s is the latter's (the collocation as a method of its own).
+  (the physical limit of the task), converged: solved on the grids
+  collocation.GRIDS (N = 60, 120, 240) from the planner's plan, the finest
+  also from the straight object path, T per N in T_collocation_by_N; the
+  reference is the finest grid's T, or, where only velocities are limited
+  (T(N) - T* ~ 1/N), the extrapolated limit (collocation_reference says
+  which). A solve that did not converge gives no T and no time
+  (collocation_starts: converged / tried). collocation_time_s: the solve from
+  the straight path on the finest grid (the collocation as a method of its own).
 
 plan_time_s: median over 5 seeds; seeds_spread: (max - min) / min of their T.
 Writes bench/results/planner.json. Targets (issue 4): T within 2 % of
@@ -43,14 +48,17 @@ from coop_dynamics.closed_chain import inverse_dynamics  # noqa: E402
 from coop_dynamics.system import load_config  # noqa: E402
 from coop_planner.planner import Defaults, Planner, PlanRequest  # noqa: E402
 
-# (scenario, request overrides)
+# a realistic acceleration limit on the seed presets' joints (rad/s^2), which have none: with none,
+# the optimum needs infinite acceleration at the ends, which no real arm (nor the spline) has
+ACCEL = 30.0
+# (scenario or (scenario, acceleration limit of its system), request overrides)
 UNIFORM4 = {"knots": 4, "knot_spacing": "uniform"}          # the thesis's knots
 CASES = [
     ("demo", {}), ("demo", {"mode": "kinematic"}), ("demo", {"criterion": "time_torque"}),
     ("demo", UNIFORM4),
     ("demo", {"knots": 12, "knot_spacing": "uniform", "max_seconds": 60.0, "max_iterations": 1000}),
     ("vertical_3r_time_torque", {}),
-    ("seed_example1", {}), ("seed_example1", UNIFORM4),
+    ("seed_example1", {}), ("seed_example1", UNIFORM4), (("seed_example1", ACCEL), {}),
     ("seed_example1_dynamic", {}), ("seed_example1_dynamic", UNIFORM4),
     ("seed_example2", {}), ("seed_example2", UNIFORM4), ("seed_example2", {"mode": "dynamic"}),
     ("seed_example3", {}), ("seed_example3", UNIFORM4), ("seed_example3", {"mode": "dynamic"}),
@@ -58,6 +66,15 @@ CASES = [
     ("baxter_box_transfer", {}), ("baxter_box_transfer", {"criterion": "min_time"}),
 ]
 SEEDS = range(5)
+
+
+def with_acceleration_limit(config, system: str, a: float):
+    """The configuration with every joint of ``system`` limited to |qdd| <= a."""
+    import dataclasses
+    sy = config.systems[system]
+    arms = tuple(dataclasses.replace(arm, joints=tuple(dataclasses.replace(j, acceleration=a) for j in arm.joints))
+                 for arm in sy.arms)
+    return dataclasses.replace(config, systems={**config.systems, system: dataclasses.replace(sy, arms=arms)})
 
 
 def toppra_T(planner, plan, dynamic: bool) -> float:
@@ -116,14 +133,40 @@ def straight_guess(planner, plan):
     return dataclasses.replace(plan, knot_values=knots, T=t.T if t.feasible else plan.T * 2)
 
 
+def share_references(rows):
+    """Rows of one problem (scenario, mode, acceleration limit: the same
+    start, goal and limits, whatever the planner's knots) share the best
+    collocation reference any of them found: the extrapolated limit where
+    one row has it (velocity-only problems: a coarser grid of another row may
+    not have converged), else the lowest finest-grid T."""
+    groups = {}
+    for r in rows:
+        if r["T_collocation"] is not None:
+            groups.setdefault((r["scenario"], r["mode"], r.get("acceleration_limit")), []).append(r)
+    for group in groups.values():
+        ext = [r for r in group if r["collocation_reference"] == "extrapolated"]
+        best = min(ext or group, key=lambda r: r["T_collocation"])
+        for r in group:
+            r["T_collocation"], r["collocation_reference"] = best["T_collocation"], best["collocation_reference"]
+            if r["criterion"] == "min_time":
+                r["vs_collocation"] = r["T"] / r["T_collocation"] - 1
+            if r["T_linear_rule"]:
+                r["linear_rule_vs_collocation"] = r["T_linear_rule"] / r["T_collocation"] - 1
+    return rows
+
+
 def _f(v, digits: int) -> str:
     return "-" if v is None else f"{v:.{digits}f}"
 
 
 def main():
-    config = load_config(ROOT / "config")
+    base_config = load_config(ROOT / "config")
     rows = []
     for scenario, kw in CASES:
+        config, accel = base_config, None
+        if isinstance(scenario, tuple):              # (scenario, acceleration limit on its system)
+            scenario, accel = scenario
+            config = with_acceleration_limit(base_config, base_config.scenarios[scenario].system, accel)
         times, Ts, plans = [], [], []
         for seed in SEEDS:
             planner = Planner(config)
@@ -137,43 +180,52 @@ def main():
         T_top = toppra_T(planner, plan, dynamic)
         minimum = plan if plan.criterion == "min_time" else planner.plan(
             PlanRequest(scenario=scenario, criterion="min_time", **{k: v for k, v in kw.items() if k != "criterion"}))
-        if planner.config.systems[plan.system].planar:
-            T_col, warm_time, status, traj = collocation.solve(planner, minimum, torque_limits=dynamic,
-                                                               return_solution=True)
+        colloc = None
+        # (time + torque rows: their minimum-time problem is another row's)
+        if planner.config.systems[plan.system].planar and plan.criterion == "min_time":
+            guesses = {"plan": minimum, "straight": straight_guess(planner, minimum)}
+            colloc = collocation.converged(planner, minimum, guesses, torque_limits=dynamic)
+            T_col = colloc["T_reference"]
+            col_time = colloc["grids"][-1]["time_s"]
             # what the collocation optimum asks of the planner's load distribution: the peak
             # |torque| / limit of its trajectory under the torque-optimal rule (1 = it would do)
-            chain = planner.chain(plan.system)
-            colloc_peak = inverse_dynamics(chain, *[[a[i] for a in traj] for i in range(3)]).peak_ratio
-            # the collocation as a method on its own: started from the straight object path
-            # (its closed-form T), not from the planner's answer
-            T_cold, col_time, cold_status = collocation.solve(planner, straight_guess(planner, minimum),
-                                                              torque_limits=dynamic)
-            if cold_status == "solved" and (status != "solved" or T_cold < T_col):
-                T_col, status = T_cold, cold_status
+            colloc_peak = None
+            if colloc["solution"] is not None:
+                traj, chain = colloc["solution"], planner.chain(plan.system)
+                colloc_peak = inverse_dynamics(chain, *[[a[i] for a in traj] for i in range(3)]).peak_ratio
         else:                      # the collocation reference models planar chains only
-            T_col = warm_time = col_time = colloc_peak = None
-            status = cold_status = "planar only"
+            T_col = col_time = colloc_peak = None
         T_lin = None
         if dynamic and plan.criterion == "min_time":       # a plan without a squeeze is the linear rule's
             T_lin = plan.T if plan.internal is None else Planner(config, Defaults(internal_forces=False)).plan(
                 PlanRequest(scenario=scenario, **kw)).T
         ref = config.scenarios[scenario].reference
+        grids = colloc["grids"] if colloc else []
         rows.append({"scenario": scenario, "criterion": plan.criterion, "mode": plan.mode, "knots": plan.knots,
-                     "knot_spacing": plan.knot_spacing,
+                     "knot_spacing": plan.knot_spacing, "acceleration_limit": accel,
                      "T": plan.T, "distribution": plan.distribution, "T_linear_rule": T_lin,
-                     "T_seed": ref.get("T_seed"), "T_toppra": T_top, "T_collocation": T_col,
-                     "collocation_status": status, "plan_time_s": statistics.median(times),
-                     "collocation_time_s": col_time, "collocation_cold_status": cold_status,
-                     "collocation_warm_time_s": warm_time, "seeds_spread": (max(Ts) - min(Ts)) / min(Ts),
+                     "T_seed": ref.get("T_seed") if accel is None else None, "T_toppra": T_top,
+                     "T_collocation": T_col,
+                     "collocation_reference": colloc["reference"] if colloc else None,
+                     "T_collocation_by_N": {str(g["N"]): g["T"] for g in grids},
+                     "T_collocation_extrapolated": colloc["T_extrapolated"] if colloc else None,
+                     "collocation_starts": ({str(g["N"]): g["status"] for g in grids} if colloc else None),
+                     "collocation_converged_starts": (f"{colloc['converged_starts']}/{colloc['tried_starts']}"
+                                                      if colloc else None),
+                     "plan_time_s": statistics.median(times), "collocation_time_s": col_time,
+                     "seeds_spread": (max(Ts) - min(Ts)) / min(Ts),
                      "collocation_peak_ratio_torque_optimal": colloc_peak,
                      "vs_collocation": plan.T / T_col - 1 if plan.criterion == "min_time" and T_col else None,
                      "linear_rule_vs_collocation": T_lin / T_col - 1 if T_lin and T_col else None,
                      "vs_toppra": plan.T / T_top - 1 if plan.criterion == "min_time" else None})
         r = rows[-1]
+        write_results("planner", rows)           # row by row: a long run keeps what it measured
         print(f"{scenario:<24}{r['criterion']:<12}{r['mode']:<10}{r['knots']:>3}  T {r['T']:.4f}  "
-              f"toppra {r['T_toppra']:.4f}  colloc {_f(r['T_collocation'], 4)} ({status})  "
+              f"toppra {r['T_toppra']:.4f}  colloc {_f(r['T_collocation'], 4)} ({r['collocation_reference']}, "
+              f"{r['collocation_converged_starts']} starts converged)  "
               f"plan {r['plan_time_s']:.2f} s  colloc {_f(r['collocation_time_s'], 2)} s  "
               f"spread {100 * r['seeds_spread']:.2f} %", flush=True)
+    share_references(rows)
     print()
     head = (f"{'scenario':<24}{'criterion':<18}{'mode':<10}{'K':>3} {'spacing':<8}{'T':>9}{'T_lin':>9}{'T_seed':>8}"
             f"{'T_toppra':>10}{'T_colloc':>10}{'T/Tc-1':>8}{'plan s':>8}{'colloc s':>9}{'spread':>8}")

@@ -15,7 +15,16 @@ Formulation (N intervals, trapezoidal collocation):
   Lagrangian (checked against pinocchio's rnea by ``check_against_pinocchio``);
 - limits on |qd|, |qdd|, |Gamma| at every node (torques: dynamic mode only),
   joint ranges; start and goal poses at rest; objective T.
-Initialised from the planner's plan. Limits hold at the nodes (not between).
+Initialised from the planner's plan (or any plan-like guess). Limits hold at
+the nodes (not between).
+
+Convergence (``converged``): T(N) of a grid is an upper estimate that falls as
+N grows. Where only velocities are limited the optimum jumps to full speed at
+the ends, which a grid can only approach within about a step: T(N) - T* ~ 1/N,
+and the extrapolated limit 2 T(2N) - T(N) is reported beside the finest grid's
+T. Where accelerations are bounded (acceleration or torque limits) T(N)
+converges faster. ``double_integrator`` solves the textbook case with the
+same transcription (``trapezoid``): the reference's own test.
 """
 from __future__ import annotations
 
@@ -87,7 +96,95 @@ def check_against_pinocchio(chain, rng=np.random.default_rng(0), samples=5) -> f
     return err
 
 
-def solve(planner, plan, N: int = 50, torque_limits: bool | None = None, max_iter: int = 3000,
+GRIDS = (60, 120, 240)
+IPOPT = {"print_level": 0, "tol": 1e-8, "acceptable_tol": 1e-6, "sb": "yes"}
+MAX_CPU_S = 150.0          # a solve still running then has not converged (its status says so)
+
+
+def trapezoid(opti, T, N, Q, Qd, Qdd):
+    """Trapezoidal collocation of q' = qd, qd' = qdd over N intervals of T / N."""
+    h = T / N
+    for k in range(N):
+        opti.subject_to(Q[:, k + 1] - Q[:, k] == h / 2 * (Qd[:, k] + Qd[:, k + 1]))
+        opti.subject_to(Qd[:, k + 1] - Qd[:, k] == h / 2 * (Qdd[:, k] + Qdd[:, k + 1]))
+
+
+def double_integrator(d: float, N: int, v_max: float = math.inf, a_max: float = math.inf):
+    """Minimum T moving one joint by ``d`` from rest to rest under |qd| <=
+    v_max, |qdd| <= a_max, transcribed like the closed chain. (T, status)."""
+    opti = ca.Opti()
+    T = opti.variable()
+    Q, Qd, Qdd = (opti.variable(1, N + 1) for _ in range(3))
+    opti.subject_to(T >= 1e-4)
+    trapezoid(opti, T, N, Q, Qd, Qdd)
+    if math.isfinite(v_max):
+        opti.subject_to(opti.bounded(-v_max, Qd, v_max))
+    if math.isfinite(a_max):
+        opti.subject_to(opti.bounded(-a_max, Qdd, a_max))
+    opti.subject_to(Q[0] == 0)
+    opti.subject_to(Q[N] == d)
+    opti.subject_to(Qd[0] == 0)
+    opti.subject_to(Qd[N] == 0)
+    opti.minimize(T)
+    T0 = 2 * d / (v_max if math.isfinite(v_max) else math.sqrt(a_max * d))
+    opti.set_initial(T, T0)
+    lam = np.linspace(0, 1, N + 1)
+    opti.set_initial(Q, d * (3 * lam ** 2 - 2 * lam ** 3))
+    opti.solver("ipopt", {"print_time": False}, {**IPOPT, "max_iter": 3000})
+    try:
+        sol = opti.solve()
+        return float(sol.value(T)), "solved"
+    except RuntimeError:
+        return math.nan, opti.return_status()
+
+
+def velocity_only(chain, dynamic: bool) -> bool:
+    """True when no limit bounds the accelerations (no acceleration limit on
+    any joint, no torque limit): the optimum's error on a grid is ~ 1/N."""
+    bounded = any(np.any(np.isfinite(am.spec.limits("acceleration"))) for am in chain.arms)
+    return not bounded and not dynamic
+
+
+def converged(planner, plan, guesses: dict, grids=GRIDS, torque_limits: bool | None = None) -> dict:
+    """The collocation on each grid of ``grids``, started from
+    ``guesses['plan']`` (the planner's plan), and on the finest grid also from
+    every other start of ``guesses`` ({name: plan-like}, e.g. the straight
+    path). Per grid: T of the best start that converged (None if none did),
+    each start's status, and the time of the solve from
+    ``guesses['straight']`` where it ran and converged. On top: ``T`` (the
+    finest grid's), ``T_extrapolated`` (from the two finest grids, T(N) = T* +
+    c / N: velocity-only problems), ``reference`` and ``T_reference`` (what a
+    gap should be taken against), ``converged_starts`` / ``tried_starts``,
+    and ``solution``: each arm's (Q, Qd, Qdd) at the finest grid's nodes."""
+    chain = planner.chain(plan.system)
+    dynamic = plan.mode == "dynamic" if torque_limits is None else torque_limits
+    per_grid, best = [], (math.inf, None)
+    for N in grids:
+        starts = guesses if N == grids[-1] else {"plan": guesses["plan"]}
+        statuses, Ts, times = {}, {}, {}
+        for name, guess in starts.items():
+            T, wall, status, traj = solve(planner, guess, N=N, torque_limits=dynamic, return_solution=True)
+            statuses[name] = status
+            if status == "solved":
+                Ts[name], times[name] = T, wall
+                if N == grids[-1] and T < best[0]:
+                    best = (T, traj)
+        per_grid.append({"N": N, "T": min(Ts.values()) if Ts else None, "status": statuses,
+                         "time_s": times.get("straight"), "T_per_start": Ts})
+    finest = per_grid[-1]["T"]
+    out = {"grids": per_grid, "T": finest, "T_extrapolated": None, "solution": best[1],
+           "converged_starts": sum(len(g["T_per_start"]) for g in per_grid),
+           "tried_starts": sum(len(g["status"]) for g in per_grid)}
+    if velocity_only(chain, dynamic) and len(per_grid) >= 2 and per_grid[-2]["T"] and finest:
+        n1, n2 = per_grid[-2]["N"], per_grid[-1]["N"]
+        out["T_extrapolated"] = (n2 * finest - n1 * per_grid[-2]["T"]) / (n2 - n1)
+    out["reference"] = ("extrapolated" if out["T_extrapolated"] is not None
+                        else f"N={per_grid[-1]['N']}" if finest else None)
+    out["T_reference"] = out["T_extrapolated"] if out["T_extrapolated"] is not None else finest
+    return out
+
+
+def solve(planner, plan, N: int = GRIDS[-1], torque_limits: bool | None = None, max_iter: int = 3000,
           return_solution: bool = False):
     """Minimum T by collocation for a plan's scenario (start, goal, branches
     from the plan). Returns (T, wall time s, IPOPT status), and with
@@ -136,11 +233,8 @@ def solve(planner, plan, N: int = 50, torque_limits: bool | None = None, max_ite
     Q2, Qd2, Qdd2 = (opti.variable(n2, N + 1) for _ in range(3))
     m = sum(len(r) for r in rows)
     Wv = opti.variable(m, N + 1)
-    h = T / N
     opti.subject_to(T >= 1e-3)
-    for k in range(N):
-        opti.subject_to(Q1[:, k + 1] - Q1[:, k] == h / 2 * (Qd1[:, k] + Qd1[:, k + 1]))
-        opti.subject_to(Qd1[:, k + 1] - Qd1[:, k] == h / 2 * (Qdd1[:, k] + Qdd1[:, k + 1]))
+    trapezoid(opti, T, N, Q1, Qd1, Qdd1)
     Qs_var = {ref: (Q1, Qd1, Qdd1), other: (Q2, Qd2, Qdd2)}
     lims = {a: {f: am.spec.limits(f) for f in ("lower", "upper", "velocity", "acceleration", "effort")}
             for a, am in enumerate(chain.arms)}
@@ -198,13 +292,12 @@ def solve(planner, plan, N: int = 50, torque_limits: bool | None = None, max_ite
             opti.set_initial(var, val.T)
     wg = np.hstack([dyn.wrench[a][:, rows[a]] for a in range(2)])
     opti.set_initial(Wv, wg.T)
-    opti.solver("ipopt", {"print_time": False}, {"print_level": 0, "max_iter": max_iter, "tol": 1e-8,
-                                                  "acceptable_tol": 1e-6, "sb": "yes"})
+    opti.solver("ipopt", {"print_time": False}, {**IPOPT, "max_iter": max_iter, "max_cpu_time": MAX_CPU_S})
     try:
         sol = opti.solve()
         T_opt, status = float(sol.value(T)), "solved"
-    except RuntimeError:
-        sol, T_opt, status = opti.debug, float(opti.debug.value(T)), opti.return_status()
+    except RuntimeError:           # not converged: no T (the status says why)
+        sol, T_opt, status = opti.debug, math.nan, opti.return_status()
     elapsed = time.perf_counter() - t0
     if not return_solution:
         return T_opt, elapsed, status

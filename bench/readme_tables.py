@@ -1,0 +1,46 @@
+"""The README's benchmark tables in Markdown, from bench/results/*.json (so
+the figures in the README are those of the last run, not typed by hand).
+
+    python bench/readme_tables.py planner
+"""
+import json
+import pathlib
+import sys
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+
+def _f(v, digits=4):
+    return "-" if v is None else f"{v:.{digits}f}"
+
+
+def _pct(v):
+    return "-" if v is None else f"{100 * v:.1f} %"
+
+
+def planner(rows):
+    out = ["| scenario | mode | K, spacing | T | T_linear_rule | T_seed | T_toppra | T_colloc (N = 60 / 120 / 240) "
+           "| reference | T/T_ref - 1 | plan s | colloc s | starts converged | spread |",
+           "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for r in rows:
+        if r["criterion"] != "min_time" or r.get("T_collocation") is None:
+            continue
+        name = r["scenario"] + (f" (qdd <= {r['acceleration_limit']:g})" if r.get("acceleration_limit") else "")
+        byn = " / ".join(_f(v) for v in r["T_collocation_by_N"].values())
+        ref = _f(r["T_collocation"]) + (" extrapolated" if r["collocation_reference"] == "extrapolated"
+                                        else f" at {r['collocation_reference']}")
+        out.append(f"| {name} | {r['mode']} | {r['knots']} {r['knot_spacing']} | {_f(r['T'])} | "
+                   f"{_f(r['T_linear_rule'])} | {_f(r['T_seed'], 2)} | {_f(r['T_toppra'])} | {byn} | {ref} | "
+                   f"{_pct(r['vs_collocation'])} | {r['plan_time_s']:.2f} | {_f(r['collocation_time_s'], 2)} | "
+                   f"{r['collocation_converged_starts']} | {100 * r['seeds_spread']:.2f} % |")
+    return "\n".join(out)
+
+
+def main(argv):
+    name = argv[1] if len(argv) > 1 else "planner"
+    rows = json.loads((ROOT / "bench" / "results" / f"{name}.json").read_text())
+    print({"planner": planner}[name](rows))
+
+
+if __name__ == "__main__":
+    main(sys.argv)
