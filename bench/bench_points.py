@@ -43,9 +43,9 @@ def main():
     rows = json.loads(path.read_text())
     print(f"{'scenario':<26}{'points':>7}{'fixed':>7}{'v/lim':>8}{'a/lim':>8}{'fixed v':>9}{'fixed a':>9}{'effort':>8}")
     for r in rows:
-        defaults = r.get("acceleration_limit") is None and r["knots"] == config.scenarios[r["scenario"]].knots \\
-            and r["mode"] == config.scenarios[r["scenario"]].mode \\
-            and r["criterion"] == config.scenarios[r["scenario"]].criterion
+        sc = config.scenarios[r["scenario"]]
+        defaults = (r.get("acceleration_limit") is None and r["knots"] == sc.knots and r["mode"] == sc.mode
+                    and r["criterion"] == sc.criterion)
         if not defaults:
             continue
         planner = Planner(config)
