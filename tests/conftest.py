@@ -1,5 +1,6 @@
 """System-test fixtures: real node processes on this run's private ROS domain,
 and an rclpy client node to talk to them."""
+import contextlib
 import os
 import pathlib
 import signal
@@ -58,6 +59,20 @@ class NodeProcess:
                 self.proc.kill()
                 self.proc.wait()
         self.log.close()
+
+
+@contextlib.contextmanager
+def planner_and_dynamics(log_dir, *planner_args):
+    """A planning node (with ``planner_args``: --ros-args) and a dynamics node, both ready."""
+    planner = NodeProcess("coop_planner.node", log_dir, *planner_args)
+    dynamics = NodeProcess("coop_dynamics.node", log_dir)
+    try:
+        planner.wait_for("ready:")
+        dynamics.wait_for("ready:")
+        yield planner, dynamics
+    finally:
+        planner.stop()
+        dynamics.stop()
 
 
 @pytest.fixture(scope="session")

@@ -13,7 +13,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from coop_dynamics import convert, trajectories
 from coop_dynamics.closed_chain import inverse_dynamics
 from coop_dynamics.model import build_chain
-from coop_dynamics.qos import LATCHED, SUMMARIES as SUMMARY
+from coop_dynamics.qos import INPUT, LATCHED, SUMMARIES as SUMMARY
 from coop_dynamics.system import load_config
 from coop_msgs.msg import ClosedChainDynamics, PlanSummary
 from conftest import REPO, NodeProcess, wait_until
@@ -39,11 +39,16 @@ def io(ros_client, dynamics_node):
     def on_msg(m):
         with lock:
             received.append(m)
-    ros_client.create_subscription(ClosedChainDynamics, "/coop/closed_chain_dynamics", on_msg, LATCHED)
+    subs = [ros_client.create_subscription(ClosedChainDynamics, "/coop/closed_chain_dynamics", on_msg, INPUT)]
     states = []
-    ros_client.create_subscription(JointState, "/coop/left/joint_states", states.append, 2000)
+    subs.append(ros_client.create_subscription(JointState, "/coop/left/joint_states", states.append, 2000))
     assert wait_until(lambda: all(p.get_subscription_count() > 0 for p in pubs.values()), 20)
-    return config, pubs, summary_pub, received, states
+    yield config, pubs, summary_pub, received, states
+    # latched: left alive, these would hand this module's last trajectories to the next modules' nodes
+    for x in [*pubs.values(), summary_pub]:
+        ros_client.destroy_publisher(x)
+    for x in subs:
+        ros_client.destroy_subscription(x)
 
 
 _stamp = [1000]

@@ -12,11 +12,11 @@ from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
 from coop_dynamics import convert
-from coop_dynamics.qos import LATCHED
+from coop_dynamics.qos import INPUT
 from coop_dynamics.system import load_config
 from coop_msgs.msg import ClosedChainDynamics, PlanError
 from coop_msgs.srv import PlanTransfer
-from conftest import REPO, NodeProcess, wait_until
+from conftest import REPO, planner_and_dynamics, wait_until
 
 R = PlanTransfer.Request
 STATES = "/coop_test/joint_states"
@@ -25,14 +25,9 @@ CONFIG = load_config(REPO / "config")
 
 @pytest.fixture(scope="module")
 def nodes(tmp_path_factory):
-    logs = tmp_path_factory.mktemp("exec")
-    planner = NodeProcess("coop_planner.node", logs, "-p", f"joint_states_topic:={STATES}", "-p", "start_delay:=0.4")
-    dynamics = NodeProcess("coop_dynamics.node", logs)
-    planner.wait_for("ready:")
-    dynamics.wait_for("ready:")
-    yield planner, dynamics
-    planner.stop()
-    dynamics.stop()
+    with planner_and_dynamics(tmp_path_factory.mktemp("exec"), "-p", f"joint_states_topic:={STATES}",
+                              "-p", "start_delay:=0.4") as nodes:
+        yield nodes
 
 
 @pytest.fixture(scope="module")
@@ -124,7 +119,7 @@ def test_bad_start_states_get_their_codes_and_the_node_serves_on(ros_client, io)
 def test_both_arms_start_at_one_future_instant_and_the_combined_trajectory_agrees(ros_client, io):
     client, _ = io
     got = []
-    ros_client.create_subscription(JointTrajectory, "/coop/joint_trajectory", got.append, LATCHED)
+    ros_client.create_subscription(JointTrajectory, "/coop/joint_trajectory", got.append, INPUT)
     before = ros_client.get_clock().now().nanoseconds
     resp = call(client, R(scenario="seed_example1", start_delay=0.75))
     assert resp.success
@@ -150,7 +145,7 @@ def test_both_arms_start_at_one_future_instant_and_the_combined_trajectory_agree
 def test_feed_forward_efforts_equal_the_dynamics_nodes_torques(ros_client, io):
     client, _ = io
     dyn = []
-    ros_client.create_subscription(ClosedChainDynamics, "/coop/closed_chain_dynamics", dyn.append, LATCHED)
+    ros_client.create_subscription(ClosedChainDynamics, "/coop/closed_chain_dynamics", dyn.append, INPUT)
     resp = call(client, R(scenario="seed_example1_dynamic", effort=True))
     assert resp.success
     assert wait_until(lambda: any(m.plan_id == resp.plan_id for m in dyn), 30)

@@ -17,26 +17,20 @@ from coop_bringup import actions
 from coop_dynamics import convert
 from coop_dynamics.closure import closure_residual
 from coop_dynamics.model import arm_terms, build_chain
-from coop_dynamics.qos import LATCHED, SUMMARIES as SUMMARY
+from coop_dynamics.qos import INPUT, LATCHED, SUMMARIES as SUMMARY
 from coop_dynamics.system import load_config
 from coop_msgs.action import PlanTransfer as PlanTransferAction
 from coop_msgs.msg import ClosedChainDynamics, PlanError, PlanSummary
 from coop_msgs.srv import PlanTransfer
-from conftest import REPO, NodeProcess, wait_until
+from conftest import REPO, NodeProcess, planner_and_dynamics, wait_until
 
 R = PlanTransfer.Request
 
 
 @pytest.fixture(scope="module")
 def nodes(tmp_path_factory):
-    logs = tmp_path_factory.mktemp("pipeline")
-    planner = NodeProcess("coop_planner.node", logs)
-    dynamics = NodeProcess("coop_dynamics.node", logs)
-    planner.wait_for("ready:")
-    dynamics.wait_for("ready:")
-    yield planner, dynamics
-    planner.stop()
-    dynamics.stop()
+    with planner_and_dynamics(tmp_path_factory.mktemp("pipeline")) as nodes:
+        yield nodes
 
 
 class Collector:
@@ -59,7 +53,7 @@ class Collector:
 def pipe(ros_client, nodes):
     client = ros_client.create_client(PlanTransfer, "/coop_planner/plan_transfer")
     assert client.wait_for_service(timeout_sec=20)
-    dyn = Collector(ros_client, ClosedChainDynamics, "/coop/closed_chain_dynamics", LATCHED)
+    dyn = Collector(ros_client, ClosedChainDynamics, "/coop/closed_chain_dynamics", INPUT)   # keeps every one
     summaries = Collector(ros_client, PlanSummary, "/coop/plan_summary", SUMMARY)
     return client, dyn, summaries
 
