@@ -143,9 +143,16 @@ def run(scenario=None, criterion=None, max_iterations=0, runs_dir="runs", out=pr
 BINDING = ["none", "velocity", "acceleration", "torque", "criterion", "torque_upper"]
 
 
+def _planned(result) -> tuple[str, str]:
+    """(criterion, mode) a plan was made with, from its result message
+    ("<scenario> (<criterion>, <mode>): ..."): the scenario's defaults resolved."""
+    head = result.message.split(":")[0]
+    criterion, mode = head[head.index("(") + 1:head.index(")")].split(", ")
+    return criterion, mode
+
+
 def _mode(result) -> str:
-    """The mode of a plan, from its result message ("<scenario> (<criterion>, <mode>): ...")."""
-    return "kinematic" if "kinematic" in result.message.split(":")[0] else "dynamic"
+    return _planned(result)[1]
 
 
 def table(rows) -> str:
@@ -157,7 +164,7 @@ def table(rows) -> str:
         b = res.bounds
         peaks = " ".join(f"{a.arm} {max(a.peak_ratio):.3f}" for a in d.arms)
         mode = _mode(res)
-        lines.append((r["scenario"], r["criterion"], mode, f"{res.transfer_time:.4f}", f"{b.t_velocity:.4f}",
+        lines.append((r["scenario"], _planned(res)[0], mode, f"{res.transfer_time:.4f}", f"{b.t_velocity:.4f}",
                       f"{b.t_acceleration:.4f}", f"{b.t_torque_lower:.4f}",
                       "inf" if math.isinf(b.t_torque_upper) else f"{b.t_torque_upper:.4f}",
                       BINDING[b.binding], peaks, f"{d.max_internal_force:.2f}",
