@@ -56,9 +56,11 @@ def controller_times(motion, t: np.ndarray, qd_max: np.ndarray, qdd_max: np.ndar
     ``effort(t, Q, Qd, Qdd)`` -> (M, n) torques, N.m, when efforts are published
     (checked as linearly interpolated, against ``effort_max``)."""
     t = np.unique(np.asarray(t, dtype=float))
-    dense = np.linspace(t[0], t[-1], 20 * len(t))
-    Q, Qd, Qdd = motion(dense)
-    v_scale, a_scale = _scales(qd_max, Qd), _scales(qdd_max, Qdd)
+    if np.all(np.isfinite(qd_max)) and np.all(np.isfinite(qdd_max)):
+        v_scale, a_scale = qd_max, qdd_max
+    else:                               # a joint without a limit: its planned peak is the scale
+        _, Qd, Qdd = motion(np.linspace(t[0], t[-1], 20 * len(t)))
+        v_scale, a_scale = _scales(qd_max, Qd), _scales(qdd_max, Qdd)
     for _ in range(MAX_ROUNDS):
         bad = segments_off(motion, t, v_scale, a_scale, effort, effort_max, position_tol, rate_tol)
         if not bad.any():
