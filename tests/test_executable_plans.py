@@ -11,7 +11,6 @@ from builtin_interfaces.msg import Time
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
-from coop_dynamics import convert
 from coop_dynamics.qos import INPUT
 from coop_dynamics.system import load_config
 from coop_msgs.msg import ClosedChainDynamics, PlanError

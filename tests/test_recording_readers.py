@@ -10,6 +10,7 @@ import os
 import shutil
 import subprocess
 import sys
+import time
 from collections import Counter
 
 import numpy as np
@@ -84,14 +85,12 @@ def check_foxglove_decodes_everything(bag):
     assert not failing, f"Foxglove cannot decode: {failing}"
     counts = {t: e["decoded"] for t, e in topics.items()}
     assert counts == expected_counts(bag)
-    compared = Counter()
-    seq = Counter()
+    seq = Counter()                   # the recorder numbers each topic's messages from 0
     for topic, msgtype, _, data, _ in raw_messages(bag):
         msg = deserialize_message(data, message_class(msgtype))
         same(plain(msg), values[(topic, seq[topic])], topic)
         seq[topic] += 1
-        compared[topic] += 1
-    assert sum(compared.values()) == sum(counts.values())
+    assert sum(seq.values()) == sum(counts.values())
     return counts
 
 
@@ -164,7 +163,6 @@ def service_recording(tmp_path_factory, ros_client):
         res = actions.get_result(ros_client, send.result())
         assert wait_until(res.done, 60)
         rec.wait_for("recording /coop_planner/plan_transfer/_action/feedback", 20)
-        import time
         time.sleep(1.5)                            # the recorder's queues drain
     finally:
         planner.stop()

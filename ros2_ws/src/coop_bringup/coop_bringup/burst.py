@@ -62,7 +62,7 @@ def run(n: int, runs_dir=None, max_iterations: int = 2, timeout: float = 600.0) 
     from rclpy.executors import SingleThreadedExecutor
     from coop_msgs.msg import ClosedChainDynamics
     from coop_msgs.srv import PlanTransfer
-    from coop_dynamics.qos import LATCHED
+    from coop_dynamics.qos import INPUT
     from coop_record.audit import plan_streams, stream_topics
     from coop_record.reading import decoded
     from .processes import NodeProcess, wait_recorded
@@ -86,10 +86,7 @@ def run(n: int, runs_dir=None, max_iterations: int = 2, timeout: float = 600.0) 
         def on_dynamics(m):
             with lock:
                 done.add(m.plan_id)
-        from rclpy.qos import HistoryPolicy, QoSProfile
-        node.create_subscription(ClosedChainDynamics, "/coop/closed_chain_dynamics", on_dynamics,
-                                 QoSProfile(depth=1, history=HistoryPolicy.KEEP_ALL,
-                                            reliability=LATCHED.reliability, durability=LATCHED.durability))
+        node.create_subscription(ClosedChainDynamics, "/coop/closed_chain_dynamics", on_dynamics, INPUT)
         client = node.create_client(PlanTransfer, "/coop_planner/plan_transfer")
         ex = SingleThreadedExecutor(context=ctx)
         ex.add_node(node)

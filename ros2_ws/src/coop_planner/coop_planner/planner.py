@@ -288,13 +288,13 @@ class Planner:
             out = search.shape(knots, np.clip(t / T, 0.0, 1.0))
             return out.Q, out.Qp / T, out.Qpp / T ** 2
 
-        effort = effort_max = None
-        if s["effort"]:
-            def effort(t, Q, Qd, Qdd):
-                d = inverse_dynamics(chain, p.arm_joints(Q), p.arm_joints(Qd), p.arm_joints(Qdd), rule=distribution)
-                return np.hstack(d.tau)
-            effort_max = np.concatenate([am.spec.limits("effort") for am in chain.arms])
-        return controller_times(motion, grid, p.qd_max, p.qdd_max, effort, effort_max)
+        def torques(t, Q, Qd, Qdd):
+            d = inverse_dynamics(chain, p.arm_joints(Q), p.arm_joints(Qd), p.arm_joints(Qdd), rule=distribution)
+            return np.hstack(d.tau)
+        if not s["effort"]:
+            return controller_times(motion, grid, p.qd_max, p.qdd_max)
+        effort_max = np.concatenate([am.spec.limits("effort") for am in chain.arms])
+        return controller_times(motion, grid, p.qd_max, p.qdd_max, torques, effort_max)
 
 
     def _search(self, s: dict, progress=None) -> Search:
