@@ -17,6 +17,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/PlanSummary.msg"
   "msg/ArmDynamics.msg"
   "msg/ClosedChainDynamics.msg"
+  "msg/TrackingSummary.msg"
   "srv/PlanTransfer.srv"
   "action/PlanTransfer.action"
   DEPENDENCIES builtin_interfaces std_msgs geometry_msgs trajectory_msgs nav_msgs action_msgs

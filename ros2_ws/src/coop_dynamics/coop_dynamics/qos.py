@@ -19,3 +19,10 @@ INPUT = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                    durability=DurabilityPolicy.TRANSIENT_LOCAL, history=HistoryPolicy.KEEP_ALL)
 STREAM = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                     durability=DurabilityPolicy.VOLATILE, history=HistoryPolicy.KEEP_ALL)
+# COMMAND: trajectories into a controller (what a joint_trajectory_controller
+# subscribes with: reliable, volatile, so a late controller never runs an old
+# plan); STATE: joint states and other sensor-like state at a fixed rate.
+COMMAND = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.VOLATILE, history=HistoryPolicy.KEEP_LAST)
+STATE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                   durability=DurabilityPolicy.VOLATILE, history=HistoryPolicy.KEEP_LAST)

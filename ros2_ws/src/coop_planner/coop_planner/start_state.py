@@ -24,11 +24,15 @@ class StartTolerances:
     """max_age: s, oldest joint reading accepted; velocity: rad/s, largest
     |velocity| counted as rest; closure: m and rad, largest gap between the
     arms' views of the object; joints: rad, largest difference between the
-    measured joints and the plan's first point (another IK branch)."""
+    measured joints and the plan's first point: beyond it the arm is on
+    another IK branch; within it the difference is the arms' closure
+    mismatch (at most ``closure`` at the tools: real arms and the simulated
+    ones, whose grasps are slightly compliant, never close the chain
+    exactly), which the controllers take up at the start."""
     max_age: float = 0.5
     velocity: float = 0.01
     closure: float = 1e-3
-    joints: float = 1e-6
+    joints: float = 0.01
 
 
 def measured_joints(chain, state: dict, tol: StartTolerances) -> list[np.ndarray]:

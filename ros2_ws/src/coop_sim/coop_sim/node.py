@@ -1,0 +1,357 @@
+"""The simulation node: the two arms and the object in MuJoCo, driven like two
+joint_trajectory_controllers in effort mode.
+
+Subscribes to each arm's ``JointTrajectory`` (``trajectory_topic``) and starts a
+trajectory at its ``header.stamp`` (zero = when it arrives); feed-forward is
+the points' effort, or, where the points have none, the closed-chain torques
+of the arms' pair of trajectories (same stamp) under ``distribution_rule``
+(what the dynamics node publishes for that plan), plus a joint PD.
+``trajectory_topic`` defaults to the planner's ``/coop/{arm}/joint_trajectory``.
+Publishes ``/joint_states`` (positions, velocities, applied efforts) at
+``rate``, the object's pose (``/coop/sim/object_pose``), each grasp's
+constraint wrench (``/coop/sim/<arm>/grasp_wrench``), and per motion a
+``TrackingSummary`` (``/coop/sim/tracking``; also for rejected trajectories,
+with the reason).
+Between motions the arms hold still with the static closed-chain torques.
+
+Time: simulated seconds s map to ROS time epoch + s (epoch = the node's
+clock when the workcell was built or reset); ``real_time_factor`` paces the
+simulation (1 = real time; 0 = as fast as it runs, then publish ``/clock``
+and run the other nodes with ``use_sim_time``). Parameter ``scenario`` picks
+the workcell (that scenario's system, at its start); setting it at run time,
+or calling ``~/reset`` (std_srvs/Trigger), rebuilds the workcell at rest at
+the scenario's start.
+"""
+from __future__ import annotations
+
+import math
+import threading
+import time
+
+import numpy as np
+import rclpy
+from geometry_msgs.msg import PoseStamped, Vector3, Wrench, WrenchStamped
+from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Header
+from std_srvs.srv import Trigger
+from trajectory_msgs.msg import JointTrajectory
+
+from coop_msgs.msg import PlanSummary, TrackingSummary
+from coop_planner.messages import pose_msg
+from coop_dynamics import convert
+from coop_dynamics.closed_chain import inverse_dynamics
+from coop_dynamics.closure import endpoint_pose, scenario_branches, solve_ik
+from coop_dynamics.load_distribution import RULES
+from coop_dynamics.model import build_chain
+from coop_dynamics.qos import COMMAND, STATE, SUMMARIES
+from coop_dynamics.system import ConfigError, load_config
+
+from .controllers import Controllers, Gains, Tracking, default_gains
+from .follower import Trajectory
+from .mjcf import SolverSettings
+from .workcell import Workcell
+
+
+class Rejected(ValueError):
+    """A trajectory the node does not execute; the message says why."""
+
+
+class SimNode(Node):
+    def __init__(self):
+        super().__init__("coop_sim")
+        p = self._param
+        config_dir = p("config_dir", "", "Configuration directory (empty: $COOP_CONFIG_DIR or the repository's config/)")
+        self.scenario = p("scenario", "demo", "Scenario whose system is simulated, starting at its start pose")
+        self.rate = p("rate", 250.0, "Hz: joint states, object pose and grasp wrenches")
+        self.rtf = p("real_time_factor", 1.0, "Simulated s per wall s (0: as fast as possible; publish_clock then)")
+        self.publish_clock = p("publish_clock", False, "Publish /clock (simulated time) for nodes with use_sim_time")
+        self.timestep = p("timestep", 0.001, "s: physics and control step")
+        self.frequency = p("pd_frequency", 10.0, "Hz: the joint PD's natural frequency per joint (gains from the "
+                           "joint's inertia; 0 = feed-forward only)")
+        self.damping = p("pd_damping", 1.0, "Damping ratio of the joint PD")
+        self.kp_param = p("kp", [0.0], "N.m/rad per joint (joint_states order); [0.0] = from pd_frequency")
+        self.kd_param = p("kd", [0.0], "N.m.s/rad per joint; [0.0] = from pd_frequency and pd_damping")
+        self.rule = p("distribution_rule", "torque_qp", f"Load distribution of computed feed-forward and of "
+                      f"holding: {', '.join(RULES)}")
+        self.start_tolerance = p("start_tolerance", 0.05, "rad: largest gap between a trajectory's first point "
+                                 "and the arm's current reference (a farther start would jump the arm)")
+        self.max_start_delay = p("max_start_delay", 60.0, "s: trajectories stamped further ahead are rejected")
+        traj_topic = p("trajectory_topic", "/coop/{arm}/joint_trajectory", "Per-arm trajectory input ({arm}: arm name)")
+        ns = p("namespace", "/coop", "Outputs go to <ns>/sim/...; plan summaries are read from <ns>/plan_summary")
+        if self.rule not in RULES:
+            raise SystemExit(f"distribution_rule {self.rule!r} unknown; use one of {', '.join(RULES)}")
+        self.config = load_config(config_dir or None)
+        self.lock = threading.RLock()
+        self.summaries: dict[tuple, str] = {}
+        self.unpaired: dict[tuple, dict] = {}
+        self.stop = threading.Event()
+        self.build(self.scenario)
+        arms = sorted({a.name for s in self.config.systems.values() for a in s.arms})
+        for arm in arms:
+            self.create_subscription(JointTrajectory, traj_topic.format(arm=arm),
+                                     lambda m, arm=arm: self.on_trajectory(arm, m), COMMAND)
+        self.create_subscription(PlanSummary, f"{ns}/plan_summary", self.on_summary, SUMMARIES)
+        self.state_pub = self.create_publisher(JointState, "/joint_states", STATE)
+        self.pose_pub = self.create_publisher(PoseStamped, f"{ns}/sim/object_pose", STATE)
+        self.wrench_pubs = {arm: self.create_publisher(WrenchStamped, f"{ns}/sim/{arm}/grasp_wrench", STATE) for arm in arms}
+        self.tracking_pub = self.create_publisher(TrackingSummary, f"{ns}/sim/tracking", SUMMARIES)
+        self.clock_pub = self.create_publisher(Clock, "/clock", STATE) if self.publish_clock else None
+        self.create_service(Trigger, "~/reset", self.on_reset)
+        self.add_on_set_parameters_callback(self.on_parameters)
+        self.thread = threading.Thread(target=self.run, daemon=True)
+        self.thread.start()
+        self.get_logger().info(f"ready: simulating {self.cell.chain.system.name} at the start of {self.scenario} "
+                               f"(timestep {self.timestep} s, real-time factor {self.rtf or 'max'})")
+
+    def _param(self, name, default, description):
+        return self.declare_parameter(name, default, ParameterDescriptor(description=description)).value
+
+    # --- the workcell ---------------------------------------------------------
+    def build(self, scenario: str) -> None:
+        """(Re)build the workcell of ``scenario``'s system at rest at its start."""
+        if scenario not in self.config.scenarios:
+            raise ValueError(f"unknown scenario {scenario!r}; known: {', '.join(sorted(self.config.scenarios))}")
+        sc = self.config.scenarios[scenario]
+        chain = build_chain(self.config.systems[sc.system])
+        Q = solve_ik(chain, endpoint_pose(chain, sc.start)[None], scenario_branches(chain, sc))
+        cell = Workcell(chain, SolverSettings(timestep=self.timestep))
+        cell.set_state([q[0] for q in Q])
+        gains = self.gains(cell)
+        with self.lock:
+            self.scenario, self.cell = scenario, cell
+            self.ctl = Controllers(cell, gains, self.rule)
+            self.epoch = self.get_clock().now().nanoseconds
+            self.wall0, self.sim0 = time.monotonic(), 0.0
+            self.reported = 0
+            self.unpaired.clear()
+
+    def gains(self, cell: Workcell) -> Gains:
+        g = default_gains(cell, self.frequency, self.damping)
+        names = cell.joint_names
+        for attr, which in (("kp", self.kp_param), ("kd", self.kd_param)):
+            if list(which) != [0.0]:
+                if len(which) != len(names):
+                    raise ValueError(f"{attr}: {len(which)} values for {len(names)} joints {names}")
+                parts, k = [], 0
+                for am in cell.chain.arms:
+                    parts.append(np.asarray(which[k:k + am.n], dtype=float))
+                    k += am.n
+                setattr(g, attr, parts)
+        return g
+
+    def on_parameters(self, params) -> SetParametersResult:
+        for prm in params:
+            if prm.name == "scenario":
+                try:
+                    self.build(prm.value)
+                except (ValueError, ConfigError) as e:
+                    return SetParametersResult(successful=False, reason=str(e))
+                self.get_logger().info(f"workcell: {self.cell.chain.system.name} at the start of {prm.value}")
+            elif prm.name not in ("use_sim_time",):
+                return SetParametersResult(successful=False, reason=f"{prm.name} is read at start-up only "
+                                           "(scenario can be set at run time)")
+        return SetParametersResult(successful=True)
+
+    def on_reset(self, request, response):
+        self.build(self.scenario)
+        response.success, response.message = True, f"at rest at the start of {self.scenario}"
+        return response
+
+    def sim_time(self) -> float:
+        return self.cell.time
+
+    def stamp(self, t: float):
+        return convert.add_time(rclpy.time.Time(nanoseconds=self.epoch).to_msg(), t)
+
+    # --- input ----------------------------------------------------------------
+    def on_summary(self, msg: PlanSummary):
+        self.summaries[convert.stamp_key(msg.header.stamp)] = msg.plan_id
+        while len(self.summaries) > 64:
+            self.summaries.pop(next(iter(self.summaries)))
+
+    def on_trajectory(self, arm: str, msg: JointTrajectory):
+        try:
+            with self.lock:
+                self.accept(arm, msg)
+        except Rejected as e:
+            self.reject(msg.header, f"{arm}: {e}")
+        except Exception as e:           # never let one message stop the simulation
+            self.reject(msg.header, f"{arm}: {type(e).__name__}: {e}")
+
+    def accept(self, arm: str, msg: JointTrajectory) -> None:
+        names = self.cell.chain.system.arm_names
+        if arm not in names:
+            raise Rejected(f"no arm {arm!r} in the simulated workcell ({self.cell.chain.system.name}: arms {names})")
+        a = names.index(arm)
+        spec = self.cell.chain.arms[a].spec
+        if sorted(msg.joint_names) != sorted(spec.joint_names):
+            raise Rejected(f"joints {list(msg.joint_names)} are not arm {arm}'s {spec.joint_names} "
+                           "(every joint, any order)")
+        order = [list(msg.joint_names).index(n) for n in spec.joint_names]
+        tr = self.trajectory(msg, order)
+        now = self.sim_time()
+        if tr.start > now + self.max_start_delay:
+            raise Rejected(f"starts {tr.start - now:.1f} s from now; at most max_start_delay = "
+                           f"{self.max_start_delay:.1f} s ahead is accepted")
+        if tr.end < now:
+            raise Rejected(f"ended {now - tr.end:.2f} s before it arrived (stamp in the past)")
+        q_ref = self.ctl._reference_of(a, max(now, tr.start))[0]
+        gap = float(np.abs(tr.P[0] - q_ref).max()) if tr.t[0] <= 0 else 0.0
+        if gap > self.start_tolerance:
+            raise Rejected(f"its first point is {gap:.3f} rad from the arm's current reference (at most "
+                           f"start_tolerance = {self.start_tolerance} rad): plan with start_from_current, "
+                           "or reset the simulation")
+        key = convert.stamp_key(msg.header.stamp)
+        if tr.E is None:
+            self.pair(key, a, tr)
+        else:
+            self.ctl.load(a, tr)
+            self.feed_forward = "points"
+
+    def trajectory(self, msg: JointTrajectory, order: list[int]) -> Trajectory:
+        pts = msg.points
+        if len(pts) < 1:
+            raise Rejected("no points")
+        n = len(order)
+
+        def field(name):
+            rows = [getattr(p, name) for p in pts]
+            if all(len(r) == 0 for r in rows):
+                return None
+            if any(len(r) != n for r in rows):
+                raise Rejected(f"{name}: every point needs {n} values or none")
+            X = np.array(rows, dtype=float)[:, order]
+            if not np.all(np.isfinite(X)):
+                raise Rejected(f"non-finite {name}")
+            return X
+        P = field("positions")
+        if P is None:
+            raise Rejected("no positions")
+        t = np.array([convert.duration_to_s(p.time_from_start) for p in pts])
+        if len(t) > 1 and np.any(np.diff(t) <= 0):
+            raise Rejected("time_from_start must increase strictly")
+        V, A, E = field("velocities"), field("accelerations"), field("effort")
+        if V is None:
+            A = None
+        if len(t) == 1 and t[0] <= 0:
+            raise Rejected("a single point at time_from_start 0 would jump the arm: give it the time to reach it")
+        stamp = msg.header.stamp
+        ns = stamp.sec * 1_000_000_000 + stamp.nanosec
+        start = self.sim_time() if ns == 0 else (ns - self.epoch) * 1e-9
+        return Trajectory(t, P, V, A, E, start)
+
+    def pair(self, key, a: int, tr: Trajectory) -> None:
+        """Trajectories without effort: feed-forward from the closed-chain torques
+        of the pair (same stamp), computed when both arms' have come."""
+        entry = self.unpaired.setdefault(key, {})
+        entry[a] = tr
+        if len(entry) < len(self.cell.chain.arms):
+            self.ctl.load(a, tr)         # runs on the hold effort until its partner comes
+            return
+        self.unpaired.pop(key)
+        trs = [entry[i] for i in range(len(entry))]
+        if all(np.array_equal(trs[0].t, x.t) and x.A is not None for x in trs):
+            dyn = inverse_dynamics(self.cell.chain, [x.P for x in trs], [x.V for x in trs],
+                                   [x.A for x in trs], rule=self.rule)
+            trs = [Trajectory(x.t, x.P, x.V, x.A, tau, x.start) for x, tau in zip(trs, dyn.tau)]
+            self.feed_forward = self.rule
+        else:
+            self.get_logger().warning("a pair of trajectories without effort and without common point times "
+                                      "or accelerations: PD only on the holding torques")
+            self.feed_forward = "none"
+        for i, x in enumerate(trs):
+            self.ctl.load(i, x)
+
+    def reject(self, header, message: str) -> None:
+        self.get_logger().error(f"trajectory rejected: {message}; the arms stay where they are")
+        key = convert.stamp_key(header.stamp)
+        self.tracking_pub.publish(TrackingSummary(
+            header=header, plan_id=self.summaries.get(key, ""), status=TrackingSummary.STATUS_REJECTED,
+            message=message, arm_names=self.cell.chain.system.arm_names,
+            max_object_orientation_error=math.nan))
+
+    # --- the loop -------------------------------------------------------------
+    def run(self) -> None:
+        """Step the simulation paced by the real-time factor; publish every
+        ``round(1 / (rate x timestep))`` steps."""
+        every = max(1, round(1.0 / (self.rate * self.timestep)))
+        while not self.stop.is_set() and rclpy.ok():
+            with self.lock:
+                cell, ctl = self.cell, self.ctl
+                target = (self.sim0 + (time.monotonic() - self.wall0) * self.rtf) if self.rtf > 0 else math.inf
+                steps = 0
+                while cell.time < target and steps < 50:
+                    ctl.step()
+                    steps += 1
+                    if round(cell.time / self.timestep) % every == 0:
+                        self.publish_state()
+                    self.report()
+                wait = (cell.time - target) / self.rtf if self.rtf > 0 else 0.0
+            if wait > 0:
+                time.sleep(min(wait, 0.005))
+
+    def publish_state(self) -> None:
+        cell = self.cell
+        stamp = self.stamp(cell.time)
+        Q, Qd = cell.joints()
+        applied = cell.applied()
+        header = Header(stamp=stamp, frame_id="world")
+        self.state_pub.publish(JointState(header=header, name=cell.joint_names,
+                                          position=np.concatenate(Q).tolist(), velocity=np.concatenate(Qd).tolist(),
+                                          effort=np.concatenate(applied).tolist()))
+        X = cell.object_pose()
+        self.pose_pub.publish(PoseStamped(header=header, pose=pose_msg(X)))
+        for arm, w in zip(cell.chain.system.arm_names, cell.grasp_wrenches()):
+            self.wrench_pubs[arm].publish(WrenchStamped(header=header, wrench=Wrench(
+                force=Vector3(x=w[0], y=w[1], z=w[2]), torque=Vector3(x=w[3], y=w[4], z=w[5]))))
+        if self.clock_pub is not None:
+            self.clock_pub.publish(Clock(clock=stamp))
+
+    def report(self) -> None:
+        """Publish the tracking of every motion that ended since the last call."""
+        while self.reported < len(self.ctl.finished):
+            tr: Tracking = self.ctl.finished[self.reported]
+            self.reported += 1
+            stamp = self.stamp(tr.start)
+            key = convert.stamp_key(stamp)
+            status = TrackingSummary.STATUS_REPLACED if tr.replaced else TrackingSummary.STATUS_DONE
+            duration = tr.steps * self.timestep
+            msg = TrackingSummary(
+                header=Header(stamp=stamp, frame_id="world"), plan_id=self.summaries.get(key, ""), status=status,
+                arm_names=self.cell.chain.system.arm_names, max_joint_error=tr.joint_error,
+                max_object_position_error=tr.object_position, max_object_orientation_error=tr.object_orientation,
+                final_object_position_error=tr.final_object_position, saturated_steps=tr.saturated,
+                steps=tr.steps, duration=duration, real_time_factor=float(self.rtf or math.inf),
+                feed_forward=getattr(self, "feed_forward", "none"))
+            self.tracking_pub.publish(msg)
+            self.get_logger().info(
+                f"tracked {msg.plan_id or 'a motion'}{' (replaced)' if tr.replaced else ''}: object "
+                f"{tr.object_position * 1e3:.3f} mm / {tr.object_orientation:.2e} rad, joints "
+                f"{max(tr.joint_error):.2e} rad, {tr.saturated} of {tr.steps} steps saturated, "
+                f"feed-forward {msg.feed_forward}")
+
+
+def main(args=None):
+    rclpy.init(args=args)
+    try:
+        node = SimNode()
+    except (ConfigError, ValueError) as e:
+        print(f"coop_sim: {e}", flush=True)
+        rclpy.try_shutdown()
+        raise SystemExit(2)
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
+        pass
+    finally:
+        node.stop.set()
+        node.thread.join(timeout=2.0)
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    main()
