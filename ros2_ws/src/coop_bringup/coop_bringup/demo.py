@@ -1,6 +1,10 @@
-"""The main job: recorder, dynamics and planning nodes as real processes,
-requests over the real action (with progress), the closed-chain dynamics of
-every plan, a clean stop, a summary table, and the report of the recording.
+"""The main job: recorder, dynamics, planning and simulation nodes as real
+processes, requests over the real action (with progress), the closed-chain
+dynamics of every plan, each plan executed by the simulated arms (MuJoCo,
+reset to the plan's scenario first) and its tracking, the thesis's
+saturation case (seed example 1, dynamic: the plan's own load distribution
+against the torque-optimal rule's clipped torques), a clean stop, a summary
+table, and the report of the recording.
 
     python -m coop_bringup.demo [--scenario S --criterion C] [--max-iterations N]
 
@@ -31,7 +35,8 @@ def _client(domain_ready_timeout=30.0):
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from coop_msgs.action import PlanTransfer
-    from coop_msgs.msg import ClosedChainDynamics
+    from coop_msgs.msg import ClosedChainDynamics, TrackingSummary
+    from rcl_interfaces.srv import GetParameters, SetParameters
     ctx = rclpy.Context()              # its own context: callers may have rclpy running already
     rclpy.init(context=ctx)
     node = rclpy.create_node("coop_demo_client", context=ctx)
@@ -43,6 +48,15 @@ def _client(domain_ready_timeout=30.0):
     node.create_subscription(ClosedChainDynamics, "/coop/closed_chain_dynamics", on_dyn,
                              QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
                                         durability=DurabilityPolicy.TRANSIENT_LOCAL))
+
+    def on_tracking(m):
+        with lock:
+            dyn.setdefault("tracking", {})[m.plan_id] = m
+    node.create_subscription(TrackingSummary, "/coop/sim/tracking", on_tracking,
+                             QoSProfile(depth=20, reliability=ReliabilityPolicy.RELIABLE,
+                                        durability=DurabilityPolicy.TRANSIENT_LOCAL))
+    node.sim_params = node.create_client(SetParameters, "/coop_sim/set_parameters")
+    node.sim_get = node.create_client(GetParameters, "/coop_sim/get_parameters")
     action = ActionClient(node, PlanTransfer, "/coop_planner/plan_transfer")
     ex = SingleThreadedExecutor(context=ctx)
     ex.add_node(node)
@@ -59,6 +73,35 @@ def _wait(pred, timeout):
             return True
         time.sleep(0.02)
     return False
+
+
+def set_sim(node, timeout=20.0, **values) -> None:
+    """Set parameters of the simulation node (``scenario`` rebuilds its
+    workcell at rest at that scenario's start)."""
+    from rcl_interfaces.srv import SetParameters
+    from rclpy.parameter import Parameter
+    client = node.sim_params
+    if not client.wait_for_service(timeout_sec=timeout):
+        raise DemoError("the simulation node's parameter service did not appear")
+    req = SetParameters.Request(parameters=[Parameter(k, value=v).to_parameter_msg() for k, v in values.items()])
+    fut = client.call_async(req)
+    if not _wait(fut.done, timeout):
+        raise DemoError(f"the simulation node did not answer setting {values}")
+    bad = [r.reason for r in fut.result().results if not r.successful]
+    if bad:
+        raise DemoError(f"the simulation node refused {values}: {'; '.join(bad)}")
+
+
+def get_sim(node, name: str, timeout=20.0):
+    """A parameter's value on the simulation node."""
+    from rcl_interfaces.srv import GetParameters
+    from rclpy.parameter import parameter_value_to_python
+    if not node.sim_get.wait_for_service(timeout_sec=timeout):
+        raise DemoError("the simulation node's parameter service did not appear")
+    fut = node.sim_get.call_async(GetParameters.Request(names=[name]))
+    if not _wait(fut.done, timeout):
+        raise DemoError(f"the simulation node did not answer for {name}")
+    return parameter_value_to_python(fut.result().values[0])
 
 
 def request_plan(node, action, scenario: str, criterion: str, max_iterations: int, out=print):
@@ -98,18 +141,21 @@ def run(scenario=None, criterion=None, max_iterations=0, runs_dir="runs", out=pr
     requests = [(scenario or "demo", criterion or "default")] if (scenario or criterion) else DEFAULT_REQUESTS
     out(f"== starting the recorder, the dynamics node and the planning node (logs: {logs})")
     procs = {"recorder": NodeProcess("recorder", logs, ["-p", f"output_dir:={runs}", "-p", f"bag_name:={stamp}"])}
-    rows, client = [], None
+    rows, saturation, client = [], [], None
     try:
         procs["recorder"].wait_for("ready:")
         procs["dynamics"] = NodeProcess("dynamics", logs)
         procs["planner"] = NodeProcess("planner", logs)
-        for name in ("dynamics", "planner"):
+        procs["sim"] = NodeProcess("sim", logs)
+        for name in ("dynamics", "planner", "sim"):
             procs[name].wait_for("ready:")
         wait_recorded(procs["recorder"])
         client = _client()
         _, node, action, dyn, _ = client
-        for sc, cr in requests:
-            out(f"== planning {sc} ({cr})")
+
+        def execute(sc, cr, feed_forward="points", pd_frequency=None):
+            extra = {} if pd_frequency is None else {"pd_frequency": float(pd_frequency)}
+            set_sim(node, scenario=sc, feed_forward=feed_forward, **extra)
             result, wall = request_plan(node, action, sc, cr, max_iterations, out)
             if not result.success:
                 raise DemoError(f"{sc} ({cr}): planning failed with code {result.error_code}: {result.message}")
@@ -119,7 +165,27 @@ def run(scenario=None, criterion=None, max_iterations=0, runs_dir="runs", out=pr
             d = dyn[result.plan_id]
             if d.status != 0:
                 raise DemoError(f"{sc}: the dynamics node rejected {result.plan_id}: {d.status_message}")
-            rows.append({"scenario": sc, "criterion": cr, "result": result, "dynamics": d, "wall": wall})
+            if not _wait(lambda: result.plan_id in dyn.get("tracking", {}), result.transfer_time + 30):
+                raise DemoError(f"{sc}: the simulation reported no tracking of {result.plan_id}")
+            tr = dyn["tracking"][result.plan_id]
+            if tr.status != 0:
+                raise DemoError(f"{sc}: the simulation did not execute {result.plan_id}: {tr.message}")
+            out(f"   simulated: object {1e3 * tr.max_object_position_error:.3f} mm, {tr.saturated_steps} of "
+                f"{tr.steps} steps saturated (feed-forward {tr.feed_forward})")
+            return {"scenario": sc, "criterion": cr, "result": result, "dynamics": d, "wall": wall, "tracking": tr,
+                    "pd": pd_frequency}
+
+        for sc, cr in requests:
+            out(f"== planning {sc} ({cr})")
+            rows.append(execute(sc, cr))
+        if not (scenario or criterion):
+            out("== the thesis's point, executed: seed_example1_dynamic with its own load distribution, then "
+                "with the torque-optimal rule's torques (beyond the limits: the motors clip them)")
+            pd0 = get_sim(node, "pd_frequency")
+            for pd in (pd0, 0.0):
+                for ff in ("points", "torque_optimal"):
+                    saturation.append(execute("seed_example1_dynamic", "default", ff, pd))
+            set_sim(node, feed_forward="points", pd_frequency=float(pd0))
         time.sleep(1.0)        # let the recorder take the last per-sample streams
     finally:
         if before_stop is not None:
@@ -128,7 +194,7 @@ def run(scenario=None, criterion=None, max_iterations=0, runs_dir="runs", out=pr
             client[4].shutdown()
             client[1].destroy_node()
             client[0].try_shutdown()        # the client's own context
-        status = {n: procs[n].stop() for n in ("planner", "dynamics") if n in procs}
+        status = {n: procs[n].stop() for n in ("sim", "planner", "dynamics") if n in procs}
         status["recorder"] = procs["recorder"].stop()
     bad = {n: s for n, s in status.items() if s not in (0, -2, 130)}
     if bad:
@@ -137,7 +203,7 @@ def run(scenario=None, criterion=None, max_iterations=0, runs_dir="runs", out=pr
         raise DemoError(f"the recording {bag_dir} was not closed (no metadata.yaml)")
     from coop_record.report import report
     summary = report(bag_dir, bag_dir / "report")
-    return {"rows": rows, "bag": bag_dir, "report": summary, "logs": logs}
+    return {"rows": rows, "saturation": saturation, "bag": bag_dir, "report": summary, "logs": logs}
 
 
 BINDING = ["none", "velocity", "acceleration", "torque", "criterion", "torque_upper"]
@@ -157,7 +223,7 @@ def _mode(result) -> str:
 
 def table(rows) -> str:
     head = ("scenario", "criterion", "mode", "T (s)", "T_v", "T_a", "T_l", "T_r", "binding", "peak |tau|/limit per arm",
-            "max internal (N)", "closure (m)", "plan (s)")
+            "max internal (N)", "closure (m)", "plan (s)", "sim object (mm)", "sim saturated")
     lines = [head]
     for r in rows:
         res, d = r["result"], r["dynamics"]
@@ -168,10 +234,23 @@ def table(rows) -> str:
                       f"{b.t_acceleration:.4f}", f"{b.t_torque_lower:.4f}",
                       "inf" if math.isinf(b.t_torque_upper) else f"{b.t_torque_upper:.4f}",
                       BINDING[b.binding], peaks, f"{d.max_internal_force:.2f}",
-                      f"{d.max_closure_position_residual:.1e}", f"{res.stats.wall_time:.2f}"))
+                      f"{d.max_closure_position_residual:.1e}", f"{res.stats.wall_time:.2f}",
+                      f"{1e3 * r['tracking'].max_object_position_error:.3f}",
+                      f"{r['tracking'].saturated_steps}/{r['tracking'].steps}"))
     widths = [max(len(str(l[i])) for l in lines) for i in range(len(head))]
     fmt = lambda l: "  ".join(str(v).ljust(w) for v, w in zip(l, widths))
     return "\n".join([fmt(lines[0]), "  ".join("-" * w for w in widths)] + [fmt(l) for l in lines[1:]])
+
+
+def saturation_lines(rows) -> str:
+    """The thesis's saturation case as executed by the simulation."""
+    lines = ["seed_example1_dynamic executed in the simulation (MuJoCo, motors saturating at the torque limits):"]
+    for r in rows:
+        tr = r["tracking"]
+        pd = "PD" if r["pd"] is None else (f"PD {r['pd']:g} Hz" if r["pd"] else "PD off")
+        lines.append(f"  {pd:9s} feed-forward {tr.feed_forward:15s} object error {1e3 * tr.max_object_position_error:6.3f} mm, "
+                     f"joints {max(tr.max_joint_error):.2e} rad, {tr.saturated_steps} of {tr.steps} steps saturated")
+    return "\n".join(lines)
 
 
 def main(argv=None):
@@ -192,6 +271,9 @@ def main(argv=None):
     if any(_mode(r["result"]) == "kinematic" for r in res["rows"]):
         print("(kinematic mode, as in the thesis's examples, limits velocities and accelerations only: its "
               "torques may exceed their limits, which the dynamics node reports)")
+    if res["saturation"]:
+        print()
+        print(saturation_lines(res["saturation"]))
     print()
     print(f"recording (rosbag2 / MCAP): {res['bag']}")
     print(f"report (plots + summary):   {res['report']}")

@@ -8,7 +8,8 @@ import subprocess
 import sys
 import time
 
-NODES = {"recorder": "coop_record.recorder", "dynamics": "coop_dynamics.node", "planner": "coop_planner.node"}
+NODES = {"recorder": "coop_record.recorder", "dynamics": "coop_dynamics.node", "planner": "coop_planner.node",
+         "sim": "coop_sim.node"}
 
 
 class NodeProcess:

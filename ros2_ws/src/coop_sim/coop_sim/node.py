@@ -74,6 +74,9 @@ class SimNode(Node):
         self.damping = p("pd_damping", 1.0, "Damping ratio of the joint PD")
         self.kp_param = p("kp", [0.0], "N.m/rad per joint (joint_states order); [0.0] = from pd_frequency")
         self.kd_param = p("kd", [0.0], "N.m.s/rad per joint; [0.0] = from pd_frequency and pd_damping")
+        self.ff_mode = p("feed_forward", "points", "points: the points' effort, where they have none the "
+                         "closed-chain torques under distribution_rule; a rule name: always the closed-chain "
+                         "torques under that rule (the points' effort ignored). Settable at run time")
         self.rule = p("distribution_rule", "torque_qp", f"Load distribution of computed feed-forward and of "
                       f"holding: {', '.join(RULES)}")
         self.start_tolerance = p("start_tolerance", 0.05, "rad: largest gap between a trajectory's first point "
@@ -81,6 +84,8 @@ class SimNode(Node):
         self.max_start_delay = p("max_start_delay", 60.0, "s: trajectories stamped further ahead are rejected")
         traj_topic = p("trajectory_topic", "/coop/{arm}/joint_trajectory", "Per-arm trajectory input ({arm}: arm name)")
         ns = p("namespace", "/coop", "Outputs go to <ns>/sim/...; plan summaries are read from <ns>/plan_summary")
+        if self.ff_mode != "points" and self.ff_mode not in RULES:
+            raise SystemExit(f"feed_forward {self.ff_mode!r} unknown; use points or one of {', '.join(RULES)}")
         if self.rule not in RULES:
             raise SystemExit(f"distribution_rule {self.rule!r} unknown; use one of {', '.join(RULES)}")
         self.config = load_config(config_dir or None)
@@ -143,16 +148,31 @@ class SimNode(Node):
         return g
 
     def on_parameters(self, params) -> SetParametersResult:
-        for prm in params:
-            if prm.name == "scenario":
-                try:
-                    self.build(prm.value)
-                except (ValueError, ConfigError) as e:
-                    return SetParametersResult(successful=False, reason=str(e))
-                self.get_logger().info(f"workcell: {self.cell.chain.system.name} at the start of {prm.value}")
-            elif prm.name not in ("use_sim_time",):
-                return SetParametersResult(successful=False, reason=f"{prm.name} is read at start-up only "
-                                           "(scenario can be set at run time)")
+        """Run-time settings: ``feed_forward`` (from the next trajectory on),
+        ``pd_frequency`` and ``scenario`` (both rebuild the workcell at rest
+        at the scenario's start)."""
+        values = {prm.name: prm.value for prm in params}
+        for name in values:
+            if name not in ("scenario", "feed_forward", "pd_frequency", "use_sim_time"):
+                return SetParametersResult(successful=False, reason=f"{name} is read at start-up only (scenario, "
+                                           "feed_forward and pd_frequency can be set at run time)")
+        ff = values.get("feed_forward", self.ff_mode)
+        if ff != "points" and ff not in RULES:
+            return SetParametersResult(successful=False, reason=f"feed_forward {ff!r} unknown; use points or "
+                                       f"one of {', '.join(RULES)}")
+        freq = values.get("pd_frequency", self.frequency)
+        if not (isinstance(freq, float) and math.isfinite(freq) and freq >= 0.0):
+            return SetParametersResult(successful=False, reason=f"pd_frequency {freq!r}: a float >= 0 (Hz) is accepted")
+        scenario = values.get("scenario", self.scenario)
+        if scenario not in self.config.scenarios:
+            return SetParametersResult(successful=False, reason=f"unknown scenario {scenario!r}; known: "
+                                       f"{', '.join(sorted(self.config.scenarios))}")
+        with self.lock:
+            self.ff_mode, self.frequency = ff, freq
+            if "scenario" in values or "pd_frequency" in values:
+                self.build(scenario)
+        self.get_logger().info(f"workcell: {self.cell.chain.system.name} at the start of {scenario}, "
+                               f"PD {freq:g} Hz, feed-forward {ff}")
         return SetParametersResult(successful=True)
 
     def on_reset(self, request, response):
@@ -205,6 +225,8 @@ class SimNode(Node):
                            f"start_tolerance = {self.start_tolerance} rad): plan with start_from_current, "
                            "or reset the simulation")
         key = convert.stamp_key(msg.header.stamp)
+        if self.ff_mode != "points":
+            tr = Trajectory(tr.t, tr.P, tr.V, tr.A, None, tr.start)
         if tr.E is None:
             self.pair(key, a, tr)
         else:
@@ -254,10 +276,11 @@ class SimNode(Node):
         self.unpaired.pop(key)
         trs = [entry[i] for i in range(len(entry))]
         if all(np.array_equal(trs[0].t, x.t) and x.A is not None for x in trs):
+            rule = self.rule if self.ff_mode == "points" else self.ff_mode
             dyn = inverse_dynamics(self.cell.chain, [x.P for x in trs], [x.V for x in trs],
-                                   [x.A for x in trs], rule=self.rule)
+                                   [x.A for x in trs], rule=rule)
             trs = [Trajectory(x.t, x.P, x.V, x.A, tau, x.start) for x, tau in zip(trs, dyn.tau)]
-            self.feed_forward = self.rule
+            self.feed_forward = rule
         else:
             self.get_logger().warning("a pair of trajectories without effort and without common point times "
                                       "or accelerations: PD only on the holding torques")
