@@ -3,6 +3,7 @@
 SHELL := /bin/bash
 .DEFAULT_GOAL := help
 SCENARIO ?=
+SIM ?=
 CRITERION ?=
 
 .PHONY: help setup test demo bench soak up clean
@@ -10,7 +11,7 @@ CRITERION ?=
 help:
 	@echo "make demo   set up, then plan -> dynamics -> recording on the default scenario"
 	@echo "make test   set up, then run every test (colcon test + tests/)"
-	@echo "make up     set up, then run the three nodes until Ctrl-C (on ROS_DOMAIN_ID)"
+	@echo "make up     set up, then run the nodes until Ctrl-C (on ROS_DOMAIN_ID; SIM=1: with the MuJoCo arms)"
 	@echo "make bench  set up, then run the benchmarks (tables + bench/results/*.json)"
 	@echo "make soak   set up, then 1000 sequential plans through the nodes (bench/results/soak.json)"
 	@echo "make setup  only set up (.venv with pinned packages, build ros2_ws)"
@@ -26,7 +27,7 @@ demo: setup
 	@scripts/demo.sh $(SCENARIO) $(CRITERION)
 
 up: setup
-	@scripts/up.sh
+	@scripts/up.sh $(if $(filter 1 true,$(SIM)),--sim,)
 
 bench: setup
 	@scripts/bench.sh

@@ -1,5 +1,6 @@
-"""``make up``: the three nodes in the foreground until Ctrl-C, on the ROS
-domain of ROS_DOMAIN_ID; Ctrl-C stops them cleanly and closes the recording."""
+"""``make up``: the nodes in the foreground until Ctrl-C, on the ROS domain of
+ROS_DOMAIN_ID (``--sim``, ``make up SIM=1``: with the MuJoCo simulation of the
+arms); Ctrl-C stops them cleanly and closes the recording."""
 from __future__ import annotations
 
 import argparse
@@ -16,6 +17,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description="Run the coop suite until Ctrl-C")
     ap.add_argument("--runs-dir", default="runs")
     ap.add_argument("--no-record", action="store_true")
+    ap.add_argument("--sim", action="store_true", help="also run the MuJoCo simulation of the arms (coop_sim)")
     args = ap.parse_args(argv)
     stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
     runs = pathlib.Path(args.runs_dir).resolve()
@@ -25,6 +27,8 @@ def main(argv=None):
     if not args.no_record:
         procs.append(NodeProcess("recorder", logs, ["-p", f"output_dir:={runs}", "-p", f"bag_name:={stamp}"]))
     procs += [NodeProcess("dynamics", logs), NodeProcess("planner", logs)]
+    if args.sim:
+        procs.append(NodeProcess("sim", logs))
     signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt()))
     try:
         for p in procs:

@@ -1,12 +1,15 @@
-"""Start the coop suite: planning node, dynamics node and (optionally) the recorder.
+"""Start the coop suite: planning node, dynamics node, (optionally) the recorder
+and (optionally) the MuJoCo simulation of the arms (sim:=true).
 
     ros2 launch coop_bringup coop.launch.py [config_dir:=...] [scenario:=demo] [record:=true] [output_dir:=runs]
-        [left_trajectory:=/left_arm_controller/joint_trajectory] [right_trajectory:=...]
+        [sim:=false] [left_trajectory:=/left_arm_controller/joint_trajectory] [right_trajectory:=...]
 
 left_trajectory / right_trajectory remap the planning node's per-arm
 trajectories of the arms named left and right (the demo, UR5 and Baxter
 presets) onto the topics two joint_trajectory_controllers listen on (the
-dynamics node reads them there too).
+dynamics node, and the simulation, read them there too). With sim:=true the
+simulation stands in for the arms: it follows those trajectories and
+publishes /joint_states, from which start_from_current plans.
 """
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument
@@ -27,6 +30,8 @@ def generate_launch_description():
         DeclareLaunchArgument("scenario", default_value="demo", description="default scenario"),
         DeclareLaunchArgument("record", default_value="true", description="record everything to MCAP"),
         DeclareLaunchArgument("output_dir", default_value="runs", description="where recordings go"),
+        DeclareLaunchArgument("sim", default_value="false",
+                              description="simulate the arms and the object in MuJoCo (coop_sim)"),
         DeclareLaunchArgument("left_trajectory", default_value="/coop/left/joint_trajectory",
                               description="topic of the left arm's trajectory (a controller's joint_trajectory)"),
         DeclareLaunchArgument("right_trajectory", default_value="/coop/right/joint_trajectory",
@@ -36,6 +41,9 @@ def generate_launch_description():
              remappings=remap),
         Node(package="coop_dynamics", executable="dynamics_node", name="coop_dynamics", output="screen",
              parameters=[params, {"config_dir": config_dir, "scenario": scenario}], remappings=remap),
+        Node(package="coop_sim", executable="sim_node", name="coop_sim", output="screen",
+             parameters=[params, {"config_dir": config_dir, "scenario": scenario}], remappings=remap,
+             condition=IfCondition(LaunchConfiguration("sim"))),
         Node(package="coop_record", executable="recorder", name="coop_recorder", output="screen",
              parameters=[params, {"output_dir": LaunchConfiguration("output_dir")}],
              condition=IfCondition(LaunchConfiguration("record"))),

@@ -7,7 +7,8 @@ trajectories with its stamp, the ClosedChainDynamics with its plan id): the
 object path with the arms drawn at several instants; joint positions,
 velocities and accelerations against their limits; joint torques against
 their limits; contact forces (manipulating and internal parts); the bounds
-on T. Limits and link lengths come from the configuration
+on T; where the simulation (coop_sim) executed the plan, the planned
+against the simulated object position and the tracking summary. Limits and link lengths come from the configuration
 (``$COOP_CONFIG_DIR`` or ``--config``). Exit status 2 with a one-line reason
 when the recording cannot be read.
 """
@@ -22,6 +23,7 @@ import numpy as np
 from .reading import RecordingError, decoded
 
 TOPICS_FIXED = {"/coop/plan_summary", "/coop/closed_chain_dynamics", "/coop/object_path"}
+SIM_TOPICS = {"/coop/sim/tracking", "/coop/sim/object_pose"}
 
 
 def _stamp(h) -> tuple[int, int]:
@@ -31,10 +33,16 @@ def _stamp(h) -> tuple[int, int]:
 def collect(path, arm_names: set[str]):
     """Plans of a recording: list of dicts with summary, trajectories (by arm)
     and dynamics (or None)."""
-    topics = TOPICS_FIXED | {f"/coop/{a}/joint_trajectory" for a in arm_names}
-    summaries, trajs, dyns, paths = [], {}, {}, {}
+    topics = TOPICS_FIXED | SIM_TOPICS | {f"/coop/{a}/joint_trajectory" for a in arm_names}
+    summaries, trajs, dyns, paths, tracking, poses = [], {}, {}, {}, {}, []
     for topic, _, m in decoded(path, topics):
-        if topic == "/coop/plan_summary":
+        if topic == "/coop/sim/object_pose":
+            p = m.pose.position
+            poses.append((m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec, p.x, p.y, p.z))
+        elif topic == "/coop/sim/tracking":
+            if m.plan_id and m.status != 2:
+                tracking[m.plan_id] = m
+        elif topic == "/coop/plan_summary":
             if m.success and all(s.plan_id != m.plan_id for s in summaries):
                 summaries.append(m)
         elif topic == "/coop/closed_chain_dynamics":
@@ -48,8 +56,43 @@ def collect(path, arm_names: set[str]):
         t = trajs.get(_stamp(s.header), {})
         if all(a in t for a in s.arm_names):
             plans.append({"summary": s, "trajectories": [t[a] for a in s.arm_names],
-                          "dynamics": dyns.get(s.plan_id), "path": paths.get(_stamp(s.header))})
+                          "dynamics": dyns.get(s.plan_id), "path": paths.get(_stamp(s.header)),
+                          "tracking": tracking.get(s.plan_id), "sim_poses": poses})
     return plans
+
+
+def plot_simulated(plan, out: pathlib.Path) -> list[str]:
+    """Planned against simulated object position over the motion (the
+    simulation's /coop/sim/object_pose against the plan's /coop/object_path,
+    both by stamp); [] when the plan was not simulated."""
+    tr, path = plan["tracking"], plan["path"]
+    if tr is None or path is None or not plan["sim_poses"]:
+        return []
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    t0 = tr.header.stamp.sec + 1e-9 * tr.header.stamp.nanosec
+    P = np.array([[q.header.stamp.sec + 1e-9 * q.header.stamp.nanosec, q.pose.position.x, q.pose.position.y,
+                   q.pose.position.z] for q in path.poses])
+    S = np.array([x for x in plan["sim_poses"] if P[0, 0] <= x[0] <= P[-1, 0]])
+    if len(S) < 2:
+        return []
+    planned = np.stack([np.interp(S[:, 0], P[:, 0], P[:, i]) for i in (1, 2, 3)], axis=1)
+    fig, (ax, ax_e) = plt.subplots(2, 1, figsize=(7.5, 5.5), sharex=True)
+    for i, c in enumerate("xyz"):
+        ax.plot(P[:, 0] - t0, P[:, i + 1], "-", lw=1.2, label=f"{c} planned")
+        ax.plot(S[:, 0] - t0, S[:, i + 1], "--", lw=1.0, label=f"{c} simulated")
+    ax.set_ylabel("object position (m)")
+    ax.legend(ncol=3, fontsize=7)
+    ax.set_title(f"{plan['summary'].plan_id}: executed in MuJoCo (feed-forward {tr.feed_forward}, "
+                 f"{tr.saturated_steps}/{tr.steps} steps saturated)", fontsize=9)
+    ax_e.plot(S[:, 0] - t0, 1e3 * np.linalg.norm(S[:, 1:] - planned, axis=1))
+    ax_e.set_ylabel("|simulated - planned| (mm)")
+    ax_e.set_xlabel("t (s) from the plan's start")
+    fig.tight_layout()
+    fig.savefig(out / "simulated.png", dpi=110)
+    plt.close(fig)
+    return ["simulated.png"]
 
 
 def _arrays(traj):
@@ -205,20 +248,24 @@ def report(bag, out: pathlib.Path, config_dir=None) -> pathlib.Path:
     plans = collect(bag, arms)
     out.mkdir(parents=True, exist_ok=True)
     lines = [f"# Report of {bag}", "", f"{len(plans)} plan(s).", "",
-             "| plan | scenario | criterion | T (s) | T_v | T_a | T_l | binding | peak torque/limit | max internal force (N) | closure (m) |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+             "| plan | scenario | criterion | T (s) | T_v | T_a | T_l | binding | peak torque/limit | max internal force (N) | closure (m) | simulated object error (mm) | saturated steps |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     sections = []
     for i, plan in enumerate(plans):
         s, d = plan["summary"], plan["dynamics"]
         folder = out / f"{i + 1:02d}_{s.scenario}_{CRITERIA[s.criterion]}"
         folder.mkdir(exist_ok=True)
         files = plot_plan(plan, config.system_of(s.scenario), folder) if s.scenario in config.scenarios else []
+        files += plot_simulated(plan, folder)
         b = s.bounds
         dyn = (f"{d.max_abs_effort_ratio:.3f} | {d.max_internal_force:.2f} | {d.max_closure_position_residual:.1e}"
                if d is not None and d.status == 0 else "- | - | -")
+        tr = plan["tracking"]
+        sim = (f"{1e3 * tr.max_object_position_error:.3f} ({tr.feed_forward}) | {tr.saturated_steps}/{tr.steps}"
+               if tr is not None else "- | -")
         lines.append(f"| {s.plan_id} | {s.scenario} | {CRITERIA[s.criterion]} | {s.transfer_time:.4f} | "
                      f"{b.t_velocity:.4f} | {b.t_acceleration:.4f} | {b.t_torque_lower:.4f} | "
-                     f"{BINDING[b.binding]} | {dyn} |")
+                     f"{BINDING[b.binding]} | {dyn} | {sim} |")
         sections += ["", f"## {s.plan_id}: {s.scenario}", "", s.message, ""]
         sections += [f"![{f}]({folder.name}/{f})" for f in files]
     path = out / "summary.md"
