@@ -15,7 +15,8 @@ import platform
 import statistics
 import sys
 
-from coop_dynamics.closed_chain import inverse_dynamics
+import numpy as np
+
 from coop_dynamics.system import load_config
 from coop_planner.planner import PlanRequest, Planner
 from coop_sim.offline import rule_torques, run_plan
@@ -27,9 +28,9 @@ REPEATS = 3
 
 
 def row(chain, plan, effort, label: str) -> dict:
-    peak = inverse_dynamics(chain, plan.Q, plan.Qd, plan.Qdd, rule=plan.distribution).peak_ratio
+    peak = max(float(np.abs(E / am.spec.limits("effort")).max()) for E, am in zip(effort, chain.arms))
     out = {"scenario": plan.scenario, "mode": plan.mode, "feed_forward": label, "T": plan.T,
-           "peak_torque_ratio": peak}
+           "peak_torque_ratio": peak}           # of the feed-forward torques, against the effort limits
     for name, scale in (("closed_loop", 1.0), ("feed_forward_only", 0.0)):
         walls = []
         for _ in range(REPEATS):

@@ -2,6 +2,7 @@
 the figures in the README are those of the last run, not typed by hand).
 
     python bench/readme_tables.py planner
+    python bench/readme_tables.py sim
 """
 import json
 import pathlib
@@ -36,10 +37,24 @@ def planner(rows):
     return "\n".join(out)
 
 
+def sim(data):
+    rows = data["rows"]
+    out = ["| scenario | mode | feed-forward | peak torque/limit | closed loop: object mm | joints mrad | saturated steps "
+           "| feed-forward only: object mm | saturated steps | real-time factor |",
+           "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for r in rows:
+        c, f = r["closed_loop"], r["feed_forward_only"]
+        out.append(f"| {r['scenario']} | {r['mode']} | {r['feed_forward']} | {r['peak_torque_ratio']:.3f} | "
+                   f"{1e3 * c['object_position_m']:.3f} | {1e3 * c['joint_rad']:.2f} | {c['saturated_steps']}/{c['steps']} | "
+                   f"{1e3 * f['object_position_m']:.3f} | {f['saturated_steps']}/{f['steps']} | "
+                   f"{c['real_time_factor']:.1f} |")
+    return "\n".join(out)
+
+
 def main(argv):
     name = argv[1] if len(argv) > 1 else "planner"
     rows = json.loads((ROOT / "bench" / "results" / f"{name}.json").read_text())
-    print({"planner": planner}[name](rows))
+    print({"planner": planner, "sim": sim}[name](rows))
 
 
 if __name__ == "__main__":

@@ -85,11 +85,12 @@ def test_the_plans_load_distribution_tracks_where_the_torque_optimal_rule_satura
     assert cl_opt.saturated > 3 * cl_qp.saturated and cl_opt.object_position > 2 * cl_qp.object_position
 
 
-def test_grasp_wrenches_are_the_dynamics_wrenches(planner, plan_of):
+@pytest.mark.parametrize("scenario", ["demo", "ur5_box_lift_turn"])
+def test_grasp_wrenches_are_the_dynamics_wrenches(planner, plan_of, scenario):
     """With the plan's torques applied, MuJoCo's constraint forces at the
     grasps are the wrenches the closed-chain dynamics assigned (the torques
-    fix the internal force too)."""
-    plan = plan_of("demo")
+    fix the internal force too). Measured: 1.5 % (demo), 1.3 % (UR5) of the peak."""
+    plan = plan_of(scenario)
     chain = planner.chain(plan.system)
     dyn = inverse_dynamics(chain, plan.Q, plan.Qd, plan.Qdd, rule=plan.distribution)
     cell = Workcell(chain)
