@@ -28,10 +28,31 @@ def test_demo_pipeline_plans_computes_and_reports(demo_run):
     text = demo.table(rows)
     assert "demo" in text and "seed_example1" in text and "ur5_box_lift_turn" in text
     report = demo_run["report"]
-    n = len(demo.DEFAULT_REQUESTS)
+    n = len(demo.DEFAULT_REQUESTS) + len(demo_run["saturation"])
     assert report.is_file() and report.read_text().count("| plan-") == n
     pngs = sorted(p.name for p in report.parent.rglob("*.png"))
     assert pngs.count("torques.png") == n and pngs.count("path_and_arms.png") == n
+    assert pngs.count("simulated.png") == n                  # every plan executed by the simulation
+
+
+def test_demo_plans_are_executed_by_the_simulation(demo_run):
+    """Every plan tracked by the simulated arms; the thesis's saturation case
+    (seed example 1, dynamic) tracks under its own load distribution and
+    leaves its path under the torque-optimal rule's clipped torques."""
+    for r in demo_run["rows"]:
+        tr = r["tracking"]
+        assert tr.status == 0 and tr.plan_id == r["result"].plan_id and tr.steps > 0
+        if r["scenario"] != "seed_example1":
+            assert tr.max_object_position_error < 0.5e-3 and tr.saturated_steps == 0
+        else:                                   # kinematic: beyond the torque limits
+            assert tr.max_object_position_error > 10e-3 and tr.saturated_steps > 0
+    sat = {(r["pd"] == 0.0, r["tracking"].feed_forward): r["tracking"] for r in demo_run["saturation"]}
+    assert set(sat) == {(False, "torque_qp"), (False, "torque_optimal"), (True, "torque_qp"),
+                        (True, "torque_optimal")}
+    assert sat[False, "torque_qp"].max_object_position_error < 0.5e-3
+    assert sat[False, "torque_optimal"].saturated_steps > 1.5 * sat[False, "torque_qp"].saturated_steps
+    assert sat[True, "torque_qp"].saturated_steps == 0
+    assert sat[True, "torque_optimal"].max_object_position_error > 5 * sat[True, "torque_qp"].max_object_position_error
 
 
 def test_bag_layout_and_metadata(demo_run):
@@ -63,16 +84,18 @@ def test_rosbags_reads_every_message_with_the_stored_definitions(demo_run):
             reader.deserialize(raw, name)
             counts[conn.topic] += 1
     assert dict(counts) == {k: v for k, v in expected.items() if v}
-    rows = demo_run["rows"]
+    rows = demo_run["rows"] + demo_run["saturation"]
     # what was published: one trajectory per arm and plan, one summary and dynamics per plan,
-    # one per-sample JointState per sample
+    # one per-sample JointState per sample, one tracking per simulated motion
     n = len(rows)
     assert counts["/coop/plan_summary"] == n and counts["/coop/closed_chain_dynamics"] == n
+    assert counts["/coop/sim/tracking"] == n
     with_left = [r for r in rows if "left" in r["result"].arm_names]      # demo twice, the UR5 pair
     assert counts["/coop/left/joint_trajectory"] == len(with_left) == 3
-    assert counts["/coop/arm1/joint_trajectory"] == 1
+    assert counts["/coop/arm1/joint_trajectory"] == 1 + len(demo_run["saturation"])
     assert counts["/coop/left/joint_states"] == sum(len(r["dynamics"].time_from_start) for r in with_left)
     assert counts["/coop/object/wrench"] == sum(len(r["dynamics"].time_from_start) for r in rows)
+    assert counts["/joint_states"] > 0 and counts["/coop/sim/object_pose"] > 0
 
 
 def test_mcap_readers_see_chunks_summary_and_decode(demo_run):
@@ -161,7 +184,7 @@ def test_replay_into_a_fresh_dynamics_node_gives_the_recorded_dynamics(demo_run,
     bag = demo_run["bag"]
     recorded = {m.plan_id: m for m in (deserialize_message(r[3], ClosedChainDynamics)
                                        for r in raw_messages(bag, {"/coop/closed_chain_dynamics"}))}
-    assert len(recorded) == len(demo.DEFAULT_REQUESTS)
+    assert len(recorded) == len(demo.DEFAULT_REQUESTS) + len(demo_run["saturation"])
     got = {}
     sub = ros_client.create_subscription(
         ClosedChainDynamics, "/coop/closed_chain_dynamics", lambda m: got.setdefault(m.plan_id, m),

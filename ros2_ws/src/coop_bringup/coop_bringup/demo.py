@@ -153,10 +153,10 @@ def run(scenario=None, criterion=None, max_iterations=0, runs_dir="runs", out=pr
         client = _client()
         _, node, action, dyn, _ = client
 
-        def execute(sc, cr, feed_forward="points", pd_frequency=None):
+        def execute(sc, cr, feed_forward="points", pd_frequency=None, budget=max_iterations):
             extra = {} if pd_frequency is None else {"pd_frequency": float(pd_frequency)}
             set_sim(node, scenario=sc, feed_forward=feed_forward, **extra)
-            result, wall = request_plan(node, action, sc, cr, max_iterations, out)
+            result, wall = request_plan(node, action, sc, cr, budget, out)
             if not result.success:
                 raise DemoError(f"{sc} ({cr}): planning failed with code {result.error_code}: {result.message}")
             out(f"   {result.message}")
@@ -184,7 +184,8 @@ def run(scenario=None, criterion=None, max_iterations=0, runs_dir="runs", out=pr
             pd0 = get_sim(node, "pd_frequency")
             for pd in (pd0, 0.0):
                 for ff in ("points", "torque_optimal"):
-                    saturation.append(execute("seed_example1_dynamic", "default", ff, pd))
+                    # the node's own budget: the case needs the converged (fast, squeezing) plan
+                    saturation.append(execute("seed_example1_dynamic", "default", ff, pd, budget=0))
             set_sim(node, feed_forward="points", pd_frequency=float(pd0))
         time.sleep(1.0)        # let the recorder take the last per-sample streams
     finally:
