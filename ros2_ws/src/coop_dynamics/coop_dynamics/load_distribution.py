@@ -18,8 +18,9 @@ states itself in the results:
   (the largest |r_a|, 1 m if the grasps are at C). Linear; carries no
   internal wrench by construction.
 - ``torque_qp``: any wrench inside the torque limits: the torque-optimal one if
-  it is within the limits, else the least-squares one under the bounds
-  (SLSQP), else the one with the smallest peak |Gamma|/Gamma_max (an LP,
+  it is within the limits, else the least-squares one under the bounds (a
+  small dense QP per sample, proxsuite, warm-started from the neighbouring
+  sample), else the one with the smallest peak |Gamma|/Gamma_max (an LP,
   HiGHS) and the sample is reported infeasible. Not linear.
 
 Every function works on N samples at once: G (N, r, m), A (N, n, m),
@@ -28,7 +29,8 @@ b (N, n, k), W (N, r, k) for k right-hand sides.
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import linprog, minimize
+from proxsuite import proxqp
+from scipy.optimize import linprog
 
 from .kinematics import grasp_offsets_world
 from .model import Chain
@@ -120,6 +122,46 @@ def _peak_lp(G, A, b, W):
     return res.x[:m], res.x[-1]
 
 
+class BoundedQP:
+    """min ||A w + b||^2 s.t. G w = W, -1 <= A w + b <= 1, one sample at a
+    time on one proxsuite dense QP (r equalities, n two-sided inequalities,
+    m variables) warm-started from the previous sample's solution. Columns
+    are scaled to unit peak in A and equality rows to unit peak, so the
+    tolerance ``eps`` (absolute, in the scaled problem) is one on the
+    normalised torques psi = A w + b."""
+
+    def __init__(self, m: int, r: int, n: int, eps: float = 1e-10):
+        self.dims, self.eps = (m, r, n), eps
+        self.qp = self._new()
+        self.started = False
+
+    def _new(self):
+        qp = proxqp.dense.QP(*self.dims)
+        qp.settings.eps_abs = self.eps
+        qp.settings.eps_rel = 0.0
+        qp.settings.max_iter = 1000
+        qp.settings.initial_guess = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
+        return qp
+
+    def solve(self, G: np.ndarray, A: np.ndarray, b: np.ndarray, W: np.ndarray) -> np.ndarray | None:
+        """w (m,), or None when the bounds cannot be met (or the solver did not converge)."""
+        s = 1.0 / np.maximum(np.abs(A).max(axis=0), 1e-300)
+        As, Gs = A * s, G * s
+        e = 1.0 / np.maximum(np.abs(Gs).max(axis=1), 1e-300)
+        args = (2.0 * As.T @ As, 2.0 * As.T @ b, Gs * e[:, None], W * e, As, -1.0 - b, 1.0 - b)
+        if self.started:
+            self.qp.update(*args, update_preconditioner=True)
+            self.qp.solve()
+            if self.qp.results.info.status == proxqp.QPSolverOutput.PROXQP_SOLVED:
+                return self.qp.results.x * s
+        # cold: a warm start from a distant sample can end in a false infeasibility or the iteration cap
+        self.qp = self._new()
+        self.qp.init(*args)
+        self.qp.solve()
+        self.started = self.qp.results.info.status == proxqp.QPSolverOutput.PROXQP_SOLVED
+        return self.qp.results.x * s if self.started else None
+
+
 def torque_qp(G: np.ndarray, A: np.ndarray, b: np.ndarray, W: np.ndarray):
     """Torque-bounded distribution (one right-hand side: b (N, n), W (N, r)).
     Returns w (N, m) and a boolean (N,) array: True where no wrench keeps every
@@ -127,18 +169,17 @@ def torque_qp(G: np.ndarray, A: np.ndarray, b: np.ndarray, W: np.ndarray):
     w = torque_optimal(G, A, b[..., None], W[..., None])[..., 0]
     psi = np.einsum("nim,nm->ni", A, w) + b
     infeasible = np.zeros(len(G), dtype=bool)
-    for k in np.flatnonzero(np.abs(psi).max(axis=1) > 1.0):
-        wk, t = _peak_lp(G[k], A[k], b[k], W[k])
-        if t > 1.0:
-            infeasible[k] = True
-            w[k] = wk
+    over = np.flatnonzero(np.abs(psi).max(axis=1) > 1.0)
+    if not over.size:
+        return w, infeasible
+    qp = BoundedQP(G.shape[2], G.shape[1], A.shape[1])
+    for k in over:
+        x = qp.solve(G[k], A[k], b[k], W[k])
+        ok = x is not None and np.abs(A[k] @ x + b[k]).max() <= 1.0 + 1e-9 \
+            and np.abs(G[k] @ x - W[k]).max() <= 1e-9 * (1 + np.abs(W[k]).max())
+        if ok:
+            w[k] = x
             continue
-        cons = [{"type": "eq", "fun": lambda x, k=k: G[k] @ x - W[k], "jac": lambda x, k=k: G[k]},
-                {"type": "ineq", "fun": lambda x, k=k: 1.0 - np.abs(A[k] @ x + b[k])}]
-        res = minimize(lambda x, k=k: float(np.sum((A[k] @ x + b[k]) ** 2)), wk,
-                       jac=lambda x, k=k: 2.0 * A[k].T @ (A[k] @ x + b[k]),
-                       constraints=cons, method="SLSQP", options={"ftol": 1e-12, "maxiter": 200})
-        ok = res.success and np.abs(A[k] @ res.x + b[k]).max() <= 1.0 + 1e-9 \
-            and np.abs(G[k] @ res.x - W[k]).max() <= 1e-9 * (1 + np.abs(W[k]).max())
-        w[k] = res.x if ok else wk
+        w[k], t = _peak_lp(G[k], A[k], b[k], W[k])       # the smallest peak, and whether it fits
+        infeasible[k] = t > 1.0 + 1e-9
     return w, infeasible

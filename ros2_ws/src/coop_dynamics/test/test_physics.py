@@ -336,3 +336,54 @@ def test_rigid_grasp_on_two_joint_arm_is_refused(config):
     t = arm_terms(chain.arms[0], np.array([[0.3, 1.0]]))
     with pytest.raises(SingularError, match="arm arm1.*2 joints cannot realise 3 grasp constraints"):
         check_rank("arm1", t.J[:, [0, 1, 5], :])
+
+
+def _bounded_ls_by_enumeration(G, A, b, W):
+    """The exact minimiser of ||A w + b||^2 s.t. G w = W, |A w + b| <= 1 (one
+    sample): every assignment of the inequalities to lower bound / upper
+    bound / free, the equality-constrained minimiser of each, the best
+    feasible one (a convex QP's optimum minimises its own active face)."""
+    import itertools
+    r, m = G.shape
+    best, best_f = None, np.inf
+    for signs in itertools.product((-1, 0, 1), repeat=A.shape[0]):
+        act = [i for i, s in enumerate(signs) if s]
+        E = np.vstack([G, A[act]]) if act else G
+        e = np.concatenate([W, [signs[i] - b[i] for i in act]])
+        if np.linalg.matrix_rank(E) < len(E):
+            continue
+        K = np.block([[2 * A.T @ A, E.T], [E, np.zeros((len(E), len(E)))]])
+        try:
+            sol = np.linalg.solve(K, np.concatenate([-2 * A.T @ b, e]))
+        except np.linalg.LinAlgError:
+            continue
+        w = sol[:m]
+        psi = A @ w + b
+        f = float(psi @ psi)
+        if np.abs(psi).max() <= 1 + 1e-9 and f < best_f:
+            best, best_f = w, f
+    return best
+
+
+def test_torque_qp_is_the_bounded_least_squares_optimum(config, monkeypatch):
+    """Where the torque-optimal torques exceed the limits, torque_qp's
+    wrenches are the exact optimum of the bounded problem (against an
+    exhaustive active-set enumeration), to 1e-7 of the normalised torques,
+    and reported infeasible exactly where no wrench keeps the limits."""
+    from coop_dynamics import load_distribution as ld
+    chain = build_chain(config.system_of("demo"))
+    t, X, V, A_, Qs, Qd, Qdd = smooth_trajectory(chain, config.scenarios["demo"], N=21)
+    seen = {}
+    real = ld.torque_qp
+    monkeypatch.setattr(ld, "torque_qp", lambda G, A, b, W: seen.update(G=G, A=A, b=b, W=W) or real(G, A, b, W))
+    inverse_dynamics(chain, Qs, [q * math.sqrt(60.0) for q in Qd], [q * 60.0 for q in Qdd], rule="torque_qp")
+    G, A, b, W = seen["G"], seen["A"], seen["b"], seen["W"]
+    w, infeasible = real(G, A, b, W)
+    w0 = ld.torque_optimal(G, A, b[..., None], W[..., None])[..., 0]
+    over = np.flatnonzero(np.abs(np.einsum("nim,nm->ni", A, w0) + b).max(axis=1) > 1.0)
+    assert len(over) >= 5 and 0 < infeasible.sum() < len(over)
+    for k in over:
+        exact = _bounded_ls_by_enumeration(G[k], A[k], b[k], W[k])
+        assert (exact is None) == infeasible[k]            # infeasible exactly where no wrench fits
+        if exact is not None:
+            np.testing.assert_allclose(A[k] @ w[k] + b[k], A[k] @ exact + b[k], atol=1e-7)
