@@ -282,25 +282,36 @@ def _fail(source: str, key: str, reason: str):
     raise ConfigError(f"{source}: {key}: {reason}")
 
 
+def check_schema(doc, schema: dict, source: str) -> None:
+    """Validate a loaded YAML document against a JSON schema; ConfigError
+    naming the file, the deepest failing key and the reason."""
+    validator = jsonschema.Draft202012Validator(schema)
+    errors = sorted(validator.iter_errors(doc), key=lambda e: (len(e.path), list(map(str, e.path))))
+    if errors:
+        # the deepest error is the most specific one
+        err = max(errors, key=lambda e: len(e.path))
+        _fail(source, _key(err.absolute_path), _schema_message(err))
+
+
+def read_yaml(path: pathlib.Path, source: str):
+    """A YAML file's document; ConfigError when it cannot be read or parsed."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            return yaml.safe_load(f)
+    except OSError as e:
+        raise ConfigError(f"{source}: cannot read: {e.strerror}") from None
+    except yaml.YAMLError as e:
+        raise ConfigError(f"{source}: not valid YAML: {e}") from None
+
+
 def load_system_file(path: str | os.PathLike, config_dir: pathlib.Path | None = None
                      ) -> tuple[System, list[Scenario]]:
     """Load, validate and build one system file and its scenarios."""
     path = pathlib.Path(path)
     config_dir = config_dir or default_config_dir()
     source = str(path)
-    try:
-        with open(path, encoding="utf-8") as f:
-            doc = yaml.safe_load(f)
-    except OSError as e:
-        raise ConfigError(f"{source}: cannot read: {e.strerror}") from None
-    except yaml.YAMLError as e:
-        raise ConfigError(f"{source}: not valid YAML: {e}") from None
-    validator = jsonschema.Draft202012Validator(_schema(pathlib.Path(config_dir).resolve()))
-    errors = sorted(validator.iter_errors(doc), key=lambda e: (len(e.path), list(map(str, e.path))))
-    if errors:
-        # the deepest error is the most specific one
-        err = max(errors, key=lambda e: len(e.path))
-        _fail(source, _key(err.absolute_path), _schema_message(err))
+    doc = read_yaml(path, source)
+    check_schema(doc, _schema(pathlib.Path(config_dir).resolve()), source)
     system = _build_system(doc["system"], source, config_dir)
     scenarios = [_build_scenario(s, i, system, source) for i, s in enumerate(doc["scenarios"])]
     return system, scenarios
