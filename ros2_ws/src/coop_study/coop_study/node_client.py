@@ -43,6 +43,9 @@ def node_backend(config, base: dict, keys, variants, timeout: float = 120.0):
     ctx = rclpy.Context()
     rclpy.init(context=ctx)
     node = rclpy.create_node("coop_study_client", context=ctx)
+    from rclpy.executors import SingleThreadedExecutor
+    executor = SingleThreadedExecutor(context=ctx)
+    executor.add_node(node)
     try:
         client = node.create_client(PlanTransfer, SERVICE)
         if not client.wait_for_service(timeout_sec=20.0):
@@ -58,7 +61,7 @@ def node_backend(config, base: dict, keys, variants, timeout: float = 120.0):
                 msg.use_custom_poses, msg.start, msg.goal = True, _pose_msg(req.start), _pose_msg(req.goal)
             t0 = time.perf_counter()
             fut = client.call_async(msg)
-            rclpy.spin_until_future_complete(node, fut, timeout_sec=timeout)
+            executor.spin_until_future_complete(fut, timeout_sec=timeout)
             res = fut.result()
             row = empty_row(v, keys)
             if res is None:
@@ -74,5 +77,6 @@ def node_backend(config, base: dict, keys, variants, timeout: float = 120.0):
                            **dynamics_summary(chain, *[[a[i] for a in arrays] for i in range(3)], "torque_qp"))
             yield row, {"id": v.id, "plan_time_s": time.perf_counter() - t0, "worker": SERVICE}
     finally:
+        executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown(context=ctx)
