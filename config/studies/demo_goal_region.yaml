@@ -12,4 +12,4 @@ study:
   max_iterations: 60
   vary:
     goal.x: {range: [-0.45, 0.45], steps: 10}
-    goal.y: {range: [0.05, 0.95], steps: 8}
+    goal.y: {range: [0.0, 0.7], steps: 8}

@@ -30,24 +30,31 @@ def heat_map(meta, rows, path: pathlib.Path) -> None:
     xs, ys = sorted({r[kx] for r in rows}), sorted({r[ky] for r in rows})
     fig, ax = plt.subplots(figsize=(7.5, 5.5))
     codes = sorted({r["error"] for r in rows if not r["success"]})
+    ok_T = [r["T"] for r in rows if r["success"]]
+    # the colour scale up to the 95th percentile: a few slow cells at the workspace's edge would wash out the rest
+    vmax = float(np.percentile(ok_T, 95)) if ok_T else None
+    extend = "max" if ok_T and max(ok_T) > vmax else "neither"
     if len(xs) * len(ys) == len(rows):                  # a grid
         T = np.full((len(ys), len(xs)), np.nan)
         for r in rows:
             T[ys.index(r[ky]), xs.index(r[kx])] = r["T"]
         dx = (xs[1] - xs[0]) if len(xs) > 1 else 1.0
         dy = (ys[1] - ys[0]) if len(ys) > 1 else 1.0
-        mesh = ax.pcolormesh(np.array(xs), np.array(ys), np.ma.masked_invalid(T), shading="nearest", cmap="viridis")
+        mesh = ax.pcolormesh(np.array(xs), np.array(ys), np.ma.masked_invalid(T), shading="nearest", cmap="viridis",
+                             vmax=vmax)
         for r in rows:
             if not r["success"]:
                 ax.add_patch(plt.Rectangle((r[kx] - dx / 2, r[ky] - dy / 2), dx, dy, color="0.85"))
                 ax.text(r[kx], r[ky], _short(r["error"]), ha="center", va="center", fontsize=7, color="0.3")
     else:                                               # random samples
         ok = [r for r in rows if r["success"]]
-        mesh = ax.scatter([r[kx] for r in ok], [r[ky] for r in ok], c=[r["T"] for r in ok], cmap="viridis", s=25)
+        mesh = ax.scatter([r[kx] for r in ok], [r[ky] for r in ok], c=[r["T"] for r in ok], cmap="viridis", s=25,
+                          vmax=vmax)
         for code in codes:
             bad = [r for r in rows if r["error"] == code]
             ax.scatter([r[kx] for r in bad], [r[ky] for r in bad], marker="x", s=25, label=code)
-    fig.colorbar(mesh, ax=ax, label="T (s)")
+    fig.colorbar(mesh, ax=ax, extend=extend,
+                 label="T (s)" + (f" (above {vmax:.2f} s: up to {max(ok_T):.2f} s)" if extend == "max" else ""))
     ax.set_xlabel(kx)
     ax.set_ylabel(ky)
     legend = ", ".join(f"{_short(c)} = {c}" for c in codes)
