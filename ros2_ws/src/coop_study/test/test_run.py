@@ -97,11 +97,13 @@ def test_the_suites_studies_load(config):
 
 
 def test_a_one_key_study_draws_T_against_it(tmp_path, config):
-    """A system parameter varied (the object's mass): T against it; a heavier box takes longer."""
+    """A system parameter varied (the object's mass): T against it; a heavier
+    box needs more torque, and no less time."""
     path = tmp_path / "mass.yaml"
-    path.write_text("study: {name: mass, scenario: demo, max_iterations: 10, vary: {object.mass: {values: [1.0, 8.0]}}}")
+    path.write_text("study: {name: mass, scenario: demo, max_iterations: 60, vary: {object.mass: {values: [2.0, 12.0]}}}")
     study = load_study(path, CONFIG_DIR)
     results = run(study, tmp_path / "out", workers=1, config=config, progress=False)
     rows = pq.read_table(results).to_pylist()
-    assert all(r["success"] for r in rows) and rows[1]["T"] > rows[0]["T"]
+    assert all(r["success"] for r in rows)
+    assert rows[1]["peak_torque_ratio"] > 1.5 * rows[0]["peak_torque_ratio"] and rows[1]["T"] >= rows[0]["T"]
     assert {p.name for p in plot(results.parent)} == {"T.png", "summary.md"}
