@@ -27,7 +27,7 @@ def main(argv=None) -> int:
                    "(/coop_planner/plan_transfer) instead of planning in this process")
     r.add_argument("--config-dir", default=None)
     r.add_argument("--no-progress", action="store_true")
-    r.add_argument("--flush-every", type=int, default=None, help="write finished rows every N (default 16)")
+    r.add_argument("--flush-every", type=int, default=None, help="write finished rows every N (default 1: each as it finishes)")
     p = sub.add_parser("plot", help="maps and summary of a study's results")
     p.add_argument("folder")
     args = ap.parse_args(argv)

@@ -1,8 +1,11 @@
 """A study's output folder: rows as they finish, and the results file.
 
-``DIR/parts/part-NNNNN.parquet``: rows flushed as they finish (every
-``FLUSH_ROWS`` rows or ``FLUSH_SECONDS``; written to a temporary name and
-renamed, so a killed run leaves only whole parts); ``DIR/results.parquet``:
+``DIR/parts/part-NNNNN.parquet``: rows written as they finish (every
+``FLUSH_ROWS``, default each one, to a temporary name then renamed, so a
+killed run leaves only whole parts and loses at most the variants in
+flight); every ``COMPACT_PARTS`` parts are merged into one (a kill between
+the merge and the removal of its inputs leaves rows twice, which reading
+takes once); ``DIR/results.parquet``:
 every row sorted by variant id, without the timing columns, so the same
 study gives the same file on any backend, worker count, and after a resume;
 ``DIR/timings.parquet``: id, planning wall time (s), worker; ``DIR/study.json``:
@@ -14,7 +17,6 @@ from __future__ import annotations
 import json
 import os
 import pathlib
-import time
 
 import pyarrow as pa
 import pyarrow.parquet as pq
@@ -23,8 +25,8 @@ from coop_dynamics.system import ConfigError
 
 from .study import Study
 
-FLUSH_ROWS = 16
-FLUSH_SECONDS = 5.0
+FLUSH_ROWS = 1
+COMPACT_PARTS = 64
 RESULT_COLUMNS = ("success", "error", "message", "T", "criterion_value", "binding", "partial",
                   "peak_torque_ratio", "max_internal_force", "iterations", "evaluations")
 TIMING_COLUMNS = ("plan_time_s", "worker")
@@ -61,7 +63,7 @@ class Store:
         else:
             manifest.write_text(json.dumps(_manifest(study), indent=1) + "\n")
         self.pending: list[dict] = []
-        self.last_flush = time.monotonic()
+        self.serial = max((int(p.stem.split("-")[1]) for p in self.parts.glob("part-*.parquet")), default=0)
 
     def done(self) -> dict[str, dict]:
         """Rows already written (id -> row), from the parts."""
@@ -73,19 +75,31 @@ class Store:
 
     def add(self, row: dict) -> None:
         self.pending.append(row)
-        if len(self.pending) >= FLUSH_ROWS or time.monotonic() - self.last_flush > FLUSH_SECONDS:
+        if len(self.pending) >= FLUSH_ROWS:
             self.flush()
+
+    def _write(self, rows: list[dict]) -> pathlib.Path:
+        self.serial += 1
+        path = self.parts / f"part-{self.serial:06d}.parquet"
+        tmp = path.with_suffix(".tmp")
+        pq.write_table(pa.Table.from_pylist(rows, schema=_schema(self.study)), tmp)
+        os.replace(tmp, path)
+        return path
 
     def flush(self) -> None:
         if not self.pending:
             return
-        n = len(list(self.parts.glob("part-*.parquet")))
-        path = self.parts / f"part-{n:05d}.parquet"
-        tmp = path.with_suffix(".tmp")
-        pq.write_table(pa.Table.from_pylist(self.pending, schema=_schema(self.study)), tmp)
-        os.replace(tmp, path)
+        self._write(self.pending)
         self.pending = []
-        self.last_flush = time.monotonic()
+        parts = sorted(self.parts.glob("part-*.parquet"))
+        if len(parts) >= COMPACT_PARTS:
+            rows = {}
+            for p in parts:
+                for r in pq.read_table(p).to_pylist():
+                    rows[r["id"]] = r
+            self._write(list(rows.values()))
+            for p in parts:
+                p.unlink()
 
     def finish(self) -> pathlib.Path:
         """Write results.parquet and timings.parquet from every part; returns the results' path."""

@@ -107,3 +107,13 @@ def test_a_one_key_study_draws_T_against_it(tmp_path, config):
     assert all(r["success"] for r in rows)
     assert rows[1]["peak_torque_ratio"] > 1.5 * rows[0]["peak_torque_ratio"] and rows[1]["T"] >= rows[0]["T"]
     assert {p.name for p in plot(results.parent)} == {"T.png", "summary.md"}
+
+
+def test_parts_are_merged_and_read_once(reference, tmp_path, config, monkeypatch):
+    """With a part per row and a merge every 4 parts, the rows are all there once."""
+    from coop_study import store
+    monkeypatch.setattr(store, "COMPACT_PARTS", 4)
+    study, results, _ = reference
+    again = run(study, tmp_path, workers=1, config=config, progress=False)
+    assert again.read_bytes() == results.read_bytes()
+    assert len(list((tmp_path / "parts").glob("part-*.parquet"))) < len(study.variants)
