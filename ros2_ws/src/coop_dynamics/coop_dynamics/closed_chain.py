@@ -33,7 +33,13 @@ class ChainDynamics:
     wrench, manipulating, internal: (N, 6) wrench each arm applies on the object
     at its grasp point, world frame (force N, moment N.m; zero rows for
     components a grasp does not transmit), total = manipulating + internal;
-    object_wrench: (N, 6) wrench required by the object about C;
+    object_wrench: (N, 6) wrench the grasps apply on the object about C (the
+    object's required wrench in the rows the model's grasps transmit: the
+    grasp wrenches balance it exactly); bearing_wrench: (N, 6) the rest of the
+    required wrench, which no grasp row carries (planar systems: force along
+    z, moments about x and y, e.g. the weight when gravity is along the joint
+    axes): the arms' joint bearings carry it, outside the model; zero for
+    spatial systems;
     closure_position (m) / closure_orientation (rad): (N,) residuals;
     qp_infeasible: (N,) samples where no distribution meets the limits
     (torque_qp rule only; all False otherwise)."""
@@ -44,6 +50,7 @@ class ChainDynamics:
     manipulating: list[np.ndarray]
     internal: list[np.ndarray]
     object_wrench: np.ndarray
+    bearing_wrench: np.ndarray
     closure_position: np.ndarray
     closure_orientation: np.ndarray
     qp_infeasible: np.ndarray
@@ -135,6 +142,8 @@ def inverse_dynamics(chain: Chain, Qs, Qds, Qdds, rule: str = "torque_optimal") 
     ref = chain.ref
     X, V, A = object_motion(chain, terms[ref], Qds[ref], Qdds[ref])
     Wfull = object_wrench(chain, X, V, A)
+    Wgrasp = np.zeros_like(Wfull)
+    Wgrasp[:, chain.object_rows] = Wfull[:, chain.object_rows]
     W = Wfull[:, chain.object_rows, None]
     limits = [am.spec.limits("effort") for am in chain.arms]
     b = np.concatenate([t.tau / lim for t, lim in zip(terms, limits)], axis=1)[..., None]
@@ -149,7 +158,8 @@ def inverse_dynamics(chain: Chain, Qs, Qds, Qdds, rule: str = "torque_optimal") 
     wrench = [x[..., 0] for x in _split(chain, w)]
     manipulating = [x[..., 0] for x in _split(chain, manip)]
     internal = [a - b_ for a, b_ in zip(wrench, manipulating)]
-    return ChainDynamics(rule, tau, ratio, wrench, manipulating, internal, Wfull, pos, rot, infeasible)
+    return ChainDynamics(rule, tau, ratio, wrench, manipulating, internal, Wgrasp, Wfull - Wgrasp, pos, rot,
+                         infeasible)
 
 
 def torque_split(chain: Chain, Qs, Qps, Qpps, terms, X, Vp, Ap, rule: str = "torque_optimal",

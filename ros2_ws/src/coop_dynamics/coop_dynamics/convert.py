@@ -98,6 +98,7 @@ def dynamics_message(header, plan_id: str, scenario: str, chain, t: np.ndarray, 
         arm.wrench_internal = wrenches(dyn.internal[a])
         msg.arms.append(arm)
     msg.object_wrench = wrenches(dyn.object_wrench)
+    msg.bearing_wrench = wrenches(dyn.bearing_wrench)
     msg.max_abs_effort_ratio = float(dyn.peak_ratio)
     msg.max_internal_force = float(dyn.max_internal_force)
     msg.max_closure_position_residual = float(dyn.closure_position.max())

@@ -387,3 +387,30 @@ def test_torque_qp_is_the_bounded_least_squares_optimum(config, monkeypatch):
         assert (exact is None) == infeasible[k]            # infeasible exactly where no wrench fits
         if exact is not None:
             np.testing.assert_allclose(A[k] @ w[k] + b[k], A[k] @ exact + b[k], atol=1e-7)
+
+
+@pytest.mark.parametrize("scenario", ["seed_example1", "seed_example2", "seed_example3", "demo",
+                                      "ur5_box_lift_turn", "baxter_box_transfer"])
+def test_the_published_wrenches_balance(config, scenario):
+    """The object wrench as published is what the grasps apply (each grasp
+    wrench moved to the centre of mass, summed: force and moment), and with
+    the bearing part it is the object's Newton-Euler wrench; on the presets
+    whose gravity is along the joint axes the bearing part is the weight."""
+    sc = config.scenarios[scenario]
+    chain = build_chain(config.system_of(scenario))
+    t, X, V, A, Qs, Qd, Qdd = smooth_trajectory(chain, sc, N=15)
+    dyn = inverse_dynamics(chain, Qs, Qd, Qdd, rule="torque_qp")
+    C = X[:, :3, 3]
+    F = sum(w[:, :3] for w in dyn.wrench)
+    from coop_dynamics.kinematics import grasp_offsets_world
+    M = sum(w[:, 3:] + np.cross(r, w[:, :3]) for w, r in zip(dyn.wrench, grasp_offsets_world(chain, X)))
+    scale = 1.0 + np.abs(dyn.object_wrench).max()
+    np.testing.assert_allclose(F, dyn.object_wrench[:, :3], atol=1e-9 * scale)
+    np.testing.assert_allclose(M, dyn.object_wrench[:, 3:], atol=1e-9 * scale)
+    np.testing.assert_allclose(dyn.object_wrench + dyn.bearing_wrench, object_wrench(chain, X, V, A), atol=1e-12 * scale)
+    g = chain.system.gravity
+    if chain.system.planar and abs(g[2]) > 0:           # horizontal plane: the weight goes to the bearings
+        np.testing.assert_allclose(dyn.bearing_wrench[:, 2], -chain.system.object.mass * g[2], rtol=1e-12)
+        assert np.abs(F[:, 2]).max() == 0.0
+    if not chain.system.planar:
+        assert np.abs(dyn.bearing_wrench).max() == 0.0
