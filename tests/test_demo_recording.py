@@ -96,6 +96,8 @@ def test_rosbags_reads_every_message_with_the_stored_definitions(demo_run):
     assert counts["/coop/left/joint_states"] == sum(len(r["dynamics"].time_from_start) for r in with_left)
     assert counts["/coop/object/wrench"] == sum(len(r["dynamics"].time_from_start) for r in rows)
     assert counts["/joint_states"] > 0 and counts["/coop/sim/object_pose"] > 0
+    # the 3D scene: live (the simulated arms) and each plan on its timeline
+    assert counts["/coop/scene/live"] > len(rows) and counts["/coop/scene/plan"] > 10 * len(rows)
 
 
 def test_mcap_readers_see_chunks_summary_and_decode(demo_run):

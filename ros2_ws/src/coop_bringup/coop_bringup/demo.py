@@ -147,7 +147,8 @@ def run(scenario=None, criterion=None, max_iterations=0, runs_dir="runs", out=pr
         procs["dynamics"] = NodeProcess("dynamics", logs)
         procs["planner"] = NodeProcess("planner", logs)
         procs["sim"] = NodeProcess("sim", logs)
-        for name in ("dynamics", "planner", "sim"):
+        procs["scene"] = NodeProcess("scene", logs)
+        for name in ("dynamics", "planner", "sim", "scene"):
             procs[name].wait_for("ready:")
         wait_recorded(procs["recorder"])
         client = _client()
@@ -195,7 +196,7 @@ def run(scenario=None, criterion=None, max_iterations=0, runs_dir="runs", out=pr
             client[4].shutdown()
             client[1].destroy_node()
             client[0].try_shutdown()        # the client's own context
-        status = {n: procs[n].stop() for n in ("sim", "planner", "dynamics") if n in procs}
+        status = {n: procs[n].stop() for n in ("scene", "sim", "planner", "dynamics") if n in procs}
         status["recorder"] = procs["recorder"].stop()
     bad = {n: s for n, s in status.items() if s not in (0, -2, 130)}
     if bad:

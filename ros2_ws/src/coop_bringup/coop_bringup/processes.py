@@ -9,7 +9,7 @@ import sys
 import time
 
 NODES = {"recorder": "coop_record.recorder", "dynamics": "coop_dynamics.node", "planner": "coop_planner.node",
-         "sim": "coop_sim.node"}
+         "sim": "coop_sim.node", "scene": "coop_scene.node"}
 
 
 class NodeProcess:

@@ -26,7 +26,7 @@ def main(argv=None):
     procs = []
     if not args.no_record:
         procs.append(NodeProcess("recorder", logs, ["-p", f"output_dir:={runs}", "-p", f"bag_name:={stamp}"]))
-    procs += [NodeProcess("dynamics", logs), NodeProcess("planner", logs)]
+    procs += [NodeProcess("dynamics", logs), NodeProcess("planner", logs), NodeProcess("scene", logs)]
     if args.sim:
         procs.append(NodeProcess("sim", logs))
     signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt()))

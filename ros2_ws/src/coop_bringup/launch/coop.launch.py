@@ -1,5 +1,6 @@
-"""Start the coop suite: planning node, dynamics node, (optionally) the recorder
-and (optionally) the MuJoCo simulation of the arms (sim:=true).
+"""Start the coop suite: planning node, dynamics node, scene node (3D markers),
+(optionally) the recorder and (optionally) the MuJoCo simulation of the arms
+(sim:=true).
 
     ros2 launch coop_bringup coop.launch.py [config_dir:=...] [scenario:=demo] [record:=true] [output_dir:=runs]
         [sim:=false] [left_trajectory:=/left_arm_controller/joint_trajectory] [right_trajectory:=...]
@@ -41,6 +42,8 @@ def generate_launch_description():
              remappings=remap),
         Node(package="coop_dynamics", executable="dynamics_node", name="coop_dynamics", output="screen",
              parameters=[params, {"config_dir": config_dir, "scenario": scenario}], remappings=remap),
+        Node(package="coop_scene", executable="scene_node", name="coop_scene", output="screen",
+             parameters=[params, {"config_dir": config_dir}], remappings=remap),
         Node(package="coop_sim", executable="sim_node", name="coop_sim", output="screen",
              parameters=[params, {"config_dir": config_dir, "scenario": scenario}], remappings=remap,
              condition=IfCondition(LaunchConfiguration("sim"))),

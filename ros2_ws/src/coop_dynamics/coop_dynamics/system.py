@@ -116,6 +116,7 @@ class RigidObject:
     name: str
     mass: float
     inertia: np.ndarray
+    shape: tuple = ()          # ("box", (sx, sy, sz)) m, ("sphere", (diameter,)) m, or () when only the inertia is given
 
 
 @dataclasses.dataclass(frozen=True)
@@ -495,6 +496,15 @@ def _object_inertia(d: dict, source: str) -> np.ndarray:
     return 0.4 * m * r * r * np.eye(3)
 
 
+def _shape(d: dict) -> tuple:
+    shape = d.get("shape") or {}
+    if "box" in shape:
+        return ("box", tuple(float(v) for v in shape["box"]))
+    if "sphere" in shape:
+        return ("sphere", (float(shape["sphere"]),))
+    return ()
+
+
 def _build_system(d: dict, source: str, config_dir=None) -> System:
     planar = bool(d["planar"])
     arms = tuple(_build_arm(a, i, source, planar, config_dir) for i, a in enumerate(d["arms"]))
@@ -533,7 +543,7 @@ def _build_system(d: dict, source: str, config_dir=None) -> System:
     g = d["gravity"]
     obj = d["object"]
     system = System(d["name"], d.get("description", ""), planar, np.array(g, dtype=float), arms,
-                    RigidObject(obj["name"], float(obj["mass"]), _object_inertia(obj, source)),
+                    RigidObject(obj["name"], float(obj["mass"]), _object_inertia(obj, source), _shape(obj)),
                     tuple(grasps), source)
     if system.planar and abs(g[0]) + abs(g[1]) > 0 and abs(g[2]) > 0:
         _fail(source, "system.gravity", f"{g}: a planar system needs gravity in the plane (z = 0) or along z only")

@@ -1,0 +1,157 @@
+"""The scene node: the arms and the object in 3D for Foxglove's 3D panel and RViz.
+
+- ``/coop/scene/live`` (MarkerArray): the arms as the latest ``/joint_states``
+  has them (the simulation's, or real arms'), with the object where the
+  reference arm's grasp puts it; the system is the one whose joints the
+  message names. Published at ``rate`` while the joints move, at 1 Hz while
+  they are still.
+- ``/coop/scene/plan`` (MarkerArray, translucent): the latest plan played on
+  its own timeline (a plan's trajectories with the closed-chain dynamics of
+  the same stamp): the arms at the sample of now - start, the object's
+  planned path, and the grasp forces as arrows (manipulating green, internal
+  red); from half a second before the start to one second after the end.
+Both are stamped now, so a recording played back animates them. The node
+only draws: geometry from ``coop_scene.markers``.
+"""
+from __future__ import annotations
+
+import numpy as np
+import rclpy
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Header
+from trajectory_msgs.msg import JointTrajectory
+from visualization_msgs.msg import MarkerArray
+
+from coop_msgs.msg import ClosedChainDynamics
+from coop_dynamics import convert
+from coop_dynamics.model import build_chain
+from coop_dynamics.qos import INPUT, STATE
+from coop_dynamics.system import ConfigError, load_config
+
+from .geometry import object_of
+from .markers import scene
+
+LEAD, TAIL = 0.5, 1.0          # s: a plan is drawn from LEAD before its start to TAIL after its end
+
+
+def _wrench(w) -> np.ndarray:
+    return np.array([w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z])
+
+
+class SceneNode(Node):
+    def __init__(self):
+        super().__init__("coop_scene")
+        p = lambda n, d, s: self.declare_parameter(n, d, ParameterDescriptor(description=s)).value
+        config_dir = p("config_dir", "", "Configuration directory (empty: $COOP_CONFIG_DIR or the repository's config/)")
+        self.rate = p("rate", 30.0, "Hz: scene updates while something moves")
+        traj_topic = p("trajectory_topic", "/coop/{arm}/joint_trajectory", "Per-arm trajectories ({arm}: arm name)")
+        self.config = load_config(config_dir or None)
+        self.chains = {n: build_chain(s) for n, s in self.config.systems.items()}
+        self.trajectories: dict[tuple, dict] = {}
+        self.plan = None
+        self.live_state, self.last_live, self.last_q = None, 0.0, None
+        arms = sorted({a.name for s in self.config.systems.values() for a in s.arms})
+        for arm in arms:
+            self.create_subscription(JointTrajectory, traj_topic.format(arm=arm),
+                                     lambda m, arm=arm: self.on_trajectory(arm, m), INPUT)
+        self.create_subscription(ClosedChainDynamics, "/coop/closed_chain_dynamics", self.on_dynamics, INPUT)
+        self.create_subscription(JointState, "/joint_states", self.on_joint_states, STATE)
+        self.live_pub = self.create_publisher(MarkerArray, "/coop/scene/live", STATE)
+        self.plan_pub = self.create_publisher(MarkerArray, "/coop/scene/plan", STATE)
+        self.create_timer(1.0 / self.rate, self.on_timer)
+        self.get_logger().info(f"ready: scenes of {list(self.chains)} on /coop/scene/live and /coop/scene/plan")
+
+    # --- input ----------------------------------------------------------------
+    def on_trajectory(self, arm: str, msg: JointTrajectory):
+        self.trajectories.setdefault(convert.stamp_key(msg.header.stamp), {})[arm] = msg
+        while len(self.trajectories) > 32:
+            self.trajectories.pop(next(iter(self.trajectories)))
+        self.try_plan()
+
+    def on_dynamics(self, msg: ClosedChainDynamics):
+        if msg.status == ClosedChainDynamics.STATUS_OK and msg.scenario in self.config.scenarios:
+            self.pending_dynamics = msg
+            self.try_plan()
+
+    def try_plan(self):
+        d = getattr(self, "pending_dynamics", None)
+        if d is None:
+            return
+        trs = self.trajectories.get(convert.stamp_key(d.header.stamp), {})
+        names = [a.arm for a in d.arms]
+        if not all(n in trs for n in names):
+            return
+        self.pending_dynamics = None
+        chain = self.chains[self.config.scenarios[d.scenario].system]
+        try:
+            Q = [np.array([pt.positions for pt in trs[n].points]) for n in names]
+            t = np.array([convert.duration_to_s(pt.time_from_start) for pt in trs[names[0]].points])
+            path = np.array([object_of(chain, [q[k] for q in Q])[:3, 3] for k in range(len(t))])
+            W = [[(_wrench(a.wrench_manipulating[k]), _wrench(a.wrench_internal[k])) for a in d.arms]
+                 for k in range(len(d.time_from_start))]
+        except (ValueError, IndexError) as e:
+            self.get_logger().warning(f"plan {d.plan_id}: not drawn: {e}")
+            return
+        start = d.header.stamp.sec + 1e-9 * d.header.stamp.nanosec
+        self.plan = {"chain": chain, "Q": Q, "t": t, "path": path, "W": W, "start": start, "id": d.plan_id}
+
+    def on_joint_states(self, msg: JointState):
+        self.live_state = msg
+
+    # --- drawing --------------------------------------------------------------
+    def on_timer(self):
+        now = self.get_clock().now()
+        header = Header(stamp=now.to_msg(), frame_id="world")
+        self.draw_plan(now.nanoseconds * 1e-9, header)
+        self.draw_live(now.nanoseconds * 1e-9, header)
+
+    def draw_plan(self, now: float, header: Header):
+        p = self.plan
+        if p is None or not (p["start"] - LEAD <= now <= p["start"] + p["t"][-1] + TAIL):
+            return
+        k = int(np.clip(np.searchsorted(p["t"], now - p["start"], side="right") - 1, 0, len(p["t"]) - 1))
+        W = p["W"][k] if k < len(p["W"]) else None
+        self.plan_pub.publish(scene(p["chain"], [q[k] for q in p["Q"]], header, "plan", 0.45, p["path"], W))
+
+    def draw_live(self, now: float, header: Header):
+        msg = self.live_state
+        if msg is None:
+            return
+        pos = dict(zip(msg.name, msg.position))
+        for chain in self.chains.values():
+            names = [n for am in chain.arms for n in am.spec.joint_names]
+            if all(n in pos for n in names):
+                q = np.array([pos[n] for n in names])
+                still = self.last_q is not None and len(q) == len(self.last_q) and np.abs(q - self.last_q).max() < 1e-6
+                if still and now - self.last_live < 1.0:
+                    return
+                self.last_q, self.last_live = q, now
+                Q, i = [], 0
+                for am in chain.arms:
+                    Q.append(q[i:i + am.n])
+                    i += am.n
+                self.live_pub.publish(scene(chain, Q, header, "live"))
+                return
+
+
+def main(args=None):
+    rclpy.init(args=args)
+    try:
+        node = SceneNode()
+    except ConfigError as e:
+        print(f"coop_scene: {e}", flush=True)
+        rclpy.try_shutdown()
+        raise SystemExit(2)
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    main()
