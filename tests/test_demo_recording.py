@@ -100,6 +100,28 @@ def test_rosbags_reads_every_message_with_the_stored_definitions(demo_run):
     assert counts["/coop/scene/live"] > len(rows) and counts["/coop/scene/plan"] > 10 * len(rows)
 
 
+def test_the_recording_says_which_robots_it_came_from(demo_run):
+    """/coop/system_description holds every system file's text and the URDF
+    of URDF arms; /robot_description is a URDF pinocchio builds with the
+    demo workcell's masses."""
+    import pinocchio as pin
+    from coop_record.reading import decoded
+    from coop_dynamics.system import load_config
+    got = {t: m for t, _, m in decoded(demo_run["bag"], {"/coop/system_description", "/robot_description"})}
+    systems = yaml.safe_load(got["/coop/system_description"].data)["systems"]
+    config = load_config()
+    assert set(systems) == set(config.systems)
+    for name, entry in systems.items():
+        doc = yaml.safe_load(entry["text"])
+        assert doc["system"]["name"] == name
+        urdf_arms = [a["name"] for a in doc["system"]["arms"] if "urdf" in a]
+        assert sorted(entry["urdf"]) == sorted(urdf_arms) and all("<robot" in u for u in entry["urdf"].values())
+    model = pin.buildModelFromXML(got["/robot_description"].data)
+    demo = config.system_of("demo")
+    assert list(model.names)[1:] == [n for a in demo.arms for n in a.joint_names]
+    assert sum(I.mass for I in model.inertias) == pytest.approx(sum(l.mass for a in demo.arms for l in a.links))
+
+
 def test_mcap_readers_see_chunks_summary_and_decode(demo_run):
     from mcap.reader import make_reader
     from mcap_ros2.decoder import DecoderFactory

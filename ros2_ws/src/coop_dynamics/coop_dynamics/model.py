@@ -116,6 +116,20 @@ def _urdf_arm_model(arm: Arm, gravity: np.ndarray) -> ArmModel:
     return _finish(arm, model, tool)
 
 
+AXES = {"JointModelRX": (1.0, 0.0, 0.0), "JointModelRY": (0.0, 1.0, 0.0), "JointModelRZ": (0.0, 0.0, 1.0)}
+
+
+def joint_axis(joint) -> np.ndarray:
+    """Unit axis (joint frame) of a pinocchio revolute joint model (what the
+    simulation's and the viewers' models are built with)."""
+    name = joint.shortname()
+    if name in AXES:
+        return np.array(AXES[name])
+    if name == "JointModelRevoluteUnaligned":
+        return np.asarray(joint.axis, dtype=float)
+    raise ValueError(f"joint type {name} is not a revolute joint (the suite takes revolute arms)")
+
+
 def tool_pose(am: ArmModel, q: np.ndarray) -> np.ndarray:
     """T_W_E (4x4) of the tool for one joint vector q (rad)."""
     pin.framesForwardKinematics(am.model, am.data, np.asarray(q, dtype=float))

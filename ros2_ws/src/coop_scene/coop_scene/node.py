@@ -10,8 +10,12 @@
   the same stamp): the arms at the sample of now - start, the object's
   planned path, and the grasp forces as arrows (manipulating green, internal
   red); from half a second before the start to one second after the end.
-Both are stamped now, so a recording played back animates them. The node
-only draws: geometry from ``coop_scene.markers``.
+Both are stamped now, so a recording played back animates them. Latched:
+``/robot_description`` (std_msgs/String: the URDF of ``scenario``'s
+workcell, ``coop_scene.urdf``) and ``/coop/system_description`` (YAML: every
+configured system file's text and the URDF text of its URDF arms, so a
+recording says which robots, masses and grasps it came from). The node only
+draws: geometry from ``coop_scene.markers``.
 """
 from __future__ import annotations
 
@@ -20,18 +24,19 @@ import rclpy
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Header
+from std_msgs.msg import Header, String
 from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import MarkerArray
 
 from coop_msgs.msg import ClosedChainDynamics
 from coop_dynamics import convert
 from coop_dynamics.model import build_chain
-from coop_dynamics.qos import INPUT, STATE
+from coop_dynamics.qos import INPUT, LATCHED, STATE
 from coop_dynamics.system import ConfigError, load_config
 
 from .geometry import object_of
 from .markers import scene
+from .urdf import robot_description
 
 LEAD, TAIL = 0.5, 1.0          # s: a plan is drawn from LEAD before its start to TAIL after its end
 
@@ -46,6 +51,7 @@ class SceneNode(Node):
         p = lambda n, d, s: self.declare_parameter(n, d, ParameterDescriptor(description=s)).value
         config_dir = p("config_dir", "", "Configuration directory (empty: $COOP_CONFIG_DIR or the repository's config/)")
         self.rate = p("rate", 30.0, "Hz: scene updates while something moves")
+        scenario = p("scenario", "demo", "Scenario whose workcell /robot_description describes")
         traj_topic = p("trajectory_topic", "/coop/{arm}/joint_trajectory", "Per-arm trajectories ({arm}: arm name)")
         self.config = load_config(config_dir or None)
         self.chains = {n: build_chain(s) for n, s in self.config.systems.items()}
@@ -61,6 +67,12 @@ class SceneNode(Node):
         self.live_pub = self.create_publisher(MarkerArray, "/coop/scene/live", STATE)
         self.plan_pub = self.create_publisher(MarkerArray, "/coop/scene/plan", STATE)
         self.create_timer(1.0 / self.rate, self.on_timer)
+        if scenario not in self.config.scenarios:
+            raise ConfigError(f"scenario {scenario!r} unknown; known: {', '.join(sorted(self.config.scenarios))}")
+        self.robot_pub = self.create_publisher(String, "/robot_description", LATCHED)
+        self.robot_pub.publish(String(data=robot_description(self.chains[self.config.scenarios[scenario].system])))
+        self.system_pub = self.create_publisher(String, "/coop/system_description", LATCHED)
+        self.system_pub.publish(String(data=system_description(self.config)))
         self.get_logger().info(f"ready: scenes of {list(self.chains)} on /coop/scene/live and /coop/scene/plan")
 
     # --- input ----------------------------------------------------------------
@@ -134,6 +146,17 @@ class SceneNode(Node):
                     i += am.n
                 self.live_pub.publish(scene(chain, Q, header, "live"))
                 return
+
+
+def system_description(config) -> str:
+    """YAML: per system its file (path and text) and the URDF text of its URDF arms."""
+    import pathlib
+    import yaml
+    out = {}
+    for name, system in config.systems.items():
+        urdf = {a.name: pathlib.Path(a.urdf.path).read_text() for a in system.arms if a.urdf is not None}
+        out[name] = {"source": system.source, "text": pathlib.Path(system.source).read_text(), "urdf": urdf}
+    return yaml.safe_dump({"systems": out}, sort_keys=True)
 
 
 def main(args=None):

@@ -28,10 +28,7 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 import pinocchio as pin
 
-from coop_dynamics.model import Chain
-
-AXES = {"JointModelRX": (1.0, 0.0, 0.0), "JointModelRY": (0.0, 1.0, 0.0), "JointModelRZ": (0.0, 0.0, 1.0)}
-
+from coop_dynamics.model import Chain, joint_axis
 
 @dataclasses.dataclass(frozen=True)
 class SolverSettings:
@@ -55,16 +52,6 @@ def _fmt(v) -> str:
 def _quat(R: np.ndarray) -> str:
     q = pin.Quaternion(np.asarray(R, dtype=float))
     return _fmt((q.w, q.x, q.y, q.z))
-
-
-def joint_axis(joint) -> np.ndarray:
-    """Unit axis (joint frame) of a pinocchio revolute joint model."""
-    name = joint.shortname()
-    if name in AXES:
-        return np.array(AXES[name])
-    if name == "JointModelRevoluteUnaligned":
-        return np.asarray(joint.axis, dtype=float)
-    raise ValueError(f"joint type {name} is not a revolute joint (the simulation takes revolute arms)")
 
 
 def _inertial(I: pin.Inertia) -> str:
