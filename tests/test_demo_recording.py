@@ -122,6 +122,46 @@ def test_the_recording_says_which_robots_it_came_from(demo_run):
     assert sum(I.mass for I in model.inertias) == pytest.approx(sum(l.mass for a in demo.arms for l in a.links))
 
 
+def test_plans_rebuild_from_the_recording_alone(demo_run, tmp_path, monkeypatch):
+    """Every plan's continuous motion, rebuilt from the recording alone (its
+    system description and plan summaries; no configuration directory), is
+    the recorded trajectory at its points (1e-9), and its closed-chain
+    torques are the recorded dynamics' (1e-6 of the limits)."""
+    import numpy as np
+    from coop_dynamics.closed_chain import inverse_dynamics
+    from coop_planner.planner import Planner
+    from coop_record import reconstruct
+    from coop_record.reading import decoded
+    monkeypatch.setenv("COOP_CONFIG_DIR", str(tmp_path / "no_configuration_here"))
+    bag = demo_run["bag"]
+    config = reconstruct.configuration(bag, tmp_path / "rebuilt")
+    planner = Planner(config)
+    trajs, dyns = {}, {}
+    topics = {"/coop/closed_chain_dynamics"} | {f"/coop/{a}/joint_trajectory" for a in ("left", "right", "arm1", "arm2")}
+    for topic, _, m in decoded(bag, topics):
+        if topic == "/coop/closed_chain_dynamics":
+            dyns[m.plan_id] = m
+        else:
+            trajs.setdefault((m.header.stamp.sec, m.header.stamp.nanosec), {})[topic.split("/")[2]] = m
+    plans = reconstruct.summaries(bag)
+    assert len(plans) == len(demo_run["rows"]) + len(demo_run["saturation"])
+    for s in plans:
+        tr = trajs[(s.header.stamp.sec, s.header.stamp.nanosec)]
+        t = np.array([p.time_from_start.sec + 1e-9 * p.time_from_start.nanosec for p in tr[s.arm_names[0]].points])
+        Qs, Qds, Qdds, _ = reconstruct.motion(planner, s, t)
+        for arm, Q, Qd, Qdd in zip(s.arm_names, Qs, Qds, Qdds):
+            pts = tr[arm].points
+            np.testing.assert_allclose(Q, [p.positions for p in pts], atol=1e-9, rtol=0)
+            np.testing.assert_allclose(Qd, [p.velocities for p in pts], atol=1e-9, rtol=0)
+            np.testing.assert_allclose(Qdd, [p.accelerations for p in pts], atol=1e-7, rtol=1e-9)
+        d = dyns[s.plan_id]
+        dyn = inverse_dynamics(planner.chain(config.scenarios[s.scenario].system), Qs, Qds, Qdds,
+                               rule=d.distribution_rule)
+        for a, tau in zip(d.arms, dyn.tau):
+            n = len(a.joint_names)
+            np.testing.assert_allclose(np.reshape(a.effort, (-1, n)), tau, atol=1e-6 * max(a.effort_limit), rtol=0)
+
+
 def test_mcap_readers_see_chunks_summary_and_decode(demo_run):
     from mcap.reader import make_reader
     from mcap_ros2.decoder import DecoderFactory

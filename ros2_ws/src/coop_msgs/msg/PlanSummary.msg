@@ -21,3 +21,11 @@ string distribution_rule          # load-distribution rule the plan's torques as
 TimeBounds bounds
 SearchStats stats
 string[] arm_names
+# What rebuilds the plan's continuous motion from the recording alone (coop_record.reconstruct, with
+# /coop/system_description): the spline of the object's coordinates in normalised time lambda = t / T
+uint32 knots                      # interior knots K
+string knot_spacing               # their lambdas: "uniform" (k / (K + 1)) or "cosine"
+float64[] knot_values             # K x d values of the object's coordinates at the interior knots, knot-major
+uint32 knot_dimension             # d
+float64[] internal                # the planned internal wrench's parameters, flattened ([] when none is planned)
+uint32[] internal_shape           # their array's shape

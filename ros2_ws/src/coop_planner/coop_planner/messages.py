@@ -147,6 +147,12 @@ def summary(stamp: Time, plan_id: str, req: PlanRequest, plan: Plan | None, code
         msg.partial, msg.transfer_time, msg.criterion_value = plan.partial, plan.T, plan.cost
         msg.distribution_rule = plan.distribution
         msg.bounds, msg.stats, msg.arm_names = bounds(plan), stats(plan), list(plan.arm_names)
+        kv = np.asarray(plan.knot_values, dtype=float)
+        msg.knots, msg.knot_spacing = int(plan.knots), plan.knot_spacing
+        msg.knot_values, msg.knot_dimension = kv.ravel().tolist(), int(kv.shape[1]) if kv.ndim == 2 else 1
+        if plan.internal is not None:
+            nu = np.asarray(plan.internal, dtype=float)
+            msg.internal, msg.internal_shape = nu.ravel().tolist(), list(nu.shape)
     return msg
 
 

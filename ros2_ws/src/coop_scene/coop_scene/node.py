@@ -72,7 +72,7 @@ class SceneNode(Node):
         self.robot_pub = self.create_publisher(String, "/robot_description", LATCHED)
         self.robot_pub.publish(String(data=robot_description(self.chains[self.config.scenarios[scenario].system])))
         self.system_pub = self.create_publisher(String, "/coop/system_description", LATCHED)
-        self.system_pub.publish(String(data=system_description(self.config)))
+        self.system_pub.publish(String(data=system_description(self.config, config_dir or None)))
         self.get_logger().info(f"ready: scenes of {list(self.chains)} on /coop/scene/live and /coop/scene/plan")
 
     # --- input ----------------------------------------------------------------
@@ -148,15 +148,19 @@ class SceneNode(Node):
                 return
 
 
-def system_description(config) -> str:
-    """YAML: per system its file (path and text) and the URDF text of its URDF arms."""
+def system_description(config, config_dir=None) -> str:
+    """YAML: per system its file (path and text) and the URDF text of its
+    URDF arms, and the schema the files follow (coop_record.reconstruct
+    rebuilds the configuration from it)."""
     import pathlib
     import yaml
+    from coop_dynamics.system import default_config_dir
     out = {}
     for name, system in config.systems.items():
         urdf = {a.name: pathlib.Path(a.urdf.path).read_text() for a in system.arms if a.urdf is not None}
         out[name] = {"source": system.source, "text": pathlib.Path(system.source).read_text(), "urdf": urdf}
-    return yaml.safe_dump({"systems": out}, sort_keys=True)
+    schema = (pathlib.Path(config_dir or default_config_dir()) / "schema" / "system.schema.yaml").read_text()
+    return yaml.safe_dump({"systems": out, "schema": schema}, sort_keys=True)
 
 
 def main(args=None):
