@@ -125,8 +125,13 @@ def test_the_recording_says_which_robots_it_came_from(demo_run):
 def test_plans_rebuild_from_the_recording_alone(demo_run, tmp_path, monkeypatch):
     """Every plan's continuous motion, rebuilt from the recording alone (its
     system description and plan summaries; no configuration directory), is
-    the recorded trajectory at its points (1e-9), and its closed-chain
-    torques are the recorded dynamics' (1e-6 of the limits)."""
+    the recorded trajectory at its points (positions 1e-9 rad, 1e-8 rad on
+    URDF arms, whose numeric IK stops at a 1e-12 pose residual that their
+    conditioning amplifies, from another starting guess; velocities
+    and accelerations within what the points' times, rounded to the
+    nanosecond on the wire, allow: 1 ns x the largest acceleration, 1e-6
+    rad/s^2), and its
+    closed-chain torques are the recorded dynamics' (1e-6 of the limits)."""
     import numpy as np
     from coop_dynamics.closed_chain import inverse_dynamics
     from coop_planner.planner import Planner
@@ -149,11 +154,12 @@ def test_plans_rebuild_from_the_recording_alone(demo_run, tmp_path, monkeypatch)
         tr = trajs[(s.header.stamp.sec, s.header.stamp.nanosec)]
         t = np.array([p.time_from_start.sec + 1e-9 * p.time_from_start.nanosec for p in tr[s.arm_names[0]].points])
         Qs, Qds, Qdds, _ = reconstruct.motion(planner, s, t)
+        planar = config.system_of(s.scenario).planar
         for arm, Q, Qd, Qdd in zip(s.arm_names, Qs, Qds, Qdds):
             pts = tr[arm].points
-            np.testing.assert_allclose(Q, [p.positions for p in pts], atol=1e-9, rtol=0)
-            np.testing.assert_allclose(Qd, [p.velocities for p in pts], atol=1e-9, rtol=0)
-            np.testing.assert_allclose(Qdd, [p.accelerations for p in pts], atol=1e-7, rtol=1e-9)
+            np.testing.assert_allclose(Q, [p.positions for p in pts], atol=1e-9 if planar else 1e-8, rtol=0)
+            np.testing.assert_allclose(Qd, [p.velocities for p in pts], atol=1e-9 * (1 + np.abs(Qdd).max()), rtol=0)
+            np.testing.assert_allclose(Qdd, [p.accelerations for p in pts], atol=1e-6, rtol=0)
         d = dyns[s.plan_id]
         dyn = inverse_dynamics(planner.chain(config.scenarios[s.scenario].system), Qs, Qds, Qdds,
                                rule=d.distribution_rule)

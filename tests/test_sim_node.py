@@ -206,3 +206,17 @@ def test_reset_puts_the_arms_back_at_the_start(io):
     q = dict(zip(io.states[-1].name, io.states[-1].position))
     names = [nm for am in chain.arms for nm in am.spec.joint_names]
     assert np.allclose([q[nm] for nm in names], np.concatenate([x[0] for x in Q]), atol=1e-3)
+
+
+def test_a_lone_trajectory_without_effort_runs_after_pair_wait(io):
+    """One arm's trajectory without effort waits pair_wait (0.5 s) for the
+    other's (their closed-chain torques are its feed-forward), then runs on
+    the holding torques, and says so."""
+    q = io.joints()
+    n = len(io.tracking)
+    t0 = time.monotonic()
+    io.pubs["left"].publish(_trajectory(_names("left"), [q[x] for x in _names("left")], [0.0, 0.3]))
+    tr = io.next_tracking(n)
+    assert time.monotonic() - t0 > 0.5 + 0.3
+    _ok(tr)
+    assert tr.feed_forward == "none"

@@ -175,6 +175,9 @@ def main(args=None):
         rclpy.spin(node)
     except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
         pass
+    except RuntimeError:
+        if rclpy.ok():                   # a take that raced the shutdown (Ctrl-C, SIGTERM) is not an error
+            raise
     finally:
         node.destroy_node()
         rclpy.try_shutdown()

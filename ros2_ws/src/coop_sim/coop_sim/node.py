@@ -32,6 +32,7 @@ import numpy as np
 import rclpy
 from geometry_msgs.msg import PoseStamped, Vector3, Wrench, WrenchStamped
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rclpy._rclpy_pybind11 import RCLError
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
@@ -82,6 +83,8 @@ class SimNode(Node):
         self.start_tolerance = p("start_tolerance", 0.05, "rad: largest gap between a trajectory's first point "
                                  "and the arm's current reference (a farther start would jump the arm)")
         self.max_start_delay = p("max_start_delay", 60.0, "s: trajectories stamped further ahead are rejected")
+        self.pair_wait = p("pair_wait", 0.5, "s (simulated): how long a trajectory without effort waits for the "
+                           "other arm's (their closed-chain torques are its feed-forward) before it runs alone")
         traj_topic = p("trajectory_topic", "/coop/{arm}/joint_trajectory", "Per-arm trajectory input ({arm}: arm name)")
         ns = p("namespace", "/coop", "Outputs go to <ns>/sim/...; plan summaries are read from <ns>/plan_summary")
         if self.ff_mode != "points" and self.ff_mode not in RULES:
@@ -267,14 +270,18 @@ class SimNode(Node):
 
     def pair(self, key, a: int, tr: Trajectory) -> None:
         """Trajectories without effort: feed-forward from the closed-chain torques
-        of the pair (same stamp), computed when both arms' have come."""
-        entry = self.unpaired.setdefault(key, {})
-        entry[a] = tr
-        if len(entry) < len(self.cell.chain.arms):
-            self.ctl.load(a, tr)         # runs on the hold effort until its partner comes
+        of the pair (same stamp), computed when both arms' have come; both
+        load together (stamp zero: both start when the pair is complete). A
+        lone one loads after ``pair_wait`` on the holding effort (``expire``)."""
+        entry = self.unpaired.setdefault(key, {"since": self.sim_time(), "arms": {}})
+        entry["arms"][a] = tr
+        if len(entry["arms"]) < len(self.cell.chain.arms):
             return
         self.unpaired.pop(key)
-        trs = [entry[i] for i in range(len(entry))]
+        now = self.sim_time()
+        trs = [entry["arms"][i] for i in range(len(entry["arms"]))]
+        if key == (0, 0):                # "now" for a pair is when the pair is complete
+            trs = [Trajectory(x.t, x.P, x.V, x.A, x.E, now) for x in trs]
         if all(np.array_equal(trs[0].t, x.t) and x.A is not None for x in trs):
             rule = self.rule if self.ff_mode == "points" else self.ff_mode
             dyn = inverse_dynamics(self.cell.chain, [x.P for x in trs], [x.V for x in trs],
@@ -288,6 +295,20 @@ class SimNode(Node):
         for i, x in enumerate(trs):
             self.ctl.load(i, x)
 
+    def expire(self) -> None:
+        """Load the lone trajectories whose partner has not come within ``pair_wait``."""
+        now = self.sim_time()
+        for key in [k for k, e in self.unpaired.items() if now - e["since"] > self.pair_wait]:
+            entry = self.unpaired.pop(key)
+            for a, tr in entry["arms"].items():
+                if key == (0, 0):        # "now" for a lone trajectory is when it runs
+                    tr = Trajectory(tr.t, tr.P, tr.V, tr.A, tr.E, now)
+                self.get_logger().warning(f"{self.cell.chain.system.arm_names[a]}'s trajectory (stamp {key}) has no "
+                                          f"effort and no partner within pair_wait = {self.pair_wait} s: it runs "
+                                          "with the PD on the holding torques")
+                self.ctl.load(a, tr)
+            self.feed_forward = "none"
+
     def reject(self, header, message: str) -> None:
         self.get_logger().error(f"trajectory rejected: {message}; the arms stay where they are")
         key = convert.stamp_key(header.stamp)
@@ -298,6 +319,15 @@ class SimNode(Node):
 
     # --- the loop -------------------------------------------------------------
     def run(self) -> None:
+        """The simulation thread: ``loop`` until the node stops (a publish that
+        races the shutdown ends it quietly)."""
+        try:
+            self.loop()
+        except (RCLError, RuntimeError):
+            if rclpy.ok() and not self.stop.is_set():
+                raise
+
+    def loop(self) -> None:
         """Step the simulation paced by the real-time factor; publish every
         ``round(1 / (rate x timestep))`` steps."""
         every = max(1, round(1.0 / (self.rate * self.timestep)))
@@ -306,6 +336,8 @@ class SimNode(Node):
                 cell, ctl = self.cell, self.ctl
                 target = (self.sim0 + (time.monotonic() - self.wall0) * self.rtf) if self.rtf > 0 else math.inf
                 steps = 0
+                if self.unpaired:
+                    self.expire()
                 while cell.time < target and steps < 50:
                     ctl.step()
                     steps += 1
@@ -369,6 +401,9 @@ def main(args=None):
         rclpy.spin(node)
     except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
         pass
+    except RuntimeError:
+        if rclpy.ok():                   # a take that raced the shutdown is not an error
+            raise
     finally:
         node.stop.set()
         node.thread.join(timeout=2.0)
