@@ -33,6 +33,8 @@ def test_demo_pipeline_plans_computes_and_reports(demo_run):
     pngs = sorted(p.name for p in report.parent.rglob("*.png"))
     assert pngs.count("torques.png") == n and pngs.count("path_and_arms.png") == n
     assert pngs.count("simulated.png") == n                  # every plan executed by the simulation
+    gifs = list(report.parent.rglob("animation.gif"))
+    assert len(gifs) == n and all(g.read_bytes()[:6] == b"GIF89a" for g in gifs)
 
 
 def test_demo_plans_are_executed_by_the_simulation(demo_run):

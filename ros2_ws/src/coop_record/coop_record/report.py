@@ -8,7 +8,8 @@ object path with the arms drawn at several instants; joint positions,
 velocities and accelerations against their limits; joint torques against
 their limits; contact forces (manipulating and internal parts); the bounds
 on T; where the simulation (coop_sim) executed the plan, the planned
-against the simulated object position and the tracking summary. Limits and link lengths come from the configuration
+against the simulated object position and the tracking summary; an animated
+GIF of the arms and the object (``animation.gif``). Limits and link lengths come from the configuration
 (``$COOP_CONFIG_DIR`` or ``--config``). Exit status 2 with a one-line reason
 when the recording cannot be read.
 """
@@ -59,6 +60,66 @@ def collect(path, arm_names: set[str]):
                           "dynamics": dyns.get(s.plan_id), "path": paths.get(_stamp(s.header)),
                           "tracking": tracking.get(s.plan_id), "sim_poses": poses})
     return plans
+
+
+ANIMATION_FRAMES = 40       # frames of a plan's animation (GIF, 25 frames/s, looping)
+
+
+def animate(plan, system, out: pathlib.Path) -> list[str]:
+    """An animated GIF of the arms and the object over the plan (planar:
+    the plane; spatial: a 3D view), ``ANIMATION_FRAMES`` frames evenly in
+    time, drawn with matplotlib and written by Pillow; [] without samples."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import FuncAnimation, PillowWriter
+    from coop_dynamics.model import arm_terms, build_chain
+
+    chain = build_chain(system)
+    data = [_arrays(tr) for tr in plan["trajectories"]]
+    t = data[0][0]
+    if len(t) < 2:
+        return []
+    dims = 2 if system.planar else 3
+    pts = [[joint_points(am, d[1][k], dims) for k in range(len(t))] for am, d in zip(chain.arms, data)]
+    tools = [arm_terms(am, d[1], dynamics=False).pose[:, :dims, 3] for am, d in zip(chain.arms, data)]
+    allp = np.concatenate([np.concatenate(p) for p in pts])
+    lo, hi = allp.min(axis=0), allp.max(axis=0)
+    pad = 0.1 * float(np.max(hi - lo)) + 1e-3
+    fig = plt.figure(figsize=(5.5, 5))
+    ax = fig.add_subplot(projection="3d") if dims == 3 else fig.add_subplot()
+    colours = ["tab:blue", "tab:red"]
+    arms = [ax.plot(*p[0].T, "-o", color=c, ms=4, lw=3)[0] for p, c in zip(pts, colours)]
+    obj = ax.plot(*np.array([tp[0] for tp in tools]).T, color="tab:orange", lw=7, alpha=0.8)[0]
+    trail = [ax.plot(*tp[:1].T, ":", color=c, lw=1)[0] for tp, c in zip(tools, colours)]
+    for i, (l, h) in enumerate(zip(lo - pad, hi + pad)):
+        (ax.set_xlim, ax.set_ylim, getattr(ax, "set_zlim", None))[i](l, h)
+    if dims == 2:
+        ax.set_aspect("equal")
+    title = ax.set_title("")
+    s = plan["summary"]
+    frames = np.unique(np.linspace(0, len(t) - 1, ANIMATION_FRAMES).astype(int))
+
+    def draw(k):
+        for line, p in zip(arms, pts):
+            line.set_data(p[k][:, 0], p[k][:, 1])
+            if dims == 3:
+                line.set_3d_properties(p[k][:, 2])
+        seg = np.array([tp[k] for tp in tools])
+        obj.set_data(seg[:, 0], seg[:, 1])
+        if dims == 3:
+            obj.set_3d_properties(seg[:, 2])
+        for line, tp in zip(trail, tools):
+            line.set_data(tp[:k + 1, 0], tp[:k + 1, 1])
+            if dims == 3:
+                line.set_3d_properties(tp[:k + 1, 2])
+        title.set_text(f"{s.scenario}: t = {t[k]:.3f} / {t[-1]:.3f} s")
+        return arms + [obj, title] + trail
+
+    FuncAnimation(fig, draw, frames=frames, blit=False).save(out / "animation.gif", writer=PillowWriter(fps=25),
+                                                              dpi=70)
+    plt.close(fig)
+    return ["animation.gif"]
 
 
 def plot_simulated(plan, out: pathlib.Path) -> list[str]:
@@ -257,6 +318,8 @@ def report(bag, out: pathlib.Path, config_dir=None) -> pathlib.Path:
         folder.mkdir(exist_ok=True)
         files = plot_plan(plan, config.system_of(s.scenario), folder) if s.scenario in config.scenarios else []
         files += plot_simulated(plan, folder)
+        if s.scenario in config.scenarios:
+            files += animate(plan, config.system_of(s.scenario), folder)
         b = s.bounds
         dyn = (f"{d.max_abs_effort_ratio:.3f} | {d.max_internal_force:.2f} | {d.max_closure_position_residual:.1e}"
                if d is not None and d.status == 0 else "- | - | -")
