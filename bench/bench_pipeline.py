@@ -35,10 +35,11 @@ def rss_mb(pid: int) -> float:
     return float("nan")
 
 
-def run(scenarios, requests, progress_every=20):
-    """Start the nodes, send ``requests`` calls round robin over
-    ``scenarios``; returns latencies per scenario, failures, RSS (MB) of each
-    node after the warm-up and at the end."""
+def run(scenarios, requests, progress_every=20, extra_nodes=()):
+    """Start the nodes (planner, dynamics, and ``extra_nodes`` such as
+    "scene"), send ``requests`` calls round robin over ``scenarios``; returns
+    latencies per scenario, failures, RSS (MB) of each node after the warm-up
+    and at the end."""
     os.environ.setdefault("ROS_DOMAIN_ID", str(random.randint(100, 199)))
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     import rclpy
@@ -50,6 +51,7 @@ def run(scenarios, requests, progress_every=20):
 
     logs = pathlib.Path(tempfile.mkdtemp(prefix="coop_bench_"))
     nodes = {"planner": NodeProcess("planner", logs), "dynamics": NodeProcess("dynamics", logs)}
+    nodes.update({n: NodeProcess(n, logs) for n in extra_nodes})
     for p in nodes.values():
         p.wait_for("ready:")
     ctx = rclpy.Context()

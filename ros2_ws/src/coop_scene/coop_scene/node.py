@@ -50,7 +50,7 @@ class SceneNode(Node):
         super().__init__("coop_scene")
         p = lambda n, d, s: self.declare_parameter(n, d, ParameterDescriptor(description=s)).value
         config_dir = p("config_dir", "", "Configuration directory (empty: $COOP_CONFIG_DIR or the repository's config/)")
-        self.rate = p("rate", 30.0, "Hz: scene updates while something moves")
+        self.rate = p("rate", 15.0, "Hz: scene updates while something moves")
         scenario = p("scenario", "demo", "Scenario whose workcell /robot_description describes")
         traj_topic = p("trajectory_topic", "/coop/{arm}/joint_trajectory", "Per-arm trajectories ({arm}: arm name)")
         self.config = load_config(config_dir or None)
