@@ -170,6 +170,89 @@ def test_plans_rebuild_from_the_recording_alone(demo_run, tmp_path, monkeypatch)
             np.testing.assert_allclose(np.reshape(a.effort, (-1, n)), tau, atol=1e-6 * max(a.effort_limit), rtol=0)
 
 
+def test_the_recorded_scene_is_where_the_recorded_joints_put_the_arms(demo_run):
+    """Each recorded plan scene shows the sample its stamp names (plan start +
+    t): its joint spheres are the forward kinematics of the recorded
+    trajectory's joints there (1e-9 m); the live scene's are those of the
+    joint states with its stamp."""
+    import numpy as np
+    from coop_dynamics.model import build_chain
+    from coop_dynamics.system import load_config
+    from coop_record.reading import decoded
+    from coop_scene.geometry import arm_points
+    from visualization_msgs.msg import Marker
+    config = load_config()
+    bag = demo_run["bag"]
+    ns = lambda st: st.sec * 1_000_000_000 + st.nanosec
+    samples, states, scenes = {}, {}, []
+    topics = {"/coop/scene/plan", "/coop/scene/live", "/joint_states", "/coop/plan_summary"} | {
+        f"/coop/{a}/joint_trajectory" for a in ("left", "right", "arm1", "arm2")}
+    summaries, trajs = {}, {}
+    for topic, _, m in decoded(bag, topics):
+        if topic == "/joint_states":
+            states[ns(m.header.stamp)] = dict(zip(m.name, m.position))
+        elif topic.startswith("/coop/scene/"):
+            scenes.append((topic, m))
+        elif topic == "/coop/plan_summary":
+            if m.success:
+                summaries[ns(m.header.stamp)] = m
+        else:
+            trajs.setdefault(ns(m.header.stamp), {})[topic.split("/")[2]] = m
+    for start, s in summaries.items():
+        chain = build_chain(config.system_of(s.scenario))
+        for arm, am in zip(s.arm_names, chain.arms):
+            for p in trajs[start][arm].points:
+                t = p.time_from_start.sec * 1_000_000_000 + p.time_from_start.nanosec
+                samples.setdefault(start + t, {})[arm] = (am, np.array(p.positions))
+    checked = {"/coop/scene/plan": 0, "/coop/scene/live": 0}
+    for topic, m in scenes:
+        spheres = {mk.ns.split("/")[1]: mk for mk in m.markers if mk.type == Marker.SPHERE_LIST
+                   and mk.ns.count("/") == 1 and not mk.ns.endswith("/object")}
+        if topic == "/coop/scene/plan":
+            arms = samples.get(ns(m.markers[0].header.stamp))
+            if arms is None:
+                continue
+            for arm, (am, q) in arms.items():
+                np.testing.assert_allclose([[p.x, p.y, p.z] for p in spheres[arm].points], arm_points(am, q)[:-1],
+                                           atol=1e-9)
+        else:
+            pos = states.get(ns(m.markers[0].header.stamp))
+            if pos is None:
+                continue
+            for name, system in config.systems.items():
+                if all(j in pos for a in system.arms for j in a.joint_names):
+                    chain = build_chain(system)
+                    for am in chain.arms:
+                        q = np.array([pos[j] for j in am.spec.joint_names])
+                        np.testing.assert_allclose([[p.x, p.y, p.z] for p in spheres[am.spec.name].points],
+                                                   arm_points(am, q)[:-1], atol=1e-9)
+                    break
+        checked[topic] += 1
+    assert checked["/coop/scene/plan"] > 10 and checked["/coop/scene/live"] > 5, checked
+
+
+def test_the_replay_tool_republishes_the_scene_and_the_descriptions(demo_run, ros_client):
+    """The replay tool plays the scene and the latched descriptions back (as
+    `ros2 bag play` would for a viewer)."""
+    from std_msgs.msg import String
+    from visualization_msgs.msg import MarkerArray
+    from coop_dynamics.qos import LATCHED, STATE
+    got = {"scene": 0, "robot": [], "system": []}
+    subs = [ros_client.create_subscription(MarkerArray, "/coop/scene/plan", lambda m: got.__setitem__("scene", got["scene"] + 1), STATE),
+            ros_client.create_subscription(String, "/robot_description", lambda m: got["robot"].append(m), LATCHED),
+            ros_client.create_subscription(String, "/coop/system_description", lambda m: got["system"].append(m), LATCHED)]
+    try:
+        r = subprocess.run([sys.executable, "-m", "coop_record.replay", str(demo_run["bag"]), "--rate", "20", "--delay", "2",
+                            "--hold", "2", "--topics", "/coop/scene/plan", "/robot_description", "/coop/system_description"],
+                           capture_output=True, text=True, timeout=180)
+        assert r.returncode == 0, r.stderr
+        assert wait_until(lambda: got["robot"] and got["system"] and got["scene"] > 10, 20), got
+        assert "<robot" in got["robot"][0].data and "systems:" in got["system"][0].data
+    finally:
+        for s in subs:
+            ros_client.destroy_subscription(s)
+
+
 def test_mcap_readers_see_chunks_summary_and_decode(demo_run):
     from mcap.reader import make_reader
     from mcap_ros2.decoder import DecoderFactory

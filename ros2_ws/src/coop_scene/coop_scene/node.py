@@ -10,11 +10,15 @@
   the same stamp): the arms at the sample of now - start, the object's
   planned path, and the grasp forces as arrows (manipulating green, internal
   red); from half a second before the start to one second after the end.
-Both are stamped now, so a recording played back animates them. Latched:
+The live scene carries the joint states' stamp, the plan's the stamp of its
+sample (plan start + t), so each can be matched to the joints it shows;
+both are published as they happen, so a recording played back animates them. Latched:
 ``/robot_description`` (std_msgs/String: the URDF of ``scenario``'s
 workcell, ``coop_scene.urdf``) and ``/coop/system_description`` (YAML: every
 configured system file's text and the URDF text of its URDF arms, so a
-recording says which robots, masses and grasps it came from). The node only
+recording says which robots, masses and grasps it came from); where
+``tf2_msgs`` is installed, ``/tf`` of the description's links from the joint
+states (for RViz's RobotModel display). The node only
 draws: geometry from ``coop_scene.markers``.
 """
 from __future__ import annotations
@@ -36,7 +40,12 @@ from coop_dynamics.system import ConfigError, load_config
 
 from .geometry import object_of
 from .markers import scene
-from .urdf import robot_description
+from .urdf import link_transforms, robot_description
+
+try:                                    # /tf where tf2_msgs is installed (a Jazzy install from apt)
+    from tf2_msgs.msg import TFMessage
+except ImportError:                     # the wheels here have none: the scene topics are what viewers use
+    TFMessage = None
 
 LEAD, TAIL = 0.5, 1.0          # s: a plan is drawn from LEAD before its start to TAIL after its end
 
@@ -69,6 +78,7 @@ class SceneNode(Node):
         self.create_timer(1.0 / self.rate, self.on_timer)
         if scenario not in self.config.scenarios:
             raise ConfigError(f"scenario {scenario!r} unknown; known: {', '.join(sorted(self.config.scenarios))}")
+        self.tf_pub = self.create_publisher(TFMessage, "/tf", STATE) if TFMessage is not None else None
         self.robot_pub = self.create_publisher(String, "/robot_description", LATCHED)
         self.robot_pub.publish(String(data=robot_description(self.chains[self.config.scenarios[scenario].system])))
         self.system_pub = self.create_publisher(String, "/coop/system_description", LATCHED)
@@ -107,7 +117,8 @@ class SceneNode(Node):
             self.get_logger().warning(f"plan {d.plan_id}: not drawn: {e}")
             return
         start = d.header.stamp.sec + 1e-9 * d.header.stamp.nanosec
-        self.plan = {"chain": chain, "Q": Q, "t": t, "path": path, "W": W, "start": start, "id": d.plan_id}
+        self.plan = {"chain": chain, "Q": Q, "t": t, "path": path, "W": W, "start": start, "id": d.plan_id,
+                     "stamp": d.header.stamp}
 
     def on_joint_states(self, msg: JointState):
         self.live_state = msg
@@ -125,6 +136,7 @@ class SceneNode(Node):
             return
         k = int(np.clip(np.searchsorted(p["t"], now - p["start"], side="right") - 1, 0, len(p["t"]) - 1))
         W = p["W"][k] if k < len(p["W"]) else None
+        header = Header(stamp=convert.add_time(self.plan["stamp"], float(p["t"][k])), frame_id="world")
         self.plan_pub.publish(scene(p["chain"], [q[k] for q in p["Q"]], header, "plan", 0.45, p["path"], W))
 
     def draw_live(self, now: float, header: Header):
@@ -144,8 +156,23 @@ class SceneNode(Node):
                 for am in chain.arms:
                     Q.append(q[i:i + am.n])
                     i += am.n
-                self.live_pub.publish(scene(chain, Q, header, "live"))
+                self.live_pub.publish(scene(chain, Q, Header(stamp=msg.header.stamp, frame_id="world"), "live"))
+                if self.tf_pub is not None:
+                    self.tf_pub.publish(_tf(link_transforms(chain, Q), msg.header.stamp))
                 return
+
+
+def _tf(transforms, stamp):
+    """A TFMessage of (parent, child, 4x4) transforms."""
+    from geometry_msgs.msg import Quaternion, Transform, TransformStamped, Vector3
+    import pinocchio as pin
+    out = []
+    for parent, child, T in transforms:
+        q = pin.Quaternion(np.asarray(T[:3, :3]))
+        out.append(TransformStamped(header=Header(stamp=stamp, frame_id=parent), child_frame_id=child,
+                                    transform=Transform(translation=Vector3(x=T[0, 3], y=T[1, 3], z=T[2, 3]),
+                                                        rotation=Quaternion(x=q.x, y=q.y, z=q.z, w=q.w))))
+    return TFMessage(transforms=out)
 
 
 def system_description(config, config_dir=None) -> str:

@@ -73,3 +73,20 @@ def robot_description(chain: Chain) -> str:
                    f"<child link={quoteattr(arm.name + '_tool')}/>{_origin(tool.placement)}</joint>")
     out.append("</robot>")
     return "\n".join(out) + "\n"
+
+
+def link_transforms(chain: Chain, Q: list[np.ndarray]) -> list[tuple[str, str, np.ndarray]]:
+    """(parent link, child link, T_parent_child 4x4) of every joint of the
+    robot description at joints Q (per arm, rad): what /tf carries for a
+    viewer's RobotModel display (the tool links' fixed joints included)."""
+    out = []
+    for am, q in zip(chain.arms, Q):
+        m = am.model
+        for j in range(1, m.njoints):
+            parent = "world" if m.parents[j] == 0 else f"{m.names[m.parents[j]]}_link"
+            R = pin.AngleAxis(float(q[j - 1]), joint_axis(m.joints[j])).matrix()
+            T = m.jointPlacements[j].homogeneous @ pin.SE3(R, np.zeros(3)).homogeneous
+            out.append((parent, f"{m.names[j]}_link", T))
+        tool = m.frames[am.tool]
+        out.append((f"{m.names[tool.parentJoint]}_link", f"{am.spec.name}_tool", tool.placement.homogeneous))
+    return out

@@ -37,3 +37,16 @@ def test_robot_description_is_the_systems_robot(system):
         np.testing.assert_allclose(np.triu(M[np.ix_(ids, ids)]), np.triu(M_suite), atol=1e-9)
         total += sum(am.model.inertias[j].mass for j in range(1, am.model.njoints))
     assert sum(I.mass for I in model.inertias) == pytest.approx(total, abs=1e-12)
+
+
+@pytest.mark.parametrize("system", sorted(CONFIG.systems))
+def test_link_transforms_compose_to_the_kinematics(system):
+    """/tf's transforms, chained from world, give every tool pose (1e-9)."""
+    from coop_scene.urdf import link_transforms
+    chain = build_chain(CONFIG.systems[system])
+    Q = [np.random.default_rng(2).uniform(-1, 1, am.n) for am in chain.arms]
+    world = {"world": np.eye(4)}
+    for parent, child, T in link_transforms(chain, Q):
+        world[child] = world[parent] @ T
+    for am, q in zip(chain.arms, Q):
+        np.testing.assert_allclose(world[f"{am.spec.name}_tool"], tool_pose(am, q), atol=1e-9)
