@@ -15,7 +15,6 @@ from __future__ import annotations
 import time
 
 import numpy as np
-import rclpy
 from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
@@ -32,7 +31,8 @@ from .kinematics import SingularError
 from .load_distribution import RULES
 from .model import build_chain
 from .qos import INPUT, LATCHED, STREAM
-from .system import ConfigError, load_config
+from .system import load_config
+from .node_main import run
 
 class DynamicsNode(Node):
     def __init__(self):
@@ -251,20 +251,7 @@ class DynamicsNode(Node):
 
 
 def main(args=None):
-    rclpy.init(args=args)
-    try:
-        node = DynamicsNode()
-    except (SystemExit, ConfigError) as e:
-        print(f"coop_dynamics: {e}", flush=True)
-        rclpy.try_shutdown()
-        raise SystemExit(2)
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run(DynamicsNode, "coop_dynamics", args)
 
 
 if __name__ == "__main__":

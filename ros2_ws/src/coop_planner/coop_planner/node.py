@@ -23,11 +23,10 @@ import time
 import traceback
 import uuid
 
-import rclpy
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import qos_profile_services_default
 from rclpy.service_introspection import ServiceIntrospectionState
@@ -45,6 +44,7 @@ from coop_msgs.srv import PlanTransfer
 from . import messages
 from .planner import LIMITS, Defaults, Planner, PlanningError, PlanRequest
 from .start_state import StartTolerances, check_plan_start, measured_joints, start_pose
+from coop_dynamics.node_main import run
 
 START_DELAY_MAX = 60.0      # s
 
@@ -246,22 +246,7 @@ class PlannerNode(Node):
 
 
 def main(args=None):
-    rclpy.init(args=args)
-    try:
-        node = PlannerNode()
-    except SystemExit as e:
-        print(f"coop_planner: {e}", flush=True)
-        rclpy.try_shutdown()
-        raise SystemExit(2)
-    executor = MultiThreadedExecutor(num_threads=4)
-    executor.add_node(node)
-    try:
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run(PlannerNode, "coop_planner", args, executor_factory=lambda: MultiThreadedExecutor(num_threads=4))
 
 
 if __name__ == "__main__":

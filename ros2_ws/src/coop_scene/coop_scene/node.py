@@ -24,7 +24,6 @@ draws: geometry from ``coop_scene.markers``.
 from __future__ import annotations
 
 import numpy as np
-import rclpy
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
@@ -41,6 +40,7 @@ from coop_dynamics.system import ConfigError, load_config
 from .geometry import object_of
 from .markers import scene
 from .urdf import link_transforms, robot_description
+from coop_dynamics.node_main import run
 
 try:                                    # /tf where tf2_msgs is installed (a Jazzy install from apt)
     from tf2_msgs.msg import TFMessage
@@ -191,23 +191,7 @@ def system_description(config, config_dir=None) -> str:
 
 
 def main(args=None):
-    rclpy.init(args=args)
-    try:
-        node = SceneNode()
-    except ConfigError as e:
-        print(f"coop_scene: {e}", flush=True)
-        rclpy.try_shutdown()
-        raise SystemExit(2)
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
-        pass
-    except RuntimeError:
-        if rclpy.ok():                   # a take that raced the shutdown (Ctrl-C, SIGTERM) is not an error
-            raise
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run(SceneNode, "coop_scene", args)
 
 
 if __name__ == "__main__":

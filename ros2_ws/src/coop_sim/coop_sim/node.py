@@ -48,12 +48,13 @@ from coop_dynamics.closure import endpoint_pose, scenario_branches, solve_ik
 from coop_dynamics.load_distribution import RULES
 from coop_dynamics.model import build_chain
 from coop_dynamics.qos import COMMAND, STATE, SUMMARIES
-from coop_dynamics.system import ConfigError, load_config
+from coop_dynamics.system import load_config
 
 from .controllers import Controllers, Gains, Tracking, default_gains
 from .follower import Trajectory
 from .mjcf import SolverSettings
 from .workcell import Workcell
+from coop_dynamics.node_main import run
 
 
 class Rejected(ValueError):
@@ -390,25 +391,10 @@ class SimNode(Node):
 
 
 def main(args=None):
-    rclpy.init(args=args)
-    try:
-        node = SimNode()
-    except (ConfigError, ValueError) as e:
-        print(f"coop_sim: {e}", flush=True)
-        rclpy.try_shutdown()
-        raise SystemExit(2)
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
-        pass
-    except RuntimeError:
-        if rclpy.ok():                   # a take that raced the shutdown is not an error
-            raise
-    finally:
+    def stop(node):
         node.stop.set()
         node.thread.join(timeout=2.0)
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run(SimNode, "coop_sim", args, on_stop=stop)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,43 @@
+"""How every coop node runs (ROS layer): build it, spin it, stop cleanly.
+
+A node that cannot start (an invalid configuration or parameter: its
+constructor raises ``ConfigError``, ``ValueError`` or ``SystemExit``) prints
+one line naming the node and the reason and exits with status 2; Ctrl-C,
+SIGTERM and an external shutdown end it with status 0, also when a take or a
+publish races the shutdown (rclpy raises a RuntimeError there)."""
+from __future__ import annotations
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+
+from .system import ConfigError
+
+
+def run(factory, label: str, args=None, executor_factory=None, on_stop=None) -> None:
+    """Run the node ``factory()`` makes until shutdown; ``executor_factory()``:
+    the executor to spin it in (default: rclpy.spin); ``on_stop(node)``:
+    called before it is destroyed."""
+    rclpy.init(args=args)
+    try:
+        node = factory()
+    except (SystemExit, ConfigError, ValueError) as e:
+        print(f"{label}: {e}", flush=True)
+        rclpy.try_shutdown()
+        raise SystemExit(2)
+    try:
+        if executor_factory is None:
+            rclpy.spin(node)
+        else:
+            executor = executor_factory()
+            executor.add_node(node)
+            executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except RuntimeError:
+        if rclpy.ok():
+            raise
+    finally:
+        if on_stop is not None:
+            on_stop(node)
+        node.destroy_node()
+        rclpy.try_shutdown()

@@ -1,0 +1,22 @@
+"""Every node refuses a bad configuration the same way: status 2 and one
+line naming the node, the file and the key (coop_dynamics.node_main)."""
+import subprocess
+import sys
+
+import pytest
+
+from conftest import REPO, node_env
+
+
+@pytest.mark.parametrize("module", ["coop_dynamics.node", "coop_planner.node", "coop_sim.node", "coop_scene.node"])
+def test_a_bad_configuration_ends_a_node_with_status_2_and_the_reason(module, tmp_path):
+    (tmp_path / "schema").mkdir()
+    (tmp_path / "schema" / "system.schema.yaml").write_text((REPO / "config" / "schema" / "system.schema.yaml").read_text())
+    (tmp_path / "systems").mkdir()
+    (tmp_path / "systems" / "x.yaml").write_text("system: {name: x}\n")
+    r = subprocess.run([sys.executable, "-m", module, "--ros-args", "-p", f"config_dir:={tmp_path}"],
+                       env=node_env(), capture_output=True, text=True, timeout=60)
+    out = r.stdout + r.stderr
+    assert r.returncode == 2, out
+    assert module.split(".")[0] in out and "x.yaml: system: 'planar' is required but missing" in out
+    assert "Traceback" not in out
