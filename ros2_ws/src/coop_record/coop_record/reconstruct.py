@@ -19,11 +19,9 @@ import numpy as np
 import yaml
 
 from coop_dynamics.system import ConfigError, Config, load_config
+from coop_planner.messages import CRITERIA, MODES
 
 from .reading import decoded
-
-CRITERIA = {1: "min_time", 2: "time_torque", 3: "time_torque_power"}
-MODES = {1: "dynamic", 2: "kinematic"}
 
 
 def configuration(bag, folder) -> Config:

@@ -65,6 +65,7 @@ class SceneNode(Node):
         self.config = load_config(config_dir or None)
         self.chains = {n: build_chain(s) for n, s in self.config.systems.items()}
         self.trajectories: dict[tuple, dict] = {}
+        self.pending_dynamics: ClosedChainDynamics | None = None
         self.plan = None
         self.live_state, self.last_live, self.last_q = None, 0.0, None
         arms = sorted({a.name for s in self.config.systems.values() for a in s.arms})
@@ -98,7 +99,7 @@ class SceneNode(Node):
             self.try_plan()
 
     def try_plan(self):
-        d = getattr(self, "pending_dynamics", None)
+        d = self.pending_dynamics
         if d is None:
             return
         trs = self.trajectories.get(convert.stamp_key(d.header.stamp), {})

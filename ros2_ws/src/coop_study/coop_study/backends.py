@@ -40,9 +40,7 @@ def _row(config, base, keys, variant):
 
 
 def _worker_row(base, keys, variant):
-    row, timing = _row(_CONFIG, base, keys, variant)
-    timing["worker"] = f"{socket.gethostname()}:{os.getpid()}"
-    return row, timing
+    return _ray_row(_CONFIG, base, keys, variant)
 
 
 def local(config, base: dict, keys, variants, workers: int = 1):
@@ -87,6 +85,7 @@ def ray_backend(config, base: dict, keys, variants, address: str = "auto", num_c
 
 
 def _ray_row(config, base, keys, variant):
+    """(row, timing) of one variant, the timing naming the worker (host:pid)."""
     row, timing = _row(config, base, keys, variant)
     timing["worker"] = f"{socket.gethostname()}:{os.getpid()}"
     return row, timing
