@@ -41,7 +41,7 @@ def _visual(to: np.ndarray, r: float) -> str:
 def robot_description(chain: Chain) -> str:
     """URDF text of the chain's two arms (see the module's docstring)."""
     r = link_radius(chain)
-    out = [f'<?xml version="1.0"?>', f"<robot name={quoteattr(chain.system.name)}>", '  <link name="world"/>']
+    out = ['<?xml version="1.0"?>', f"<robot name={quoteattr(chain.system.name)}>", '  <link name="world"/>']
     for am in chain.arms:
         m, arm = am.model, am.spec
         limits = {j.name: j for j in arm.joints}

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from coop_dynamics.closed_chain import inverse_dynamics
-from coop_sim.controllers import Controllers, default_gains, execute
+from coop_sim.controllers import Controllers, default_gains
 from coop_sim.offline import plan_trajectories, rule_torques, run_plan
 from coop_sim.workcell import Workcell
 

@@ -2,7 +2,6 @@
 workers and on a local Ray cluster; a killed run resumed gives the same
 file; unreachable variants carry their code; maps."""
 import os
-import pathlib
 import signal
 import subprocess
 import sys
