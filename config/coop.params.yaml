@@ -7,6 +7,7 @@ coop_planner:
     default_max_iterations: 200      # SLSQP iterations over all starts
     default_max_seconds: 10.0        # s, wall-time budget of one request
     sample_period: 0.01              # s, largest spacing of the published points (more where the motion needs)
+    clearance: 0.01                  # m between every checked pair of collision bodies (scenario or request may say)
     search_grid: 4                   # grid intervals per knot segment (final grid: 10x)
     search_starts: 2                 # multi-start count (shapes polished by SLSQP)
     plan_internal_forces: true       # dynamic mode: plan the squeeze too (limits hold under torque_qp)

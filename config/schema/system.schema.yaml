@@ -34,6 +34,14 @@ properties:
         minItems: 2
         maxItems: 2
         items: {$ref: "#/$defs/grasp"}
+      environment:
+        description: "fixed obstacles of the workcell (every scenario of the system); planar systems: their cross-section with the plane"
+        type: array
+        items: {$ref: "#/$defs/obstacle"}
+      allowed_contacts:
+        description: "pairs of collision bodies that may touch and are not checked, each [a, b]: an arm name (all its links), <arm>/<link> (planar: link1, link2, ...; URDF: the URDF's link name), the object's name or an obstacle's name. Adjacent links of one arm and each grasping link with the object are never checked"
+        type: array
+        items: {type: array, items: {type: string}, minItems: 2, maxItems: 2}
   scenarios:
     type: array
     minItems: 1
@@ -65,6 +73,7 @@ $defs:
     required: [length, com, mass, izz]
     properties:
       length: {$ref: "#/$defs/positive", description: "joint-to-joint length L, m"}
+      radius: {$ref: "#/$defs/nonnegative", description: "collision radius, m: the link is a capsule of this radius from its joint to the next (absent: the link is not checked for collisions)"}
       com:
         description: "centre of mass from the link's joint, m: a number (along the link, the thesis's Xg) or [x, y] in the link frame"
         oneOf:
@@ -131,6 +140,15 @@ $defs:
         description: "reference joints, rad: where the numeric IK starts (it picks the branch) and the value of held joints"
         type: array
         items: {type: number}
+      collision:
+        description: "collision geometry: urdf (default: the URDF's collision elements, meshes as their convex hulls), none, or {capsules: r} (a capsule of radius r m from each joint to the next, the last to the tool)"
+        oneOf:
+          - {enum: [urdf, none]}
+          - type: object
+            additionalProperties: false
+            required: [capsules]
+            properties:
+              capsules: {$ref: "#/$defs/positive"}
       hold:
         description: "joints (system names) held at the posture: the stated redundancy resolution of an arm with more joints than its grasp fixes"
         type: array
@@ -163,6 +181,29 @@ $defs:
         properties:
           box: {type: array, items: {$ref: "#/$defs/positive"}, minItems: 3, maxItems: 3, description: "side lengths x, y, z, m"}
           sphere: {$ref: "#/$defs/positive", description: "diameter, m"}
+  obstacle:
+    description: "a fixed obstacle: one shape and its pose in the world (m, rad; planar systems: x, y, yaw)"
+    type: object
+    additionalProperties: false
+    required: [name, pose]
+    properties:
+      name: {$ref: "#/$defs/name"}
+      box: {type: array, items: {$ref: "#/$defs/positive"}, minItems: 3, maxItems: 3, description: "side lengths x, y, z, m (centred on the pose)"}
+      cylinder:
+        description: "radius and length (along the pose's z axis), m"
+        type: object
+        additionalProperties: false
+        required: [radius, length]
+        properties:
+          radius: {$ref: "#/$defs/positive"}
+          length: {$ref: "#/$defs/positive"}
+      sphere:
+        type: object
+        additionalProperties: false
+        required: [radius]
+        properties:
+          radius: {$ref: "#/$defs/positive"}
+      pose: {$ref: "#/$defs/pose"}
   grasp:
     type: object
     additionalProperties: false
@@ -198,6 +239,11 @@ $defs:
       alpha: {type: number, minimum: 0, maximum: 1}
       mode: {enum: [dynamic, kinematic]}
       knots: {type: integer, minimum: 1, maximum: 12}
+      clearance: {$ref: "#/$defs/nonnegative", description: "minimum distance between every checked pair of collision bodies, m (default: the planning node's)"}
+      environment:
+        description: "obstacles of this transfer only, added to the system's environment (e.g. a fixture)"
+        type: array
+        items: {$ref: "#/$defs/obstacle"}
       knot_spacing:
         description: "the knots' lambda: uniform k/(K+1) (default), or cosine (closer near the ends: for limits without acceleration bounds, where the optimum ramps at once)"
         enum: [uniform, cosine]

@@ -39,6 +39,22 @@ system:
   grasps:
     - {arm: left, type: rigid, pose: {y: 0.2, roll: 3.141592653589793}}
     - {arm: right, type: rigid, pose: {y: -0.2, roll: 3.141592653589793}}
+  # The table under the box (its top 3 cm below the box's start). Collision geometry: the URDF's (cylinders,
+  # boxes). The URDF's shoulder, elbow and forearm housings overlap (or come within millimetres of) the links
+  # two joints on by design, at every posture; those pairs are not checked:
+  environment:
+    - {name: table, box: [0.8, 1.4, 0.05], pose: {x: 0.85, z: -0.255}}
+  allowed_contacts:
+    - [left/left_lower_elbow, left/left_upper_elbow_visual]
+    - [right/right_lower_elbow, right/right_upper_elbow_visual]
+    - [left/left_lower_forearm, left/left_upper_forearm_visual]
+    - [right/right_lower_forearm, right/right_upper_forearm_visual]
+    - [left/left_wrist, left/left_upper_forearm_visual]
+    - [right/right_wrist, right/right_upper_forearm_visual]
+    - [left/left_upper_shoulder, left/left_upper_elbow]
+    - [right/right_upper_shoulder, right/right_upper_elbow]
+    - [left/left_upper_forearm, left/left_upper_elbow_visual]
+    - [right/right_upper_forearm, right/right_upper_elbow_visual]
 scenarios:
   - name: baxter_box_transfer
     description: "Carry the box 0.1 m forward, 0.08 m left and 0.15 m up, turning it 0.3 rad about z"

@@ -44,6 +44,17 @@ system:
     # tool z axis (out of the flange) pointing into the box's end faces
     - {arm: left, type: rigid, pose: {x: -0.2, pitch: 1.5707963267948966}}
     - {arm: right, type: rigid, pose: {x: 0.2, pitch: -1.5707963267948966}}
+  # The table the arms stand on (its top at z = 0, the bases' plane). Collision geometry: the URDF's meshes
+  # (convex hulls). Pairs of one arm's links two apart that the hulls bring within a few millimetres at
+  # the postures (the wrists are built that way: their joints keep them from touching), as MoveIt's UR
+  # configuration also leaves them unchecked:
+  environment:
+    - {name: table, box: [2.0, 1.2, 0.05], pose: {z: -0.03}}
+  allowed_contacts:
+    - [left/wrist_1_link, left/wrist_3_link]
+    - [right/wrist_1_link, right/wrist_3_link]
+    - [left/forearm_link, left/wrist_2_link]
+    - [right/forearm_link, right/wrist_2_link]
 scenarios:
   - name: ur5_box_lift_turn
     description: "Lift the box 0.2 m, slide it 0.15 m sideways and turn it 0.4 rad about z and 0.25 rad about x"
@@ -53,3 +64,13 @@ scenarios:
     mu: 0.5
     mode: dynamic
     knots: 4
+  - name: ur5_over_barrier
+    description: "Carry the box 0.4 m across the table over a 0.35 m barrier that the straight path drives it into"
+    start: {x: 0.0, y: -0.2, z: 0.35}
+    goal: {x: 0.0, y: 0.2, z: 0.35}
+    criterion: min_time
+    mode: dynamic
+    knots: 4
+    clearance: 0.005              # the forearms pass within 1 cm of the box's ends at these poses
+    environment:
+      - {name: barrier, box: [0.2, 0.04, 0.35], pose: {z: 0.175}}

@@ -19,9 +19,9 @@ system:
     - name: left
       base: {x: -0.4, y: 0.0, yaw: 0.0}
       links:
-        - {length: 0.40, com: 0.20, mass: 4.0, izz: 0.05333}
-        - {length: 0.35, com: 0.175, mass: 3.0, izz: 0.030625}
-        - {length: 0.15, com: 0.075, mass: 1.0, izz: 0.001875}
+        - {length: 0.40, com: 0.20, mass: 4.0, izz: 0.05333, radius: 0.04}
+        - {length: 0.35, com: 0.175, mass: 3.0, izz: 0.030625, radius: 0.035}
+        - {length: 0.15, com: 0.075, mass: 1.0, izz: 0.001875, radius: 0.03}
       joints:
         - {name: left_joint1, lower: -2.967, upper: 2.967, velocity: 2.5, acceleration: 15.0, effort: 60.0}
         - {name: left_joint2, lower: -2.967, upper: 2.967, velocity: 3.0, acceleration: 20.0, effort: 40.0}
@@ -29,9 +29,9 @@ system:
     - name: right
       base: {x: 0.4, y: 0.0, yaw: 0.0}
       links:
-        - {length: 0.40, com: 0.20, mass: 4.0, izz: 0.05333}
-        - {length: 0.35, com: 0.175, mass: 3.0, izz: 0.030625}
-        - {length: 0.15, com: 0.075, mass: 1.0, izz: 0.001875}
+        - {length: 0.40, com: 0.20, mass: 4.0, izz: 0.05333, radius: 0.04}
+        - {length: 0.35, com: 0.175, mass: 3.0, izz: 0.030625, radius: 0.035}
+        - {length: 0.15, com: 0.075, mass: 1.0, izz: 0.001875, radius: 0.03}
       joints:
         - {name: right_joint1, lower: -2.967, upper: 2.967, velocity: 2.5, acceleration: 15.0, effort: 60.0}
         - {name: right_joint2, lower: -2.967, upper: 2.967, velocity: 3.0, acceleration: 20.0, effort: 40.0}
@@ -63,3 +63,13 @@ scenarios:
     knots: 8
     knot_spacing: cosine
     branches: {left: -1, right: 1}
+  - name: vertical_3r_over_bar
+    description: "Lift the box 0.30 m and move it 0.20 m right past a bar (a rail across the cell, seen end-on) that the straight path drives the right arm's last link into: the plan goes over it"
+    start: {x: -0.10, y: 0.25, yaw: 0.0}
+    goal: {x: 0.10, y: 0.55, yaw: 0.0}
+    criterion: min_time
+    mode: dynamic
+    knots: 6
+    branches: {left: -1, right: 1}
+    environment:
+      - {name: bar, cylinder: {radius: 0.03, length: 0.5}, pose: {x: 0.28, y: 0.40}}

@@ -53,6 +53,7 @@ class Link:
     com: tuple[float, float]
     mass: float
     izz: float
+    radius: float | None = None     # collision capsule radius (m); None: not checked
 
 
 @dataclasses.dataclass(frozen=True)
@@ -85,6 +86,7 @@ class Arm:
     urdf: UrdfChain | None = None
     posture: tuple[float, ...] | None = None
     hold: tuple[str, ...] = ()
+    collision: tuple = ("urdf",)     # URDF arms: ("urdf",), ("none",) or ("capsules", radius m)
 
     @property
     def spatial(self) -> bool:
@@ -117,6 +119,16 @@ class RigidObject:
     mass: float
     inertia: np.ndarray
     shape: tuple = ()          # ("box", (sx, sy, sz)) m, ("sphere", (diameter,)) m, or () when only the inertia is given
+
+
+@dataclasses.dataclass(frozen=True)
+class Obstacle:
+    """A fixed obstacle: ``shape`` ("box", (sx, sy, sz)), ("cylinder",
+    (radius, length)) along its z axis, or ("sphere", (radius,)), m; ``pose``
+    T_W_O (4x4) of its centre."""
+    name: str
+    shape: tuple
+    pose: np.ndarray
 
 
 @dataclasses.dataclass(frozen=True)
@@ -156,6 +168,8 @@ class Scenario:
     branches: dict[str, int]
     reference: dict[str, Any]
     knot_spacing: str = "uniform"
+    clearance: float | None = None                  # m; None: the planning node's default
+    environment: tuple[Obstacle, ...] = ()          # this transfer's obstacles (added to the system's)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -169,6 +183,8 @@ class System:
     object: RigidObject
     grasps: tuple[Grasp, ...]
     source: str
+    environment: tuple[Obstacle, ...] = ()
+    allowed_contacts: tuple[tuple[str, str], ...] = ()
 
     def arm(self, name: str) -> Arm:
         for a in self.arms:
@@ -369,7 +385,8 @@ def _build_arm(d: dict, i: int, source: str, planar: bool = True,
     for k, l in enumerate(d["links"]):
         com = l["com"]
         com = (float(com), 0.0) if isinstance(com, (int, float)) else (float(com[0]), float(com[1]))
-        links.append(Link(float(l["length"]), com, float(l["mass"]), float(l["izz"])))
+        links.append(Link(float(l["length"]), com, float(l["mass"]), float(l["izz"]),
+                          None if l.get("radius") is None else float(l["radius"])))
     return Arm(d["name"], _pose(d["base"], True, source, f"{key}.base"), tuple(links), tuple(joints),
                _pose(d.get("tool"), True, source, f"{key}.tool"))
 
@@ -469,9 +486,11 @@ def _build_urdf_arm(d: dict, key: str, source: str, config_dir) -> Arm:
     bad = [h for h in hold if h not in names]
     if bad:
         _fail(source, f"{key}.hold", f"unknown joint(s) {bad}; the arm's joints are {names}")
+    col = d.get("collision", "urdf")
+    collision = ("capsules", float(col["capsules"])) if isinstance(col, dict) else (col,)
     return Arm(d["name"], _pose(d.get("base"), False), (), tuple(joints), _pose(d.get("tool"), False),
                UrdfChain(str(path), d["tip"], tuple(urdf_names), prefix, d.get("root", "")),
-               tuple(float(v) for v in posture), hold)
+               tuple(float(v) for v in posture), hold, collision)
 
 
 def _object_inertia(d: dict, source: str) -> np.ndarray:
@@ -542,12 +561,70 @@ def _build_system(d: dict, source: str, config_dir=None) -> System:
     grasps.sort(key=lambda g: names.index(g.arm))
     g = d["gravity"]
     obj = d["object"]
+    environment = _obstacles(d.get("environment", ()), "system.environment", planar, source)
     system = System(d["name"], d.get("description", ""), planar, np.array(g, dtype=float), arms,
                     RigidObject(obj["name"], float(obj["mass"]), _object_inertia(obj, source), _shape(obj)),
-                    tuple(grasps), source)
+                    tuple(grasps), source, environment)
+    system = dataclasses.replace(system, allowed_contacts=_allowed_contacts(d.get("allowed_contacts", ()),
+                                                                            system, source))
     if system.planar and abs(g[0]) + abs(g[1]) > 0 and abs(g[2]) > 0:
         _fail(source, "system.gravity", f"{g}: a planar system needs gravity in the plane (z = 0) or along z only")
     return system
+
+
+OBSTACLE_SHAPES = ("box", "cylinder", "sphere")
+
+
+def _obstacles(items, key: str, planar: bool, source: str, taken=()) -> tuple[Obstacle, ...]:
+    """Obstacles of a system's or a scenario's ``environment`` list: one
+    shape each, unique names (``taken``: names already in use)."""
+    out, names = [], list(taken)
+    for i, o in enumerate(items):
+        k = f"{key}[{i}]"
+        shapes = [s for s in OBSTACLE_SHAPES if s in o]
+        if len(shapes) != 1:
+            _fail(source, k, f"an obstacle has exactly one shape of {', '.join(OBSTACLE_SHAPES)}; got "
+                  f"{shapes or 'none'}")
+        if o["name"] in names:
+            _fail(source, f"{k}.name", f"obstacle name {o['name']!r} is used twice")
+        names.append(o["name"])
+        kind = shapes[0]
+        v = o[kind]
+        dims = (tuple(float(a) for a in v) if kind == "box" else
+                (float(v["radius"]), float(v["length"])) if kind == "cylinder" else (float(v["radius"]),))
+        out.append(Obstacle(o["name"], (kind, dims), _pose(o["pose"], planar, source, f"{k}.pose")))
+    return tuple(out)
+
+
+def collision_names(system: System, extra: tuple[Obstacle, ...] = ()) -> dict[str, list[str]]:
+    """The names ``allowed_contacts`` may use, each with the collision bodies
+    it stands for: every link ``<arm>/<link>`` (planar arms: link1, link2,
+    ...; URDF arms: every link of the file), each arm's name (all of its
+    links), the object's name and every obstacle's."""
+    import xml.etree.ElementTree as ET
+    out: dict[str, list[str]] = {}
+    for a in system.arms:
+        if a.urdf is None:
+            links = [f"link{k + 1}" for k in range(a.n)]
+        else:
+            links = [l.get("name") for l in ET.parse(a.urdf.path).getroot().findall("link")]
+        out.update({f"{a.name}/{l}": [f"{a.name}/{l}"] for l in links})
+        out[a.name] = [f"{a.name}/{l}" for l in links]
+    out[system.object.name] = [system.object.name]
+    out.update({o.name: [o.name] for o in system.environment + tuple(extra)})
+    return out
+
+
+def _allowed_contacts(items, system: System, source: str) -> tuple[tuple[str, str], ...]:
+    known = collision_names(system)
+    for i, pair in enumerate(items):
+        bad = [n for n in pair if n not in known]
+        if bad:
+            arms = ", ".join(f"{a}/..." for a in system.arm_names)
+            _fail(source, f"system.allowed_contacts[{i}]", f"unknown collision body {bad[0]!r}; accepted: an arm "
+                  f"name ({', '.join(system.arm_names)}), a link ({arms}), the object "
+                  f"({system.object.name!r}) or an obstacle ({', '.join(o.name for o in system.environment) or 'none'})")
+    return tuple((str(a), str(b)) for a, b in items)
 
 
 def _endpoint(d: dict, key: str, system: System, source: str) -> Endpoint:
@@ -588,4 +665,7 @@ def _build_scenario(d: dict, i: int, system: System, source: str) -> Scenario:
         criterion=criterion, mu=float(d.get("mu", 0.5)), alpha=float(d.get("alpha", 0.5)),
         mode=d.get("mode", "dynamic"), knots=int(d.get("knots", 4)),
         branches=branches, reference=dict(d.get("reference", {})),
-        knot_spacing=d.get("knot_spacing", "uniform"))
+        knot_spacing=d.get("knot_spacing", "uniform"),
+        clearance=None if d.get("clearance") is None else float(d["clearance"]),
+        environment=_obstacles(d.get("environment", ()), f"{key}.environment", system.planar, source,
+                               [o.name for o in system.environment] + [system.object.name] + system.arm_names))

@@ -25,6 +25,9 @@ uint8 STALE_STATE = 20            # start_from_current: the newest joint state i
 uint8 START_MOVING = 21           # start_from_current: the arms are moving (plans start from rest)
 uint8 START_STATE_INCONSISTENT = 22  # start_from_current: the arms do not hold one object, or another IK branch
 uint8 BAD_START_DELAY = 23        # start_delay out of range
+uint8 IN_COLLISION = 24           # start or goal already closer than the clearance (the pair and distance named)
+uint8 COLLISION = 25              # no collision-free plan found within the budget (the closest pair and where named)
+uint8 BAD_CLEARANCE = 26          # clearance out of range
 uint8 INTERNAL_ERROR = 255        # a bug: please report it with the request
 
 uint8 code

@@ -29,3 +29,8 @@ float64[] knot_values             # K x d values of the object's coordinates at 
 uint32 knot_dimension             # d
 float64[] internal                # the planned internal wrench's parameters, flattened ([] when none is planned)
 uint32[] internal_shape           # their array's shape
+# Collisions (no geometry configured: clearance_min = inf, closest_pair empty)
+float64 clearance                 # m asked between every checked pair of collision bodies
+float64 clearance_min             # m: the closest checked pair's distance over the plan (final grid)
+string[] closest_pair             # that pair's two bodies (<arm>/<link>, the object's or an obstacle's name)
+float64 closest_time              # s after the start when they are closest

@@ -2,6 +2,8 @@
 types only, no rclpy node: tested with plain pytest)."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pinocchio as pin
 from builtin_interfaces.msg import Time
@@ -70,7 +72,7 @@ def plan_request(req) -> PlanRequest:
         max_iterations=req.max_iterations or None,
         max_seconds=None if req.max_seconds == 0.0 else req.max_seconds,
         seed=req.seed, sample_period=None if req.sample_period == 0.0 else req.sample_period,
-        effort=True if req.effort else None)
+        effort=True if req.effort else None, clearance=req.clearance or None)
 
 
 def pose_msg(X: np.ndarray) -> Pose:
@@ -153,6 +155,9 @@ def summary(stamp: Time, plan_id: str, req: PlanRequest, plan: Plan | None, code
         if plan.internal is not None:
             nu = np.asarray(plan.internal, dtype=float)
             msg.internal, msg.internal_shape = nu.ravel().tolist(), list(nu.shape)
+        msg.clearance, msg.clearance_min = float(plan.clearance), float(plan.min_clearance)
+        msg.closest_pair = [n for n in plan.closest_pair if n]
+        msg.closest_time = float(plan.closest_time)
     return msg
 
 
@@ -162,5 +167,14 @@ def one_line(plan: Plan) -> str:
     return (f"{plan.scenario} ({plan.criterion}, {plan.mode}): T = {plan.T:.4f} s, bound by {tm.binding}"
             f"{' (' + tm.binding_detail + ')' if tm.binding_detail else ''}"
             f"{'; squeeze planned (limits hold under torque_qp)' if plan.internal is not None else ''}; "
+            f"{_closest_phrase(plan)}"
             f"{plan.iterations} iterations, {plan.evaluations} shapes, {plan.wall_time:.2f} s"
             f"{', PARTIAL: ' + plan.stop_reason if plan.partial else ''}")
+
+
+def _closest_phrase(plan: Plan) -> str:
+    """'closest: a and b 0.0213 m at t = 0.31 s; ' (nothing without geometry)."""
+    if not plan.closest_pair[0]:
+        return "" if not math.isfinite(plan.min_clearance) else f"no pair within {plan.min_clearance:.3f} m; "
+    a, b = plan.closest_pair
+    return f"closest: {a} and {b} {plan.min_clearance:.4f} m at t = {plan.closest_time:.3f} s; "

@@ -62,6 +62,9 @@ class PlannerNode(Node):
             sample_period=p("sample_period", 0.01, "s: output sample period when a request gives 0",
                             FloatingPointRange(from_value=LIMITS["sample_period"][0],
                                                to_value=LIMITS["sample_period"][1])),
+            clearance=p("clearance", Defaults.clearance, "m: least distance between every checked pair of collision "
+                        "bodies when neither the request nor the scenario gives one",
+                        FloatingPointRange(from_value=LIMITS["clearance"][0], to_value=LIMITS["clearance"][1])),
             per_segment=p("search_grid", 4, "Search grid intervals per knot segment (the final grid has 10x)",
                           IntegerRange(from_value=2, to_value=64, step=1)),
             starts=p("search_starts", 2, "Shapes polished by SLSQP (multi-start)",

@@ -24,6 +24,7 @@ import pinocchio as pin
 
 from coop_dynamics.closed_chain import inverse_dynamics
 from coop_dynamics.closure import closure_residual, endpoint_pose, scenario_branches
+from coop_dynamics.collision import collision_model
 from coop_dynamics.model import arm_terms, build_chain
 from coop_dynamics.system import Config, planar_pose
 
@@ -36,7 +37,8 @@ from .timescale import Timing
 
 MODES = ("dynamic", "kinematic")
 LIMITS = {"knots": (1, 12), "max_iterations": (1, 100000), "max_seconds": (0.0, 600.0),
-          "sample_period": (1e-4, 1.0)}
+          "sample_period": (1e-4, 1.0), "clearance": (0.0, 1.0)}
+CLEARANCE_ROUNDS = 3      # searches with a wider padding when the final grid finds a pair closer than asked
 QUATERNION_TOLERANCE = 1e-3  # |q| - 1 accepted (4-digit quaternions typed by hand); q is normalised
 FINAL_DENSITY = 10        # final grid = FINAL_DENSITY x the search grid's samples per segment
 
@@ -60,6 +62,7 @@ class PlanRequest:
     seed: int = 0
     sample_period: float | None = None
     effort: bool | None = None
+    clearance: float | None = None           # m between every checked pair of collision bodies
     start_pose: np.ndarray | None = None     # 4x4 object pose: overrides start (the arms' measured state)
 
 
@@ -77,6 +80,7 @@ class Defaults:
     random_candidates: int = 12
     internal_forces: bool = True
     effort: bool = False
+    clearance: float = 0.01
 
 
 @dataclasses.dataclass
@@ -123,7 +127,10 @@ class Plan:
     closure_position: float
     closure_orientation: float
     effort: list[np.ndarray] | None = None
-
+    clearance: float = 0.0                    # m asked between every checked pair
+    min_clearance: float = math.inf           # m: the closest checked pair's distance over the plan (inf: no geometry)
+    closest_pair: tuple[str, str] = ("", "")  # that pair's bodies
+    closest_time: float = math.nan            # s: when
 
 def _finite(label: str, v) -> None:
     v = np.asarray(v, dtype=float)
@@ -169,6 +176,7 @@ class Planner:
     def __init__(self, config: Config, defaults: Defaults | None = None):
         self.config, self.defaults = config, defaults or Defaults()
         self._chains: dict = {}
+        self._collisions: dict = {}
 
     def chain(self, system: str):
         if system not in self._chains:
@@ -185,7 +193,7 @@ class Planner:
                                 f"{', '.join(sorted(self.config.scenarios))}")
         sc = self.config.scenarios[name]
         s = {"scenario": sc, "seed": int(req.seed)}
-        for key in ("mu", "alpha", "max_seconds", "sample_period"):
+        for key in ("mu", "alpha", "max_seconds", "sample_period", "clearance"):
             v = getattr(req, key)
             if v is not None:
                 _finite(key, v)
@@ -212,6 +220,9 @@ class Planner:
         s["sample_period"] = d.sample_period if req.sample_period is None else float(req.sample_period)
         s["effort"] = d.effort if req.effort is None else bool(req.effort)
         _in("sample_period", s["sample_period"], *LIMITS["sample_period"], "BAD_SAMPLE_PERIOD")
+        s["clearance"] = (float(req.clearance) if req.clearance else
+                          sc.clearance if sc.clearance is not None else d.clearance)
+        _in("clearance", s["clearance"], *LIMITS["clearance"], "BAD_CLEARANCE")
         chain = self.chain(sc.system)
         if req.start_pose is not None:       # from the arms' state: the goal is the request's or the scenario's
             s["start"] = np.asarray(req.start_pose, dtype=float)
@@ -240,15 +251,22 @@ class Planner:
         search = self._search(s, progress)
         problem = search.p
         problem.check_endpoints(s["mode"] == "dynamic")
-        res = search.run()
-        if res.timing is None:
-            if res.stop_reason == "cancelled":
-                raise PlanningError("CANCELLED", "cancelled before any feasible shape was found")
-            raise PlanningError("INFEASIBLE", "no feasible trajectory shape found "
-                                f"({res.evaluations} shapes tried): {search.first_reason or 'unknown'}")
-        (knots, internal), final = _final_choice(search, [(res.knots, res.internal)] + res.alternatives,
-                                                 compare=1 + res.n_start_bests)
+        for round_ in range(CLEARANCE_ROUNDS):
+            res = search.run()
+            if res.timing is None:
+                raise _no_shape(search, res)
+            try:
+                (knots, internal), final, close = _final_choice(
+                    search, [(res.knots, res.internal)] + res.alternatives, compare=1 + res.n_start_bests)
+                break
+            except _Closer as e:           # a pair dips below the clearance between search samples
+                if round_ == CLEARANCE_ROUNDS - 1 or res.stop_reason == "cancelled":
+                    raise PlanningError("COLLISION", str(e)) from None
+                problem.padding += e.short + 1e-3
+                search = Search(problem, search.o, progress)
         T = final.T
+        if "closest_time" in close:
+            close = dict(close, closest_time=close["closest_time"] * T)
         if s["sample_period"] > T:
             raise PlanningError("SAMPLE_PERIOD_TOO_LONG",
                                 f"sample_period = {s['sample_period']:g} s is longer than the planned "
@@ -274,7 +292,7 @@ class Planner:
             iterations=res.iterations, evaluations=res.evaluations,
             feasible_evaluations=res.feasible_evaluations, starts=res.starts,
             wall_time=time.monotonic() - t0, closure_position=float(pos.max()),
-            closure_orientation=float(rot.max()))
+            closure_orientation=float(rot.max()), clearance=s["clearance"], **close)
 
     def _point_times(self, search: Search, knots, T: float, s: dict, distribution: str) -> np.ndarray:
         """The published points' times: the fixed-period grid, the spline's
@@ -297,10 +315,17 @@ class Planner:
         return controller_times(motion, grid, p.qd_max, p.qdd_max, torques, effort_max)
 
 
+    def collision(self, scenario):
+        """The collision model of a scenario's system with its obstacles (None: no geometry)."""
+        if scenario.name not in self._collisions:
+            self._collisions[scenario.name] = collision_model(self.chain(scenario.system), scenario.environment)
+        return self._collisions[scenario.name]
+
     def _search(self, s: dict, progress=None) -> Search:
         sc, d = s["scenario"], self.defaults
         chain = self.chain(sc.system)
-        problem = ClosedChainProblem(chain, s["start"], s["goal"], scenario_branches(chain, sc))
+        problem = ClosedChainProblem(chain, s["start"], s["goal"], scenario_branches(chain, sc),
+                                     collision=self.collision(sc), clearance=s.get("clearance", d.clearance))
         opts = Options(criterion=s["criterion"], mu=s["mu"], alpha=s["alpha"],
                        torque_limits=s["mode"] == "dynamic", knots=s["knots"], per_segment=d.per_segment,
                        random_candidates=d.random_candidates, starts=d.starts,
@@ -315,7 +340,7 @@ class Planner:
         sc = self.config.scenarios[plan.scenario]
         s = {"scenario": sc, "start": plan.start, "goal": plan.goal, "criterion": plan.criterion,
              "mu": plan.mu, "alpha": plan.alpha, "mode": plan.mode, "knots": plan.knots,
-             "knot_spacing": plan.knot_spacing,
+             "knot_spacing": plan.knot_spacing, "clearance": plan.clearance,
              "max_iterations": 1, "max_seconds": 1.0, "seed": plan.seed}
         search = self._search(s)
         out = search.shape(plan.knot_values, np.asarray(t) / plan.T)
@@ -323,34 +348,80 @@ class Planner:
         return p.arm_joints(out.Q), p.arm_joints(out.Qp / T), p.arm_joints(out.Qpp / T ** 2), out.X
 
 
-def _final_choice(search: Search, candidates: list, compare: int = 1) -> tuple[tuple, Timing]:
-    """The shape to plan with, (knots, internal): of the first ``compare``
-    candidates (the best shape of each start), the one with the best cost on
-    the final grid (the search grid can rank two optima the other way round); if none of them
-    holds on the final grid (a shape can touch the edge of the workspace
-    between search samples), the first of the others that does."""
-    reasons, good = [], []
+class _Closer(PlanningError):
+    """The final grid finds a checked pair closer than the clearance; short:
+    by how much (m)."""
+
+    def __init__(self, message: str, short: float):
+        super().__init__("COLLISION", message)
+        self.short = short
+
+
+def _no_shape(search: Search, res) -> PlanningError:
+    """The error when the search found no feasible shape at all."""
+    if res.stop_reason == "cancelled":
+        return PlanningError("CANCELLED", "cancelled before any feasible shape was found")
+    if search.closest_miss is not None:
+        short, _, _, where = search.closest_miss
+        return PlanningError("COLLISION", f"no collision-free shape found ({res.evaluations} shapes tried, the "
+                             f"straight path, detours around the obstacles and their polish); the closest "
+                             f"misses by {short:.4f} m {where}")
+    return PlanningError("INFEASIBLE", "no feasible trajectory shape found "
+                         f"({res.evaluations} shapes tried): {search.first_reason or 'unknown'}")
+
+
+def _final_choice(search: Search, candidates: list, compare: int = 1) -> tuple[tuple, Timing, dict]:
+    """The shape to plan with, (knots, internal), its final timing and its
+    closest approach (``Plan`` fields): of the first ``compare`` candidates
+    (the best shape of each start), the one with the best cost on the final
+    grid (the search grid can rank two optima the other way round); if none
+    of them holds on the final grid (a shape can touch the edge of the
+    workspace, or come closer than the clearance, between search samples),
+    the first of the others that does. Raises _Closer when the only failures
+    are pairs closer than the clearance."""
+    errors, good = [], []
     for i, cand in enumerate(candidates):
         if i >= compare and good:
             break
         try:
-            good.append((cand, _final_timing(search, *cand)))
+            good.append((cand, *_final_timing(search, *cand)))
         except PlanningError as e:
-            reasons.append(str(e))
+            errors.append(e)
     if good:
         return min(good, key=lambda g: g[1].cost)
+    closer = [e for e in errors if isinstance(e, _Closer)]
+    if closer and len(closer) == len(errors):
+        raise min(closer, key=lambda e: e.short)
     raise PlanningError("INFEASIBLE", f"none of the {len(candidates)} best shapes holds on the final grid; "
-                        f"the best: {reasons[0]}")
+                        f"the best: {errors[0]}")
+
+
+def _closest(search: Search, s) -> dict:
+    """The shape's closest approach on grid s (``Plan`` fields); raises
+    _Closer where a pair comes closer than the clearance."""
+    p = search.p
+    if s.clearance is None:
+        return {}
+    k = int(np.argmin(s.clearance))
+    d = float(s.clearance[k])
+    if d < p.clearance:
+        raise _Closer(f"a pair comes closer than the clearance between the search's samples, at lambda "
+                      f"{s.lam[k]:.4f}: {p.gap(int(s.pair[k]), d)}", p.clearance - d)
+    if s.pair[k] < 0:
+        return {"min_clearance": d, "closest_pair": ("", ""), "closest_time": math.nan}
+    return {"min_clearance": d, "closest_pair": p.collision.pair_names(int(s.pair[k])),
+            "closest_time": float(s.lam[k])}
 
 
 def _final_timing(search: Search, knots: np.ndarray, internal: np.ndarray | None = None, rounds: int = 3,
-                  near: float = 0.98) -> Timing:
+                  near: float = 0.98) -> tuple[Timing, dict]:
     """T of the chosen shape on the final grid (FINAL_DENSITY x denser than
     the search grid), refined where the limits are nearly active: around the
     sample where each joint's velocity, acceleration or torque ratio peaks at
     the current T (ratios above ``near``), 20 more samples between its
     neighbours, ``rounds`` times. The peaks between samples are then found to
-    about (h / 400)^2 of the grid step h, so the limits hold on any grid."""
+    about (h / 400)^2 of the grid step h, so the limits hold on any grid.
+    Also the closest approach (``_closest``; closest_time as lambda)."""
     lam = dense_grid(search.o.knots, search.o.per_segment * FINAL_DENSITY, search.o.knot_spacing)
     p = search.p
     for r in range(rounds + 1):
@@ -361,8 +432,9 @@ def _final_timing(search: Search, knots: np.ndarray, internal: np.ndarray | None
         t = search.timing(s)
         if not t.feasible:
             raise PlanningError("INFEASIBLE", f"the best shape fails on the final grid: {t.reason}")
+        close = _closest(search, s)
         if r == rounds:
-            return t
+            return t, close
         T = t.T
         ratios = [np.abs(s.Qp) / (p.qd_max * T), np.abs(s.Qpp) / (p.qdd_max * T * T)]
         if search.o.torque_limits:
@@ -373,9 +445,9 @@ def _final_timing(search: Search, knots: np.ndarray, internal: np.ndarray | None
                 k = int(np.argmax(R[:, j]))
                 extra.append(np.linspace(lam[max(k - 1, 0)], lam[min(k + 1, len(lam) - 1)], 22)[1:-1])
         if not extra:
-            return t
+            return t, close
         lam = np.unique(np.concatenate([lam] + extra))
-    return t
+    return t, close
 
 
 def sample_times(T: float, period: float) -> np.ndarray:

@@ -31,6 +31,10 @@ from coop_dynamics.kinematics import SingularError, joint_rates
 from coop_dynamics.model import ArmTerms, Chain, tool_pose
 
 
+CLEARANCE_MARGIN = 0.05    # m: pairs farther apart than clearance + this do not shape a plan
+CLEARANCE_PADDING = 1e-4   # m: the search keeps this much more (its grid's samples; the final grid checks between)
+
+
 class PlanningError(ValueError):
     """A request or a shape that cannot be planned. ``code``: the name of a
     ``coop_msgs/PlanError`` constant (e.g. 'UNREACHABLE')."""
@@ -66,6 +70,8 @@ class JointSamples:
     elbow: np.ndarray | None = None                  # (N, arms) cos of each arm's elbow angle
     E: np.ndarray | None = None                      # (N, n_total, n_int) psi per unit internal wrench
     coords: tuple | None = None                      # (c, c', c''), set by the search
+    clearance: np.ndarray | None = None              # (N,) smallest signed distance of a checked pair, m
+    pair: np.ndarray | None = None                   # (N,) its index (CollisionModel.pairs), -1: none near
     cache: dict = dataclasses.field(default_factory=dict)
 
 
@@ -75,11 +81,17 @@ class ClosedChainProblem:
     chain: the built chain; start, goal: object poses (4x4, world frame);
     branches: elbow branch per planar arm; rule: a linear load-distribution
     rule (``coop_dynamics.load_distribution.LINEAR_RULES``). N0: the
-    internal wrench directions at the start (``ld.internal_directions``)."""
+    internal wrench directions at the start (``ld.internal_directions``).
+    collision: the chain's ``coop_dynamics.collision.CollisionModel`` (None:
+    no geometry); clearance: the least distance (m) every checked pair keeps;
+    samples compute each sample's clearance exactly up to clearance + margin."""
 
     def __init__(self, chain: Chain, start: np.ndarray, goal: np.ndarray, branches: list[int],
-                 rule: str = "torque_optimal"):
+                 rule: str = "torque_optimal", collision=None, clearance: float = 0.0):
         self.chain, self.branches, self.rule = chain, list(branches), rule
+        self.collision, self.clearance = collision, float(clearance)
+        self.margin = CLEARANCE_MARGIN
+        self.padding = CLEARANCE_PADDING       # m: what the search keeps beyond the clearance
         system = chain.system
         self.rotates, self.planar = system.object_rotates, system.planar
         self.coordinates = Coordinates(system.planar, self.rotates, np.asarray(start)[:3, :3])
@@ -130,12 +142,25 @@ class ClosedChainProblem:
             raise ShapeError("singular", str(e)) from None
         out = JointSamples(lam, c, X, np.hstack(Qs), np.hstack(Qp), np.hstack(Qpp), elbow=self.elbow_cos(Qs))
         out.cache["geometry"] = terms
+        if self.collision is not None:
+            out.clearance, out.pair = self._clearance(Qs, X, c, near)
         if dynamic:
             split = torque_split(self.chain, Qs, Qp, Qpp, terms, X, Vp, Ap, self.rule,
                                  self.N0 if internal else None)
             out.H, out.G = split[:2]
             out.E = split[2] if internal else None
         return out
+
+    def _clearance(self, Qs, X, c, near):
+        """Each sample's clearance and closest pair: a shape's own exactly (up
+        to clearance + margin); a probe of a nearby shape (``near``) reuses
+        its value where c is unchanged, else measures near's closest pair
+        only (the min over pairs moves with its argmin)."""
+        if near is None or near.clearance is None:
+            return self.collision.clearance(Qs, X, self.target + self.margin)
+        if np.array_equal(c, near.c):
+            return near.clearance, near.pair
+        return self.collision.pair_distances(Qs, X, near.pair, near.clearance), near.pair
 
     def probe_samples(self, base: JointSamples, probes: list, dynamic: bool = True,
                       internal: bool = False) -> list[JointSamples]:
@@ -148,6 +173,8 @@ class ClosedChainProblem:
         coords = [np.concatenate([pr[i] for pr in probes]) for i in range(3)]
         near = JointSamples(np.tile(base.lam, P), *(np.tile(a, (P,) + (1,) * (a.ndim - 1))
                                                     for a in (base.c, base.X, base.Q, base.Qp, base.Qpp)))
+        if base.clearance is not None:
+            near.clearance, near.pair = np.tile(base.clearance, P), np.tile(base.pair, P)
         near.cache["geometry"] = [ArmTerms(np.tile(t.pose, (P, 1, 1)), np.tile(t.J, (P, 1, 1)), None, None, None)
                                   for t in base.cache["geometry"]]
         out = self.samples(near.lam, *coords, dynamic=dynamic, near=near, internal=internal)
@@ -223,10 +250,14 @@ class ClosedChainProblem:
         for label, e in (("start", self.start), ("goal", self.goal)):
             c = np.array([e])
             try:
-                solve_ik(self.chain, self.poses(c), self.branches)
+                Qs = solve_ik(self.chain, self.poses(c), self.branches)
             except IKError as err:
                 code = "JOINT_LIMIT" if err.kind == "joint_limit" else "UNREACHABLE"
                 raise PlanningError(code, f"{label} pose {_fmt(e)}: {err}") from None
+            if self.collision is not None:
+                d, pair = self.collision.clearance(Qs, self.poses(c), self.clearance + self.margin)
+                if d[0] < self.clearance:
+                    raise PlanningError("IN_COLLISION", f"{label} pose {_fmt(e)}: {self.gap(int(pair[0]), d[0])}")
             if dynamic:
                 zero = np.zeros((1, self.dim))
                 try:
@@ -242,6 +273,34 @@ class ClosedChainProblem:
                         f"{abs(s.G[0, j]) * lim[j]:.2f} N.m at joint {self.joint_names[j]} "
                         f"(limit {lim[j]:.2f} N.m, rule {self.rule})")
 
+    @property
+    def target(self) -> float:
+        """m: the distance the search keeps between checked pairs."""
+        return self.clearance + self.padding
+
+    def detours(self, K: int, amplitudes=(0.15, 0.3)) -> list[np.ndarray]:
+        """Knot values (K, d) of the straight path bowed along each translation
+        axis, both ways, by each amplitude times the shorter arm's reach (m)
+        at its middle (a half sine over lambda)."""
+        reach = min(am.reach for am in self.chain.arms)
+        s = np.linspace(0.0, 1.0, K + 2)[1:-1, None]
+        bump = np.sin(np.pi * s)
+        out = []
+        for axis in range(2 if self.planar else 3):
+            for a in amplitudes:
+                for sign in (1.0, -1.0):
+                    knots = self.straight(K)
+                    knots[:, axis:axis + 1] += sign * a * reach * bump
+                    out.append(knots)
+        return out
+
+    def gap(self, pair: int, distance: float) -> str:
+        """'<a> and <b> are 0.0123 m apart (clearance 0.0200 m)' for a
+        pair that comes closer than the clearance."""
+        a, b = self.collision.pair_names(pair)
+        how = f"are {distance:.4f} m apart" if distance >= 0 else f"overlap by {-distance:.4f} m"
+        return f"{a} and {b} {how}; the clearance asked is {self.clearance:.4f} m"
+
     def arm_joints(self, Q: np.ndarray) -> list[np.ndarray]:
         """Split stacked joint columns (N, n_total) per arm."""
         return [Q[:, s] for s in self.arm_slices]
@@ -252,7 +311,7 @@ def _rows(s: JointSamples, rows: slice) -> JointSamples:
     def cut(a):
         return None if a is None else a[rows]
     return JointSamples(s.lam[rows], s.c[rows], s.X[rows], s.Q[rows], s.Qp[rows], s.Qpp[rows],
-                        cut(s.H), cut(s.G), cut(s.elbow), cut(s.E))
+                        cut(s.H), cut(s.G), cut(s.elbow), cut(s.E), clearance=cut(s.clearance), pair=cut(s.pair))
 
 
 def _fmt(c) -> str:

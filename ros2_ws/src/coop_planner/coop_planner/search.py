@@ -115,6 +115,7 @@ class _Stalled(Exception):
     """The start being polished no longer improves: it has converged."""
 
 
+CLEARANCE_TOLERANCE = 1e-6        # m: a sample this much inside the clearance still counts as clear
 ELBOW_MARGIN = math.radians(2.0)   # rad: shapes keep every elbow this far from straight / folded
 NU_BOX = 4.0      # bound on the scaled internal-wrench values (1 ~ a full torque limit's worth)
 
@@ -139,6 +140,7 @@ class Search:
         self.best: tuple[float, np.ndarray, Timing] | None = None
         self._cache: dict[bytes, tuple] = {}
         self.first_reason = ""      # why the first infeasible shape failed (for error messages)
+        self.closest_miss = None    # (how much, x, T, where) of the shape closest to clear (collisions)
         self.top: list[tuple[float, np.ndarray]] = []
         self._start_best = None                  # best shape of the start being polished
         self.start_bests: list[tuple[float, np.ndarray]] = []
@@ -223,6 +225,7 @@ class Search:
                 t = dataclasses.replace(t, feasible=False, reason="an arm comes within "
                                         f"{math.degrees(ELBOW_MARGIN):.0f} degrees of its stretched or folded "
                                         "configuration (the edge of its workspace)")
+            t = self._clear(s, x, t)
             if not t.feasible:
                 self.first_reason = self.first_reason or t.reason
             else:
@@ -237,6 +240,25 @@ class Search:
             self._cache.clear()
         self._cache[key] = out
         return out
+
+    def _clear(self, s, x: np.ndarray, t: Timing) -> Timing:
+        """The timing, infeasible where a checked pair comes closer than the
+        clearance (plus the search's padding) at a grid sample; T stays (a
+        start for the polish, which can push the shape clear). The shape
+        that misses by the least is kept (``closest_miss``) for the error."""
+        if s.clearance is None:
+            return t
+        p = self.p
+        k = int(np.argmin(s.clearance))
+        short = p.target - s.clearance[k]
+        if short <= CLEARANCE_TOLERANCE:
+            return t
+        where = f"at lambda {s.lam[k]:.3f} (object at {_xyz(s.X[k])}): {p.gap(int(s.pair[k]), s.clearance[k])}"
+        if t.feasible:
+            if self.closest_miss is None or short < self.closest_miss[0]:
+                self.closest_miss = (short, x.copy(), t.T, where)
+            return dataclasses.replace(t, feasible=False, reason="collision " + where)
+        return t
 
     def _keep(self, cost: float, x: np.ndarray, size: int = 8) -> None:
         """The ``size`` best feasible shapes, distinct in cost (fallbacks for
@@ -266,6 +288,10 @@ class Search:
             if s.elbow is not None:        # stay ELBOW_MARGIN away from the workspace's edge
                 A.append(np.zeros_like(s.elbow))
                 B.append((s.elbow / math.cos(ELBOW_MARGIN)) ** 2)
+            if s.clearance is not None:    # (d - target) / margin >= 0, flat beyond target + margin
+                d = np.minimum(s.clearance, p.target + p.margin)[:, None]
+                A.append(np.zeros_like(d))
+                B.append(1.0 - (d - p.target) / p.margin)
             s.cache["ab"] = (np.hstack(A), np.hstack(B))
         return s.cache["ab"]
 
@@ -509,16 +535,34 @@ class Search:
             out.append(self.scaled(b + rng.normal(size=b.shape) * amp))
         return [np.clip(x, 0.0, 1.0) for x in out]
 
+    def detour_candidates(self) -> list[np.ndarray]:
+        """Shapes around an obstacle (scaled): the straight path bowed
+        sideways or lifted along each translation axis, both ways, by two
+        amplitudes (``problem.detours``), and seeded perturbations of them."""
+        rng = np.random.default_rng(self.o.seed + 1)
+        base = self.p.detours(self.o.knots)
+        amp = np.maximum(np.abs(self.p.goal - self.p.start), 0.05) * 0.1
+        out = [self.scaled(b) for b in base]
+        out += [self.scaled(b + rng.normal(size=b.shape) * amp) for b in base]
+        return [np.clip(x, 0.0, 1.0) for x in out]
+
+    def _rank(self, xs) -> list:
+        ranked = []
+        for x in xs:
+            _, t = self.evaluate(x)
+            if t is not None and t.feasible:
+                ranked.append((t.cost, x, t.T))
+        return sorted(ranked, key=lambda r: r[0])
+
     def run(self) -> Result:
         stop, converged = "converged", False
         starts = 0
         try:
-            ranked = []
-            for x in self.candidates():
-                _, t = self.evaluate(x)
-                if t is not None and t.feasible:
-                    ranked.append((t.cost, x, t.T))
-            ranked.sort(key=lambda r: r[0])
+            ranked = self._rank(self.candidates())
+            if not ranked and self.closest_miss is not None:        # blocked: try around the obstacles
+                ranked = self._rank(self.detour_candidates())
+            if not ranked and self.closest_miss is not None:        # still blocked: push the nearest miss clear
+                ranked = [(math.inf, self.closest_miss[1], self.closest_miss[2])]
             chosen = ranked[:self.o.starts]
             for i, (_, x, T) in enumerate(chosen):
                 starts += 1
@@ -577,3 +621,7 @@ class Search:
         self.nu_scale = np.array([t0.T ** 2 * sigma, sigma])
         self._start_best = None
         return self.polish(x, t0.T, self.o.max_iterations - self.iterations)
+
+
+def _xyz(X: np.ndarray) -> str:
+    return "(" + ", ".join(f"{v:.3f}" for v in X[:3, 3]) + ") m"

@@ -1,0 +1,318 @@
+"""Collision bodies of a closed chain and the distances between them (coal).
+
+Bodies (world frame, m): each arm's links (planar arms: a capsule of the
+link's ``radius`` from its joint to the next; URDF arms: the URDF's collision
+elements, meshes as their convex hulls, or capsules joint to joint), the
+object's ``shape`` and the fixed obstacles of the environment. Pairs that
+are never checked: bodies of one link, adjacent links of one arm, each
+grasping link with the object, and the system's ``allowed_contacts``.
+
+Planar systems are the cross-section of this 3D geometry with the plane
+z = 0: every body is symmetric about that plane (capsules in it, boxes and
+obstacles centred on it), so 3D distances are the in-plane ones.
+
+Distances are signed: negative is a penetration depth (coal's GJK / EPA on
+convex shapes). The hot path (``CollisionModel.clearance``) prunes pairs by
+bounding spheres, vectorised over samples, and asks coal only for the pairs
+that may be closer than a given distance.
+"""
+from __future__ import annotations
+
+import dataclasses
+import re
+
+import coal
+import numpy as np
+import pinocchio as pin
+
+from .model import Chain
+from .system import Obstacle, collision_names
+
+
+@dataclasses.dataclass
+class Body:
+    """One collision body. arm: arm index, OBJECT or FIXED; joint: the
+    pinocchio joint (of that arm's model) it moves with; placement: 4x4 in
+    that joint's frame (arm), the object frame (object) or the world (fixed);
+    center, radius: its bounding sphere in its own frame (m)."""
+    name: str
+    arm: int
+    joint: int
+    geometry: object
+    placement: np.ndarray
+    center: np.ndarray
+    radius: float
+
+
+OBJECT, FIXED = -1, -2
+
+
+@dataclasses.dataclass
+class Closest:
+    """The closest checked pair at one sample: names, signed distance (m)
+    and the witness points (world frame, m) on each body."""
+    pair: tuple[str, str]
+    distance: float
+    points: tuple[np.ndarray, np.ndarray]
+
+
+def shape_geometry(shape: tuple):
+    """The coal geometry of a ("box", (sx, sy, sz)), ("cylinder", (radius,
+    length)) or ("sphere", (radius,)) shape, centred on its frame."""
+    kind, dims = shape
+    if kind == "box":
+        return coal.Box(*dims)
+    if kind == "cylinder":
+        return coal.Cylinder(*dims)
+    if kind == "sphere":
+        return coal.Sphere(dims[0])
+    raise ValueError(f"unknown shape {kind!r}")
+
+
+def object_geometry(obj) -> object | None:
+    """The object's collision shape: its box, or its sphere (``shape`` holds a
+    diameter); None when only its inertia is given."""
+    if not obj.shape:
+        return None
+    kind, dims = obj.shape
+    return shape_geometry(("sphere", (dims[0] / 2.0,)) if kind == "sphere" else obj.shape)
+
+
+def _capsule(a: np.ndarray, b: np.ndarray, radius: float):
+    """(geometry, placement) of a capsule of ``radius`` from point a to b (m,
+    one frame); a sphere where they coincide."""
+    v = b - a
+    L = float(np.linalg.norm(v))
+    M = np.eye(4)
+    M[:3, 3] = (a + b) / 2.0
+    if L < 1e-9:
+        return coal.Sphere(radius), M
+    z = v / L
+    x = np.cross(z, [1.0, 0.0, 0.0] if abs(z[0]) < 0.9 else [0.0, 1.0, 0.0])
+    x /= np.linalg.norm(x)
+    M[:3, :3] = np.column_stack([x, np.cross(z, x), z])
+    return coal.Capsule(radius, L), M
+
+
+def _link_capsules(chain: Chain, a: int, radius_of) -> list[Body]:
+    """One capsule per joint of arm a, from its joint to the next (the last
+    to the tool point); radius_of(k) gives the k-th link's radius or None."""
+    am = chain.arms[a]
+    m = am.model
+    out = []
+    for j in range(1, m.njoints):
+        r = radius_of(j - 1)
+        if r is None:
+            continue
+        if am.spec.urdf is None:          # planar: the link's length (the tool may lie beyond it)
+            end = np.array([am.spec.links[j - 1].length, 0.0, 0.0])
+        elif j + 1 < m.njoints:
+            end = m.jointPlacements[j + 1].translation
+        else:
+            end = m.frames[am.tool].placement.translation
+        g, M = _capsule(np.zeros(3), np.asarray(end, float), r)
+        out.append(_body(f"{am.spec.name}/link{j}", a, j, g, M))
+    return out
+
+
+def _urdf_bodies(chain: Chain, a: int) -> list[Body]:
+    """The URDF's collision elements on arm a's moving joints (meshes as
+    convex hulls), reduced like its model (``model._urdf_arm_model``)."""
+    from .system import share_dirs
+    am = chain.arms[a]
+    spec = am.spec
+    full = pin.buildModelFromUrdf(spec.urdf.path)
+    geom = pin.buildGeomFromUrdf(full, spec.urdf.path, pin.COLLISION,
+                                package_dirs=[str(d) for d in share_dirs()])
+    keep = [full.getJointId(n) for n in spec.urdf.joints]
+    lock = [j for j in range(1, full.njoints) if j not in keep]
+    if lock:
+        _, geom = pin.buildReducedModel(full, geom, lock, pin.neutral(full))
+    out = []
+    for go in geom.geometryObjects:
+        if go.parentJoint == 0:
+            continue                # the fixed base and whatever is locked to it
+        g = go.geometry
+        if isinstance(g, coal.BVHModelBase):
+            g.buildConvexHull(True, "Qt")
+            g = g.convex
+        link = re.sub(r"_\d+$", "", go.name)
+        out.append(_body(f"{spec.name}/{link}", a, int(go.parentJoint), g, go.placement.homogeneous))
+    return out
+
+
+def _body(name: str, arm: int, joint: int, geometry, placement: np.ndarray) -> Body:
+    geometry.computeLocalAABB()
+    return Body(name, arm, joint, geometry, np.asarray(placement, float),
+                np.asarray(geometry.aabb_center, float).copy(), float(geometry.aabb_radius))
+
+
+def arm_bodies(chain: Chain, a: int) -> list[Body]:
+    """The collision bodies of arm a (see the module's docstring)."""
+    spec = chain.arms[a].spec
+    if spec.urdf is None:
+        return _link_capsules(chain, a, lambda k: spec.links[k].radius)
+    kind = spec.collision[0]
+    if kind == "none":
+        return []
+    if kind == "capsules":
+        return _link_capsules(chain, a, lambda k: spec.collision[1])
+    return _urdf_bodies(chain, a)
+
+
+class CollisionModel:
+    """Every collision body of a chain in its environment and the pairs
+    that are checked. ``pairs``: (P, 2) body indices."""
+
+    def __init__(self, chain: Chain, environment: tuple[Obstacle, ...] = ()):
+        self.chain = chain
+        system = chain.system
+        bodies: list[Body] = []
+        for a in range(len(chain.arms)):
+            bodies += arm_bodies(chain, a)
+        g = object_geometry(system.object)
+        if g is not None:
+            bodies.append(_body(system.object.name, OBJECT, 0, g, np.eye(4)))
+        obstacles = tuple(system.environment) + tuple(environment)
+        for o in obstacles:
+            bodies.append(_body(o.name, FIXED, 0, shape_geometry(o.shape), o.pose))
+        self.bodies = bodies
+        self.obstacles = obstacles
+        self.pairs = self._checked_pairs(obstacles)
+        self._request = coal.DistanceRequest()
+        self._result = coal.DistanceResult()
+        self._joints = [sorted({b.joint for b in bodies if b.arm == a}) for a in range(len(chain.arms))]
+
+    def __bool__(self) -> bool:
+        return len(self.pairs) > 0
+
+    def _checked_pairs(self, obstacles) -> np.ndarray:
+        chain = self.chain
+        names = collision_names(chain.system, tuple(obstacles))
+        allowed = set()
+        for x, y in chain.system.allowed_contacts:
+            allowed |= {frozenset((u, v)) for u in names.get(x, [x]) for v in names.get(y, [y])}
+        grasping = [chain.arms[a].model.frames[chain.arms[a].tool].parentJoint for a in range(len(chain.arms))]
+        out = []
+        B = self.bodies
+        for i in range(len(B)):
+            for k in range(i + 1, len(B)):
+                a, b = B[i], B[k]
+                if a.arm == FIXED and b.arm == FIXED:
+                    continue
+                if a.arm >= 0 and a.arm == b.arm:
+                    parents = chain.arms[a.arm].model.parents
+                    if a.joint == b.joint or parents[a.joint] == b.joint or parents[b.joint] == a.joint:
+                        continue
+                if (a.arm >= 0 and b.arm == OBJECT and a.joint == grasping[a.arm]) or \
+                        (b.arm >= 0 and a.arm == OBJECT and b.joint == grasping[b.arm]):
+                    continue
+                if frozenset((a.name, b.name)) in allowed:
+                    continue
+                out.append((i, k))
+        return np.array(out, dtype=int).reshape(-1, 2)
+
+    def pair_names(self, p: int) -> tuple[str, str]:
+        i, k = self.pairs[p]
+        return self.bodies[i].name, self.bodies[k].name
+
+    # -- placements ---------------------------------------------------------------
+    def placements(self, Qs: list[np.ndarray], X: np.ndarray) -> np.ndarray:
+        """World poses (N, B, 4, 4) of every body for the arms' joints Qs
+        (per arm (N, n_a), rad) and the object poses X (N, 4, 4)."""
+        N = len(X)
+        joint_pose = []
+        for a, am in enumerate(self.chain.arms):
+            J = np.empty((N, am.model.njoints, 4, 4))
+            Q = np.ascontiguousarray(Qs[a], dtype=float)
+            for k in range(N):
+                pin.forwardKinematics(am.model, am.data, Q[k])
+                for j in self._joints[a]:
+                    J[k, j] = am.data.oMi[j].homogeneous
+            joint_pose.append(J)
+        out = np.empty((N, len(self.bodies), 4, 4))
+        for b, body in enumerate(self.bodies):
+            if body.arm >= 0:
+                out[:, b] = joint_pose[body.arm][:, body.joint] @ body.placement
+            elif body.arm == OBJECT:
+                out[:, b] = X @ body.placement
+            else:
+                out[:, b] = body.placement
+        return out
+
+    # -- distances ----------------------------------------------------------------
+    def _distance(self, i: int, k: int, Mi: np.ndarray, Mk: np.ndarray, witness: bool = False):
+        res = self._result
+        res.clear()
+        d = coal.distance(self.bodies[i].geometry, coal.Transform3s(Mi[:3, :3], Mi[:3, 3]),
+                          self.bodies[k].geometry, coal.Transform3s(Mk[:3, :3], Mk[:3, 3]),
+                          self._request, res)
+        if witness:
+            return d, (np.array(res.getNearestPoint1()), np.array(res.getNearestPoint2()))
+        return d
+
+    def lower_bounds(self, W: np.ndarray) -> np.ndarray:
+        """(N, P) lower bounds of every pair's distance from the bodies'
+        bounding spheres (W: ``placements``)."""
+        c = np.array([b.center for b in self.bodies])
+        r = np.array([b.radius for b in self.bodies])
+        centers = np.einsum("nbij,bj->nbi", W[..., :3, :3], c) + W[..., :3, 3]
+        i, k = self.pairs[:, 0], self.pairs[:, 1]
+        return np.linalg.norm(centers[:, i] - centers[:, k], axis=2) - r[i] - r[k]
+
+    def clearance(self, Qs: list[np.ndarray], X: np.ndarray, up_to: float) -> tuple[np.ndarray, np.ndarray]:
+        """Per sample the smallest signed distance (m) over the checked pairs
+        and that pair's index, exact where below ``up_to`` (m); where no pair
+        comes that close the value is ``up_to`` and the pair -1."""
+        W = self.placements(Qs, X)
+        lb = self.lower_bounds(W)
+        N = len(X)
+        value, pair = np.full(N, float(up_to)), np.full(N, -1)
+        for n, p in zip(*np.nonzero(lb < up_to)):
+            i, k = self.pairs[p]
+            d = self._distance(i, k, W[n, i], W[n, k])
+            if d < value[n]:
+                value[n], pair[n] = d, p
+        return value, pair
+
+    def pair_distances(self, Qs: list[np.ndarray], X: np.ndarray, pair: np.ndarray,
+                       default: np.ndarray) -> np.ndarray:
+        """Signed distance (m) of the one pair ``pair[n]`` per sample (the
+        closest of a nearby configuration: how the search differentiates the
+        clearance); ``default[n]`` where pair[n] is -1."""
+        out = np.array(default, dtype=float)
+        rows = np.flatnonzero(pair >= 0)
+        if len(rows) == 0:
+            return out
+        W = self.placements([Q[rows] for Q in Qs], X[rows])
+        for m, n in enumerate(rows):
+            i, k = self.pairs[pair[n]]
+            out[n] = self._distance(i, k, W[m, i], W[m, k])
+        return out
+
+    def closest(self, Qs: list[np.ndarray], X: np.ndarray) -> list[Closest]:
+        """The closest checked pair at each sample, exactly (every pair: for
+        reports and checks, not the hot path)."""
+        W = self.placements(Qs, X)
+        out = []
+        for n in range(len(X)):
+            best = None
+            for p, (i, k) in enumerate(self.pairs):
+                d, pts = self._distance(i, k, W[n, i], W[n, k], witness=True)
+                if best is None or d < best.distance:
+                    best = Closest(self.pair_names(p), float(d), pts)
+            out.append(best)
+        return out
+
+    def all_distances(self, Qs: list[np.ndarray], X: np.ndarray) -> np.ndarray:
+        """(N, P) signed distances of every checked pair (m)."""
+        W = self.placements(Qs, X)
+        return np.array([[self._distance(i, k, W[n, i], W[n, k]) for i, k in self.pairs]
+                         for n in range(len(X))]).reshape(len(X), len(self.pairs))
+
+
+def collision_model(chain: Chain, environment: tuple[Obstacle, ...] = ()) -> CollisionModel | None:
+    """The chain's collision model, or None when it checks no pair (no
+    geometry given)."""
+    model = CollisionModel(chain, environment)
+    return model if model else None

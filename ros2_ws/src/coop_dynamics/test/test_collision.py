@@ -1,0 +1,209 @@
+"""Collision bodies and distances: coal against closed-form distances in the
+plane, the pairs that are (not) checked, and broken geometry configurations."""
+import math
+import pathlib
+
+import numpy as np
+import pytest
+import yaml
+
+from coop_dynamics.closure import endpoint_pose, scenario_branches, solve_ik
+from coop_dynamics.collision import FIXED, OBJECT, CollisionModel
+from coop_dynamics.model import build_chain
+from coop_dynamics.system import ConfigError, Obstacle, load_config, load_system_file, planar_pose
+
+REPO = pathlib.Path(__file__).resolve().parents[4]
+CONFIG = REPO / "config"
+
+
+# -- closed-form distances in the plane (a second way, for the tests) --------------
+def _seg_seg(p, q, r, s) -> float:
+    """Distance between segments pq and rs in the plane (0 if they cross)."""
+    def cross(a, b):
+        return a[0] * b[1] - a[1] * b[0]
+    d1, d2 = q - p, s - r
+    den = cross(d1, d2)
+    if abs(den) > 1e-15:
+        t, u = cross(r - p, d2) / den, cross(r - p, d1) / den
+        if 0.0 <= t <= 1.0 and 0.0 <= u <= 1.0:
+            return 0.0
+
+    def pt_seg(x, a, b):
+        v = b - a
+        L = float(v @ v)
+        t = 0.0 if L == 0.0 else min(max(float((x - a) @ v) / L, 0.0), 1.0)
+        return float(np.linalg.norm(x - (a + t * v)))
+    return min(pt_seg(p, r, s), pt_seg(q, r, s), pt_seg(r, p, q), pt_seg(s, p, q))
+
+
+def _inside(x, poly) -> bool:
+    """x inside the convex polygon poly (counter-clockwise vertices)."""
+    n = len(poly)
+    return all((poly[(i + 1) % n] - poly[i])[0] * (x - poly[i])[1]
+               - (poly[(i + 1) % n] - poly[i])[1] * (x - poly[i])[0] >= 0.0 for i in range(n))
+
+
+def _edges(core):
+    if len(core) == 1:
+        return [(core[0], core[0])]
+    if len(core) == 2:
+        return [(core[0], core[1])]
+    return [(core[i], core[(i + 1) % len(core)]) for i in range(len(core))]
+
+
+def planar_distance(a, b) -> float:
+    """Distance between two planar bodies (core points, radius): a point,
+    segment or convex polygon swept by a disc; -1 where they overlap."""
+    (ca, ra), (cb, rb) = a, b
+    if (len(ca) > 2 and any(_inside(x, ca) for x in cb)) or (len(cb) > 2 and any(_inside(x, cb) for x in ca)):
+        return -1.0
+    d = min(_seg_seg(p, q, r, s) for p, q in _edges(ca) for r, s in _edges(cb))
+    return -1.0 if d == 0.0 else d - ra - rb
+
+
+def _rect(X, sx, sy):
+    c = [np.array([u, v]) for u, v in ((-sx, -sy), (sx, -sy), (sx, sy), (-sx, sy))]
+    return [X[:2, :2] @ (p / 2.0) + X[:2, 3] for p in c]
+
+
+def planar_bodies(chain, Qs, X, obstacles):
+    """name -> (core, radius) of every body, computed from the joint angles
+    by hand (not from pinocchio or coal)."""
+    out = {}
+    for am, q in zip(chain.arms, Qs):
+        base, th = am.spec.base[:2, 3].copy(), math.atan2(am.spec.base[1, 0], am.spec.base[0, 0])
+        p = base
+        for k, link in enumerate(am.spec.links):
+            th += q[k]
+            e = p + link.length * np.array([math.cos(th), math.sin(th)])
+            if link.radius is not None:
+                out[f"{am.spec.name}/link{k + 1}"] = ([p, e], link.radius)
+            p = e
+    kind, dims = chain.system.object.shape
+    out[chain.system.object.name] = ((_rect(X, dims[0], dims[1]), 0.0) if kind == "box"
+                                     else ([X[:2, 3]], dims[0] / 2.0))
+    for o in obstacles:
+        kind, dims = o.shape
+        out[o.name] = (_rect(o.pose, dims[0], dims[1]), 0.0) if kind == "box" else ([o.pose[:2, 3]], dims[0])
+    return out
+
+
+@pytest.fixture(scope="module")
+def config():
+    return load_config(CONFIG)
+
+
+OBSTACLES = (Obstacle("block", ("box", (0.12, 0.08, 0.3)), planar_pose(0.25, 0.35, 0.4)),
+             Obstacle("post", ("cylinder", (0.03, 0.5)), planar_pose(-0.2, 0.55)),
+             Obstacle("ball", ("sphere", (0.05,)), planar_pose(0.05, 0.75)))
+
+
+def test_planar_distances_match_closed_forms(config):
+    """Random configurations of vertical_3r near three obstacles: every
+    checked pair's coal distance equals the closed form where the bodies are
+    apart (1e-6 m), and is <= 0 where the closed form says they overlap."""
+    sc = config.scenarios["demo"]
+    chain = build_chain(config.systems[sc.system])
+    cm = CollisionModel(chain, OBSTACLES)
+    rng = np.random.default_rng(3)
+    c = np.column_stack([rng.uniform(-0.2, 0.25, 400), rng.uniform(0.25, 0.7, 400), rng.uniform(-0.5, 0.5, 400)])
+    poses = np.array([planar_pose(*v) for v in c])
+    ok = []
+    for X in poses:
+        try:
+            ok.append((X, solve_ik(chain, X[None], scenario_branches(chain, sc))))
+        except Exception:
+            continue
+    assert len(ok) > 150
+    apart = overlap = 0
+    for X, Qs in ok:
+        D = cm.all_distances(Qs, X[None])[0]
+        bodies = planar_bodies(chain, [Q[0] for Q in Qs], X, OBSTACLES)
+        for p in range(len(cm.pairs)):
+            a, b = cm.pair_names(p)
+            ref = planar_distance(bodies[a], bodies[b])
+            if ref >= 0.0:
+                assert D[p] == pytest.approx(ref, abs=1e-6), (a, b)
+                apart += 1
+            else:
+                assert D[p] <= 1e-9, (a, b, D[p])
+                overlap += 1
+    assert apart > 1000 and overlap > 20          # both cases exercised
+
+
+def test_clearance_prunes_without_changing_the_minimum(config):
+    """The hot path (bounding-sphere pruning, exact below up_to) gives the
+    same per-sample minimum as every pair measured exactly."""
+    for name in ("demo", "ur5_box_lift_turn", "baxter_box_transfer"):
+        sc = config.scenarios[name]
+        chain = build_chain(config.systems[sc.system])
+        cm = CollisionModel(chain, sc.environment)
+        X = np.array([endpoint_pose(chain, sc.start)])
+        Qs = solve_ik(chain, X, scenario_branches(chain, sc))
+        full = cm.all_distances(Qs, X).min(axis=1)
+        for up_to in (0.05, 0.2, 10.0):
+            d, pair = cm.clearance(Qs, X, up_to)
+            assert d[0] == pytest.approx(min(full[0], up_to), abs=1e-12)
+            assert (pair[0] >= 0) == (full[0] < up_to)
+
+
+def test_unchecked_pairs(config):
+    """Adjacent links, one link's own bodies, each grasping link with the
+    object and the allowed contacts are not checked; the rest are."""
+    chain = build_chain(config.systems["two_ur5"])
+    cm = CollisionModel(chain)
+    names = {frozenset(cm.pair_names(p)) for p in range(len(cm.pairs))}
+    assert frozenset(("left/upper_arm_link", "left/forearm_link")) not in names        # adjacent
+    assert frozenset(("left/wrist_3_link", "box")) not in names                        # grasping link
+    assert frozenset(("left/ee_link", "box")) not in names                             # same joint as it
+    assert frozenset(("left/wrist_1_link", "left/wrist_3_link")) not in names          # allowed_contacts
+    assert frozenset(("left/wrist_2_link", "box")) in names
+    assert frozenset(("left/forearm_link", "right/forearm_link")) in names
+    assert frozenset(("left/shoulder_link", "table")) in names
+    kinds = {(cm.bodies[i].arm, cm.bodies[k].arm) for i, k in cm.pairs}
+    assert (FIXED, FIXED) not in kinds and (0, OBJECT) in kinds and (0, 1) in kinds
+
+
+def test_capsules_instead_of_meshes(tmp_path):
+    """collision: {capsules: r} gives one capsule per joint, joint to joint."""
+    doc = yaml.safe_load((CONFIG / "systems" / "two_ur5.yaml").read_text())
+    for arm in doc["system"]["arms"]:
+        arm["collision"] = {"capsules": 0.05}
+    doc["system"].pop("allowed_contacts")
+    path = tmp_path / "caps.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    system, _ = load_system_file(path, CONFIG)
+    cm = CollisionModel(build_chain(system))
+    arm_bodies = [b for b in cm.bodies if b.arm == 0]
+    assert len(arm_bodies) == 6 and {type(b.geometry).__name__ for b in arm_bodies} <= {"Capsule", "Sphere"}
+
+
+def _broken(tmp_path, edit):
+    doc = yaml.safe_load((CONFIG / "systems" / "vertical_3r.yaml").read_text())
+    edit(doc)
+    path = tmp_path / "broken.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    with pytest.raises(ConfigError) as e:
+        load_system_file(path, CONFIG)
+    return str(e.value)
+
+
+@pytest.mark.parametrize("edit, key, words", [
+    (lambda d: d["system"]["arms"][0]["links"][0].update(radius=-0.01),
+     "system.arms[0].links[0].radius", "must be >= 0"),
+    (lambda d: d["system"].update(environment=[{"name": "x", "cone": [1, 2], "pose": {}}]),
+     "system.environment[0]", "cone"),
+    (lambda d: d["system"].update(environment=[{"name": "x", "box": [1, 1, 1], "sphere": {"radius": 1},
+                                                "pose": {}}]),
+     "system.environment[0]", "exactly one shape"),
+    (lambda d: d["system"].update(environment=[{"name": "x", "sphere": {"radius": 0.1}, "pose": {"z": 0.2}}]),
+     "system.environment[0].pose", "planar"),
+    (lambda d: d["system"].update(allowed_contacts=[["left/link9", "box"]]),
+     "system.allowed_contacts[0]", "left/link9"),
+    (lambda d: d["scenarios"][0].update(environment=[{"name": "box", "sphere": {"radius": 0.1}, "pose": {}}]),
+     "scenarios[0].environment[0].name", "used twice"),
+    (lambda d: d["scenarios"][0].update(clearance=-1.0), "scenarios[0].clearance", "must be >= 0"),
+])
+def test_broken_geometry_is_rejected_naming_file_and_key(tmp_path, edit, key, words):
+    msg = _broken(tmp_path, edit)
+    assert "broken.yaml" in msg and key in msg and words in msg, msg
