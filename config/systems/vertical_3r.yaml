@@ -63,13 +63,3 @@ scenarios:
     knots: 8
     knot_spacing: cosine
     branches: {left: -1, right: 1}
-  - name: vertical_3r_over_bar
-    description: "Lift the box 0.30 m and move it 0.20 m right past a bar (a rail across the cell, seen end-on) that the straight path drives the right arm's last link into: the plan goes over it"
-    start: {x: -0.10, y: 0.25, yaw: 0.0}
-    goal: {x: 0.10, y: 0.55, yaw: 0.0}
-    criterion: min_time
-    mode: dynamic
-    knots: 6
-    branches: {left: -1, right: 1}
-    environment:
-      - {name: bar, cylinder: {radius: 0.03, length: 0.5}, pose: {x: 0.28, y: 0.40}}

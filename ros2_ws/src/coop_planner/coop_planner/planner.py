@@ -278,6 +278,11 @@ class Planner:
         Qd, Qdd = problem.arm_joints(out.Qp / T), problem.arm_joints(out.Qpp / T ** 2)
         effort = (inverse_dynamics(chain, Q, Qd, Qdd, rule=distribution).tau
                   if s["effort"] else None)
+        if close and not close["closest_pair"][0]:      # nothing within the search's margin: measure it all
+            d, pair = problem.collision.clearance(Q, out.X, math.inf)
+            k = int(np.argmin(d))
+            close = {"min_clearance": float(d[k]), "closest_pair": problem.collision.pair_names(int(pair[k])),
+                     "closest_time": float(t[k])}
         pos, rot = closure_residual(chain, [arm_terms(am, q, dynamics=False).pose
                                             for am, q in zip(chain.arms, Q)])
         return Plan(
