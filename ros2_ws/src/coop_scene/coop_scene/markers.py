@@ -22,7 +22,8 @@ from .geometry import arm_points, link_radius, object_of
 FORCE_SCALE = 0.005          # m of arrow per N
 COLOURS = {"arm": (0.55, 0.6, 0.7), "joint": (0.3, 0.32, 0.4), "object": (0.9, 0.5, 0.2),
            "grasp": (0.2, 0.7, 0.3), "path": (0.2, 0.5, 0.9), "manipulating": (0.1, 0.6, 0.1),
-           "internal": (0.85, 0.1, 0.1)}
+           "internal": (0.85, 0.1, 0.1), "obstacle": (0.45, 0.45, 0.45)}
+OBSTACLE_MARKERS = {"box": Marker.CUBE, "cylinder": Marker.CYLINDER, "sphere": Marker.SPHERE}
 
 
 def _colour(name: str, alpha: float) -> ColorRGBA:
@@ -74,11 +75,20 @@ class Builder:
 
 
 def scene(chain, Q: list[np.ndarray], header: Header, prefix: str = "live", alpha: float = 1.0,
-          path: np.ndarray | None = None, wrenches: list[tuple[np.ndarray, np.ndarray]] | None = None) -> MarkerArray:
+          path: np.ndarray | None = None, wrenches: list[tuple[np.ndarray, np.ndarray]] | None = None,
+          obstacles=()) -> MarkerArray:
     """The scene of joints ``Q`` (per arm, rad). ``path``: (M, 3) object
     positions to draw as a line; ``wrenches``: per arm (manipulating,
-    internal) 6-vectors at its grasp point (N, N.m, world frame)."""
+    internal) 6-vectors at its grasp point (N, N.m, world frame);
+    ``obstacles``: ``coop_dynamics.system.Obstacle``s (planar systems: their
+    solids, whose cross-section with the plane the arms avoid)."""
     b = Builder(header, prefix, alpha)
+    for o in obstacles:
+        kind, dims = o.shape
+        size = (dims if kind == "box" else (2 * dims[0], 2 * dims[0], dims[1]) if kind == "cylinder"
+                else (2 * dims[0],) * 3)
+        b.add("obstacles", OBSTACLE_MARKERS[kind], pose=pose_msg(o.pose), text=o.name,
+              scale=Vector3(x=float(size[0]), y=float(size[1]), z=float(size[2])), color=_colour("obstacle", 0.6))
     r = link_radius(chain)
     tools = []
     for am, q in zip(chain.arms, Q):

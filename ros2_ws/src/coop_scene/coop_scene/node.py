@@ -63,6 +63,7 @@ class SceneNode(Node):
         scenario = p("scenario", "demo", "Scenario whose workcell /robot_description describes")
         traj_topic = p("trajectory_topic", "/coop/{arm}/joint_trajectory", "Per-arm trajectories ({arm}: arm name)")
         self.config = load_config(config_dir or None)
+        self.scenario = scenario
         self.chains = {n: build_chain(s) for n, s in self.config.systems.items()}
         self.trajectories: dict[tuple, dict] = {}
         self.pending_dynamics: ClosedChainDynamics | None = None
@@ -119,7 +120,13 @@ class SceneNode(Node):
             return
         start = d.header.stamp.sec + 1e-9 * d.header.stamp.nanosec
         self.plan = {"chain": chain, "Q": Q, "t": t, "path": path, "W": W, "start": start, "id": d.plan_id,
-                     "stamp": d.header.stamp}
+                     "stamp": d.header.stamp, "obstacles": self.obstacles(chain, d.scenario)}
+
+    def obstacles(self, chain, scenario: str) -> tuple:
+        """The system's obstacles, and the scenario's where it is on that system."""
+        sc = self.config.scenarios.get(scenario)
+        extra = sc.environment if sc is not None and sc.system == chain.system.name else ()
+        return tuple(chain.system.environment) + tuple(extra)
 
     def on_joint_states(self, msg: JointState):
         self.live_state = msg
@@ -138,7 +145,8 @@ class SceneNode(Node):
         k = int(np.clip(np.searchsorted(p["t"], now - p["start"], side="right") - 1, 0, len(p["t"]) - 1))
         W = p["W"][k] if k < len(p["W"]) else None
         header = Header(stamp=convert.add_time(self.plan["stamp"], float(p["t"][k])), frame_id="world")
-        self.plan_pub.publish(scene(p["chain"], [q[k] for q in p["Q"]], header, "plan", 0.45, p["path"], W))
+        self.plan_pub.publish(scene(p["chain"], [q[k] for q in p["Q"]], header, "plan", 0.45, p["path"], W,
+                                    p["obstacles"]))
 
     def draw_live(self, now: float, header: Header):
         msg = self.live_state
@@ -157,7 +165,8 @@ class SceneNode(Node):
                 for am in chain.arms:
                     Q.append(q[i:i + am.n])
                     i += am.n
-                self.live_pub.publish(scene(chain, Q, Header(stamp=msg.header.stamp, frame_id="world"), "live"))
+                self.live_pub.publish(scene(chain, Q, Header(stamp=msg.header.stamp, frame_id="world"), "live",
+                                            obstacles=self.obstacles(chain, self.scenario)))
                 if self.tf_pub is not None:
                     self.tf_pub.publish(_tf(link_transforms(chain, Q), msg.header.stamp))
                 return

@@ -64,3 +64,18 @@ def test_markers_are_where_the_kinematics_puts_the_arms(system):
     np.testing.assert_allclose(_p(arrows[0].points[1]) - tool0, FORCE_SCALE * np.array([3.0, -2.0, 1.0]), atol=1e-12)
     ids = [(m.ns, m.id) for m in arr.markers[1:]]
     assert len(ids) == len(set(ids))                          # every marker its own (ns, id)
+
+
+def test_obstacles_are_drawn_where_and_as_large_as_configured():
+    """The UR5 pair's table and ur5_over_barrier's barrier: one marker each,
+    at the obstacle's pose with its size (box side lengths)."""
+    chain = build_chain(CONFIG.systems["two_ur5"])
+    obstacles = chain.system.environment + CONFIG.scenarios["ur5_over_barrier"].environment
+    Q = [np.array(am.spec.posture) for am in chain.arms]
+    ms = [m for m in scene(chain, Q, Header(frame_id="world"), obstacles=obstacles).markers
+          if m.ns == "live/obstacles"]
+    assert [m.text for m in ms] == ["table", "barrier"]
+    for m, o in zip(ms, obstacles):
+        assert m.type == Marker.CUBE
+        assert np.allclose(_p(m.pose.position), o.pose[:3, 3], atol=1e-12)
+        assert np.allclose([m.scale.x, m.scale.y, m.scale.z], o.shape[1], atol=1e-12)
