@@ -74,7 +74,19 @@ CASES = [(s, c) for s in ("demo", "seed_example1", "seed_example2", "seed_exampl
 CASES += [("vertical_3r_time_torque", 0), ("seed_example1_dynamic", 0)]
 # the spatial presets (URDF arms): their defaults, and the power criterion on the UR5 pair
 CASES += [("ur5_box_lift_turn", 0), ("ur5_box_lift_turn", R.CRITERION_TIME_TORQUE_POWER),
-          ("baxter_box_transfer", 0)]
+          ("baxter_box_transfer", 0), ("ur5_over_barrier", 0)]
+
+
+def test_the_summary_names_the_closest_pair(pipe, nodes):
+    """PlanSummary carries the clearance asked, the closest pair and when."""
+    client, _, summaries = pipe
+    resp = call(client, R(scenario="ur5_over_barrier"))
+    assert resp.success, resp.message
+    assert wait_until(lambda: summaries.find(lambda m: m.plan_id == resp.plan_id), 10)
+    msg = summaries.find(lambda m: m.plan_id == resp.plan_id)[0]
+    assert msg.clearance == 0.005 and msg.clearance <= msg.clearance_min < 0.05
+    assert len(msg.closest_pair) == 2 and 0.0 <= msg.closest_time <= msg.transfer_time
+    assert "closest: " in resp.message
 
 
 @pytest.mark.parametrize("scenario,criterion", CASES)
@@ -186,6 +198,11 @@ BAD = [
     # a spatial system: any orientation is fine, but out of reach is out of reach
     (R(scenario="ur5_box_lift_turn", use_custom_poses=True, start=_pose(0.0, -0.05, z=0.35),
        goal=_pose(0.0, 0.0, z=1.6)), PlanError.UNREACHABLE),
+    # the box pressed into the UR5 pair's table at the start
+    (R(scenario="ur5_box_lift_turn", use_custom_poses=True, start=_pose(0.0, -0.05, z=0.08),
+       goal=_pose(0.0, 0.0, z=0.4)), PlanError.IN_COLLISION),
+    (R(clearance=-0.01), PlanError.BAD_CLEARANCE),
+    (R(clearance=5.0), PlanError.BAD_CLEARANCE),
 ]
 
 

@@ -173,8 +173,9 @@ def request_endpoint(label: str, pose, planar: bool) -> np.ndarray:
 class Planner:
     """Plans requests on a configuration (``coop_dynamics.system.Config``)."""
 
-    def __init__(self, config: Config, defaults: Defaults | None = None):
+    def __init__(self, config: Config, defaults: Defaults | None = None, check_collisions: bool = True):
         self.config, self.defaults = config, defaults or Defaults()
+        self.check_collisions = check_collisions      # False: ignore all geometry (benchmarks' reference)
         self._chains: dict = {}
         self._collisions: dict = {}
 
@@ -322,6 +323,8 @@ class Planner:
 
     def collision(self, scenario):
         """The collision model of a scenario's system with its obstacles (None: no geometry)."""
+        if not self.check_collisions:
+            return None
         if scenario.name not in self._collisions:
             self._collisions[scenario.name] = collision_model(self.chain(scenario.system), scenario.environment)
         return self._collisions[scenario.name]

@@ -1,0 +1,66 @@
+"""Benchmark of collision checking (issue 18): per scenario with collision
+geometry, its default plan with the clearance kept and with every geometry
+ignored, planned alternately in one run (medians of REPEATS): T both ways,
+planning time both ways and their ratio, the closest pair and its distance
+on the final grid; for an obstacle scenario also T without its obstacles.
+Writes bench/results/collision.json.
+
+    python bench/bench_collision.py
+"""
+from __future__ import annotations
+
+import dataclasses
+import platform
+import statistics
+import time
+
+from coop_dynamics.system import Config, load_config
+from coop_planner.planner import PlanRequest, Planner
+
+from benchio import write_results
+
+REPEATS = 3
+SCENARIOS = ["demo", "vertical_3r_time_torque", "ur5_box_lift_turn", "baxter_box_transfer", "ur5_over_barrier"]
+
+
+def timed(planner: Planner, scenario: str):
+    t0 = time.perf_counter()
+    plan = planner.plan(PlanRequest(scenario=scenario))
+    return plan, time.perf_counter() - t0
+
+
+def main():
+    config = load_config()
+    on, off = Planner(config), Planner(config, check_collisions=False)
+    rows = []
+    for name in SCENARIOS:
+        walls = {"on": [], "off": []}
+        for _ in range(REPEATS):                          # alternate: the machine's load hits both alike
+            plan, w = timed(on, name)
+            walls["on"].append(w)
+            plan_off, w = timed(off, name)
+            walls["off"].append(w)
+        sc = config.scenarios[name]
+        row = {"scenario": name, "T": plan.T, "T_no_collision_checking": plan_off.T,
+               "plan_time_s": statistics.median(walls["on"]),
+               "plan_time_no_collision_checking_s": statistics.median(walls["off"]),
+               "clearance": plan.clearance, "min_clearance": plan.min_clearance,
+               "closest_pair": list(plan.closest_pair), "obstacles": [o.name for o in
+                                                                    config.systems[sc.system].environment
+                                                                    + sc.environment]}
+        row["time_ratio"] = row["plan_time_s"] / row["plan_time_no_collision_checking_s"]
+        if sc.environment:                                 # the scenario's own obstacles removed, checking on
+            free = Planner(Config(config.systems, {**config.scenarios,
+                                                   name: dataclasses.replace(sc, environment=())}))
+            plan_free, w = timed(free, name)
+            row["T_without_its_obstacles"] = plan_free.T
+            row["plan_time_without_its_obstacles_s"] = w
+        rows.append(row)
+        print(f"{name}: T {row['T']:.4f} s (unchecked {row['T_no_collision_checking']:.4f}), plan "
+              f"{row['plan_time_s']:.2f} s vs {row['plan_time_no_collision_checking_s']:.2f} s "
+              f"(x{row['time_ratio']:.2f}), closest {row['closest_pair']} {row['min_clearance']:.4f} m", flush=True)
+    write_results("collision", {"machine": platform.node(), "repeats": REPEATS, "rows": rows})
+
+
+if __name__ == "__main__":
+    main()
