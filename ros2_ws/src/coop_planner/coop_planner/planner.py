@@ -274,7 +274,7 @@ class Planner:
                                 f"transfer T = {T:.4f} s; accepted: at most T")
         distribution = "torque_qp" if internal is not None else problem.rule
         t = self._point_times(search, knots, T, s, distribution)
-        out = search.shape(knots, t / T)
+        out = search.shape(knots, t / T, clearance=False)
         Q = problem.arm_joints(out.Q)
         Qd, Qdd = problem.arm_joints(out.Qp / T), problem.arm_joints(out.Qpp / T ** 2)
         effort = (inverse_dynamics(chain, Q, Qd, Qdd, rule=distribution).tau
@@ -309,7 +309,7 @@ class Planner:
                                knot_lambdas(s["knots"], s["knot_spacing"]) * T])
 
         def motion(t):
-            out = search.shape(knots, np.clip(t / T, 0.0, 1.0))
+            out = search.shape(knots, np.clip(t / T, 0.0, 1.0), clearance=False)
             return out.Q, out.Qp / T, out.Qpp / T ** 2
 
         def torques(t, Q, Qd, Qdd):
@@ -348,10 +348,10 @@ class Planner:
         sc = self.config.scenarios[plan.scenario]
         s = {"scenario": sc, "start": plan.start, "goal": plan.goal, "criterion": plan.criterion,
              "mu": plan.mu, "alpha": plan.alpha, "mode": plan.mode, "knots": plan.knots,
-             "knot_spacing": plan.knot_spacing, "clearance": plan.clearance,
+             "knot_spacing": plan.knot_spacing,
              "max_iterations": 1, "max_seconds": 1.0, "seed": plan.seed}
         search = self._search(s)
-        out = search.shape(plan.knot_values, np.asarray(t) / plan.T)
+        out = search.shape(plan.knot_values, np.asarray(t) / plan.T, clearance=False)
         p, T = search.p, plan.T
         return p.arm_joints(out.Q), p.arm_joints(out.Qp / T), p.arm_joints(out.Qpp / T ** 2), out.X
 

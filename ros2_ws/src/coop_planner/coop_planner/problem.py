@@ -119,11 +119,12 @@ class ClosedChainProblem:
         return self.coordinates.poses(c)
 
     def samples(self, lam, c, cp, cpp, dynamic: bool = True, near: JointSamples | None = None,
-                internal: bool = False) -> JointSamples:
+                internal: bool = False, clearance: bool = True) -> JointSamples:
         """Joints, their lambda-derivatives and (if ``dynamic``) the torque
         split of the object coordinates c, c', c'' (N, d) on grid lam; with
         ``internal`` also E, the torques of the internal wrench directions N0.
-        ``near``: samples of a nearby shape on the same grid (a derivative
+        ``clearance``: also each sample's clearance (where the problem has
+        collision geometry). ``near``: samples of a nearby shape on the same grid (a derivative
         probe): its joints and arm geometry are reused when c is unchanged,
         else URDF arms take one Newton step from its joints.
         Raises ShapeError."""
@@ -142,7 +143,7 @@ class ClosedChainProblem:
             raise ShapeError("singular", str(e)) from None
         out = JointSamples(lam, c, X, np.hstack(Qs), np.hstack(Qp), np.hstack(Qpp), elbow=self.elbow_cos(Qs))
         out.cache["geometry"] = terms
-        if self.collision is not None:
+        if self.collision is not None and clearance:
             out.clearance, out.pair = self._clearance(Qs, X, c, near)
         if dynamic:
             split = torque_split(self.chain, Qs, Qp, Qpp, terms, X, Vp, Ap, self.rule,
