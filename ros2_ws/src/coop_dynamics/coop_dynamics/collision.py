@@ -290,14 +290,18 @@ class CollisionModel:
             out[n] = self._distance(i, k, W[m, i], W[m, k])
         return out
 
-    def closest(self, Qs: list[np.ndarray], X: np.ndarray) -> list[Closest]:
-        """The closest checked pair at each sample, exactly (every pair: for
-        reports and checks, not the hot path)."""
+    def closest(self, Qs: list[np.ndarray], X: np.ndarray, pairs=None) -> list[Closest]:
+        """The closest checked pair at each sample, exactly, with its witness
+        points (every pair, or only those named in ``pairs``, (a, b) tuples:
+        for reports, not the hot path)."""
         W = self.placements(Qs, X)
+        wanted = None if pairs is None else {frozenset(p) for p in pairs}
         out = []
         for n in range(len(X)):
             best = None
             for p, (i, k) in enumerate(self.pairs):
+                if wanted is not None and frozenset(self.pair_names(p)) not in wanted:
+                    continue
                 d, pts = self._distance(i, k, W[n, i], W[n, k], witness=True)
                 if best is None or d < best.distance:
                     best = Closest(self.pair_names(p), float(d), pts)

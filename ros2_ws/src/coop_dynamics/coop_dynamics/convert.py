@@ -39,6 +39,16 @@ def add_time(stamp, t: float) -> Time:
     return Time(sec=total // 1_000_000_000, nanosec=total % 1_000_000_000)
 
 
+def pose_array(p) -> np.ndarray:
+    """A geometry_msgs/Pose as a 4x4 pose (its quaternion normalised)."""
+    import pinocchio as pin
+    q = p.orientation
+    T = np.eye(4)
+    T[:3, :3] = pin.Quaternion(q.w, q.x, q.y, q.z).normalized().toRotationMatrix()
+    T[:3, 3] = p.position.x, p.position.y, p.position.z
+    return T
+
+
 def trajectory_arrays(msg, joint_names: list[str]):
     """(t, Q, Qd, Qdd) arrays of a JointTrajectory for an arm whose model has
     ``joint_names``; raises TrajectoryError with the reason."""

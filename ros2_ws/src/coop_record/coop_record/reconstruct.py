@@ -18,6 +18,7 @@ import types
 import numpy as np
 import yaml
 
+from coop_dynamics.convert import pose_array
 from coop_dynamics.system import ConfigError, Config, load_config
 from coop_planner.messages import CRITERIA, MODES
 
@@ -47,20 +48,11 @@ def configuration(bag, folder) -> Config:
     return load_config(folder)
 
 
-def _pose(p) -> np.ndarray:
-    import pinocchio as pin
-    q = p.orientation
-    T = np.eye(4)
-    T[:3, :3] = pin.Quaternion(q.w, q.x, q.y, q.z).normalized().toRotationMatrix()
-    T[:3, 3] = p.position.x, p.position.y, p.position.z
-    return T
-
-
 def plan_of(summary) -> types.SimpleNamespace:
     """What ``Planner.resample`` needs of a plan, from its PlanSummary."""
     K, d = summary.knots, summary.knot_dimension
     return types.SimpleNamespace(
-        scenario=summary.scenario, start=_pose(summary.start), goal=_pose(summary.goal),
+        scenario=summary.scenario, start=pose_array(summary.start), goal=pose_array(summary.goal),
         criterion=CRITERIA[summary.criterion], mu=summary.mu, alpha=summary.alpha, mode=MODES[summary.mode],
         knots=K, knot_spacing=summary.knot_spacing, seed=summary.stats.seed, T=summary.transfer_time,
         knot_values=np.array(summary.knot_values, dtype=float).reshape(K, d))

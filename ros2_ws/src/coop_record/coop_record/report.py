@@ -178,6 +178,54 @@ def joint_points(am, q, dims: int = 2) -> np.ndarray:
     return np.array(pts)
 
 
+def draw_obstacle(ax, o, dims: int) -> None:
+    """An obstacle's outline (planar: its cross-section with the plane; 3D:
+    a box's edges, a cylinder's end circles, a sphere's three great circles)."""
+    kind, d = o.shape
+    R, c = o.pose[:3, :3], o.pose[:3, 3]
+    u = np.linspace(0.0, 2.0 * np.pi, 41)
+    if kind == "box":
+        h = np.asarray(d) / 2.0
+        corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * h
+        edges = [(i, j) for i in range(8) for j in range(i + 1, 8) if bin(i ^ j).count("1") == 1]
+        if dims == 2:
+            edges = [(0, 2), (2, 6), (6, 4), (4, 0)]
+        loops = [np.array([corners[i], corners[j]]) for i, j in edges]
+    elif kind == "cylinder" and dims == 3:
+        ring = np.column_stack([d[0] * np.cos(u), d[0] * np.sin(u), np.zeros_like(u)])
+        loops = [ring + [0.0, 0.0, z] for z in (-d[1] / 2.0, d[1] / 2.0)]
+    else:                                  # a sphere, or a cylinder's cross-section with the plane
+        r = d[0]
+        circle = [np.column_stack([r * np.cos(u), r * np.sin(u), np.zeros_like(u)])]
+        if dims == 3:
+            circle += [np.column_stack([r * np.cos(u), np.zeros_like(u), r * np.sin(u)]),
+                       np.column_stack([np.zeros_like(u), r * np.cos(u), r * np.sin(u)])]
+        loops = circle
+    for k, L in enumerate(loops):
+        W = L @ R.T + c
+        ax.plot(*W[:, :dims].T, color="0.45", lw=1.2, label=f"obstacle {o.name}" if k == 0 else None)
+
+
+def closest_approach(chain, plan, data, extra):
+    """The summary's closest pair (``extra``: the scenario's own obstacles)
+    at the published point nearest its time:
+    a ``coop_dynamics.collision.Closest`` (witness points), or None for a
+    plan without geometry (or a recording from before it was recorded)."""
+    from coop_dynamics.collision import collision_model
+    from coop_dynamics.convert import pose_array
+    s = plan["summary"]
+    pair = tuple(getattr(s, "closest_pair", ()) or ())
+    if len(pair) != 2 or plan.get("path") is None:
+        return None
+    model = collision_model(chain, extra)
+    if model is None:
+        return None
+    t = data[0][0]
+    k = int(np.argmin(np.abs(t - s.closest_time)))
+    X = pose_array(plan["path"].poses[k].pose)
+    return model.closest([d[1][k:k + 1] for d in data], X[None], pairs=[pair])[0]
+
+
 def plot_plan(plan, system, out: pathlib.Path) -> list[str]:
     """Write the figures of one plan into ``out``; returns the file names."""
     import matplotlib
@@ -219,6 +267,13 @@ def plot_plan(plan, system, out: pathlib.Path) -> list[str]:
     if plan.get("path") is not None:
         obj = np.array([[p.pose.position.x, p.pose.position.y, p.pose.position.z] for p in plan["path"].poses])
         ax.plot(*obj[:, :dims].T, "k-", lw=2, label="object centre of mass")
+    extra = plan["scenario"].environment if plan.get("scenario") is not None else ()
+    for o in tuple(system.environment) + tuple(extra):
+        draw_obstacle(ax, o, dims)
+    closest = closest_approach(chain, plan, data, extra)
+    if closest is not None:
+        ax.plot(*np.array(closest.points)[:, :dims].T, "m-", lw=2, marker="x",
+                label=f"closest: {closest.pair[0]} - {closest.pair[1]}, {1e3 * closest.distance:.1f} mm")
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
@@ -316,6 +371,7 @@ def report(bag, out: pathlib.Path, config_dir=None) -> pathlib.Path:
         s, d = plan["summary"], plan["dynamics"]
         folder = out / f"{i + 1:02d}_{s.scenario}_{CRITERIA[s.criterion]}"
         folder.mkdir(exist_ok=True)
+        plan["scenario"] = config.scenarios.get(s.scenario)
         files = plot_plan(plan, config.system_of(s.scenario), folder) if s.scenario in config.scenarios else []
         files += plot_simulated(plan, folder)
         if s.scenario in config.scenarios:
