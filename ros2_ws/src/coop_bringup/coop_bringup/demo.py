@@ -22,7 +22,7 @@ import time
 
 CRITERIA = {"default": 0, "min_time": 1, "time_torque": 2, "time_torque_power": 3}
 DEFAULT_REQUESTS = [("demo", "min_time"), ("demo", "time_torque"), ("seed_example1", "default"),
-                    ("ur5_box_lift_turn", "default")]
+                    ("ur5_box_lift_turn", "default"), ("ur5_over_barrier", "default")]
 
 
 class DemoError(RuntimeError):
