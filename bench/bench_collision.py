@@ -20,7 +20,8 @@ from coop_planner.planner import PlanRequest, Planner
 from benchio import write_results
 
 REPEATS = 3
-SCENARIOS = ["demo", "vertical_3r_time_torque", "ur5_box_lift_turn", "baxter_box_transfer", "ur5_over_barrier"]
+SCENARIOS = ["demo", "vertical_3r_time_torque", "seed_example1", "seed_example1_dynamic", "seed_example1_around_post",
+             "ur5_box_lift_turn", "baxter_box_transfer", "ur5_over_barrier"]
 
 
 def timed(planner: Planner, scenario: str):

@@ -26,16 +26,16 @@ system:
     - name: arm1
       base: {x: 0.0, y: 0.0, yaw: 0.0}
       links:
-        - {length: 0.50, com: 0.25, mass: 5.0, izz: 0.8575}
-        - {length: 0.50, com: 0.25, mass: 5.0, izz: 0.8575}
+        - {length: 0.50, com: 0.25, mass: 5.0, izz: 0.8575, radius: 0.03}
+        - {length: 0.50, com: 0.25, mass: 5.0, izz: 0.8575, radius: 0.03}
       joints:
         - {name: arm1_joint1, lower: -3.14159, upper: 3.14159, velocity: 3.0, acceleration: null, effort: 45.0}
         - {name: arm1_joint2, lower: -3.14159, upper: 3.14159, velocity: 3.0, acceleration: null, effort: 30.0}
     - name: arm2
       base: {x: 0.0, y: 0.5, yaw: 0.0}
       links:
-        - {length: 0.50, com: 0.25, mass: 5.0, izz: 0.8575}
-        - {length: 0.50, com: 0.25, mass: 5.0, izz: 0.8575}
+        - {length: 0.50, com: 0.25, mass: 5.0, izz: 0.8575, radius: 0.03}
+        - {length: 0.50, com: 0.25, mass: 5.0, izz: 0.8575, radius: 0.03}
       joints:
         - {name: arm2_joint1, lower: -3.14159, upper: 3.14159, velocity: 3.0, acceleration: null, effort: 45.0}
         - {name: arm2_joint2, lower: -3.14159, upper: 3.14159, velocity: 4.0, acceleration: null, effort: 30.0}
@@ -46,6 +46,8 @@ system:
   grasps:
     - {arm: arm1, type: point, pose: {x: 0.0, y: 0.0}}
     - {arm: arm2, type: point, pose: {x: 0.0, y: 0.0}}
+  allowed_contacts:
+    - [arm1/link2, arm2/link2]          # both forearms end at the sphere's centre
 scenarios:
   - name: seed_example1
     description: "Example 1 as in the thesis: velocity limits only (kinematic mode)"
@@ -70,3 +72,13 @@ scenarios:
     knots: 8
     knot_spacing: cosine          # no acceleration limits: the optimum ramps at once (see coop_planner.spline)
     branches: {arm1: 1, arm2: -1}
+  - name: seed_example1_around_post
+    description: "Carry the sphere 0.62 m past a post (a vertical cylinder, radius 3 cm) that stands on its straight path: the plan goes around it"
+    start: {x: 0.67, y: -0.09}
+    goal: {x: 0.71, y: 0.53}
+    criterion: min_time
+    mode: dynamic
+    knots: 4
+    branches: {arm1: 1, arm2: -1}
+    environment:
+      - {name: post, cylinder: {radius: 0.03, length: 0.3}, pose: {x: 0.735, y: 0.22}}

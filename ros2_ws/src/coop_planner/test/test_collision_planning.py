@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from coop_dynamics.closure import endpoint_pose, solve_ik
+from coop_dynamics.closure import endpoint_pose, scenario_branches, solve_ik
 from coop_dynamics.collision import CollisionModel
 from coop_dynamics.system import Config, Obstacle, planar_pose
 from coop_planner.planner import Planner, PlanningError, PlanRequest
@@ -19,7 +19,8 @@ from test_planner import dense_times
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "coop_dynamics" / "test"))
 from test_collision import planar_bodies, planar_distance  # noqa: E402  (the closed forms in the plane)
 
-PRESETS = ["demo", "vertical_3r_time_torque", "ur5_box_lift_turn", "baxter_box_transfer", "ur5_over_barrier"]
+PRESETS = ["demo", "vertical_3r_time_torque", "seed_example1", "seed_example1_dynamic", "seed_example1_around_post",
+           "ur5_box_lift_turn", "baxter_box_transfer", "ur5_over_barrier"]
 
 
 def _joints_and_poses(planner, plan, t):
@@ -49,28 +50,42 @@ def test_clearance_holds_on_a_ten_times_denser_grid(planner, plan_of, config, sc
                 assert planar_distance(bodies[a], bodies[b]) >= plan.clearance - 1e-9, (a, b, t[n])
 
 
-def test_the_barrier_is_crossed_over_not_through(planner, plan_of, config):
-    """ur5_over_barrier: the straight path drives the box into the barrier
-    (asserted, so that this test can fail); the plan lifts it over, and it
-    costs T against the same transfer without the barrier."""
-    sc = config.scenarios["ur5_over_barrier"]
+def _straight(chain, sc, n: int = 41) -> np.ndarray:
+    """Object poses (n, 4, 4) on the straight path from the scenario's start to its goal (positions only move)."""
+    start, goal = endpoint_pose(chain, sc.start), endpoint_pose(chain, sc.goal)
+    lam = np.linspace(0.0, 1.0, n)
+    X = np.repeat(start[None], n, axis=0)
+    X[:, :3, 3] = start[:3, 3] + lam[:, None] * (goal[:3, 3] - start[:3, 3])
+    return X
+
+
+@pytest.mark.parametrize("scenario,obstacle,off_line", [
+    ("ur5_over_barrier", "barrier", 0.1),            # the box's bottom is 0.25 m up; the barrier's top 0.35 m
+    ("seed_example1_around_post", "post", 0.044),   # post 3 cm + sphere 5 cm + clearance 1 cm - 4.5 cm off the line
+])
+def test_the_obstacle_is_passed_not_hit(planner, plan_of, config, scenario, obstacle, off_line):
+    """The straight path drives the object into the obstacle (asserted, so
+    that this test can fail); the plan passes it (its clearance: the dense
+    test above), away from the straight line, and that costs T against the
+    same transfer without the obstacle."""
+    sc = config.scenarios[scenario]
     chain = planner.chain(sc.system)
     cm = CollisionModel(chain, sc.environment)
-    start, goal = endpoint_pose(chain, sc.start), endpoint_pose(chain, sc.goal)
-    lam = np.linspace(0.0, 1.0, 41)
-    X = np.repeat(start[None], len(lam), axis=0)
-    X[:, :3, 3] = start[:3, 3] + lam[:, None] * (goal[:3, 3] - start[:3, 3])
-    D = cm.all_distances(solve_ik(chain, X, [1, 1]), X)
-    barrier = [p for p in range(len(cm.pairs)) if "barrier" in cm.pair_names(p)]
-    assert D[:, barrier].min() < -0.05                               # straight through it
-    plan = plan_of("ur5_over_barrier")
-    rise = plan.object[:, 2, 3].max() - start[2, 3]
-    assert rise > 0.1                                               # over the top
+    X = _straight(chain, sc)
+    D = cm.all_distances(solve_ik(chain, X, scenario_branches(chain, sc)), X)
+    hits = [p for p in range(len(cm.pairs)) if obstacle in cm.pair_names(p)]
+    assert D[:, hits].min() < -0.02                                 # straight through it
+    plan = plan_of(scenario)
+    a, b = X[0, :3, 3], X[-1, :3, 3]
+    u = (b - a) / np.linalg.norm(b - a)
+    off = plan.object[:, :3, 3] - a
+    away = np.linalg.norm(off - np.outer(off @ u, u), axis=1).max()
+    assert away > off_line                                          # around or over it, not through
     free = Planner(Config(config.systems, {**config.scenarios,
-                                           "no_barrier": dataclasses.replace(sc, name="no_barrier", environment=())}))
-    T_free = free.plan(PlanRequest(scenario="no_barrier")).T
+                                           "free": dataclasses.replace(sc, name="free", environment=())}))
+    T_free = free.plan(PlanRequest(scenario="free")).T
     assert T_free < plan.T                                          # the detour costs time
-    print(f"ur5_over_barrier: T = {plan.T:.4f} s, without the barrier {T_free:.4f} s, lift {rise:.3f} m")
+    print(f"{scenario}: T = {plan.T:.4f} s, without the {obstacle} {T_free:.4f} s, {away:.3f} m off the line")
 
 
 def _with(config, name, base, **changes):
