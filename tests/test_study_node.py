@@ -51,6 +51,8 @@ def test_a_study_through_the_planning_node(planner, tmp_path):
         if a["success"]:
             assert a["T"] == pytest.approx(b["T"], rel=1e-6) and a["binding"] == b["binding"]
             assert a["peak_torque_ratio"] == pytest.approx(b["peak_torque_ratio"], rel=1e-3)
+            assert a["min_clearance"] == pytest.approx(b["min_clearance"], rel=1e-6)
+            assert a["closest_pair"] == b["closest_pair"]
         else:
             assert a["error"] == "UNREACHABLE" and math.isnan(a["T"])
     workers = {t["worker"] for t in pq.read_table(tmp_path / "node" / "timings.parquet").to_pylist()}

@@ -200,7 +200,8 @@ class PlannerNode(Node):
         return {"success": True, "error_code": PlanError.OK, "message": line, "plan_id": plan_id,
                 "partial": plan.partial, "transfer_time": plan.T, "criterion_value": plan.cost,
                 "arm_names": list(plan.arm_names), "trajectories": trajs, "object_path": path,
-                "bounds": messages.bounds(plan), "stats": messages.stats(plan)}
+                "bounds": messages.bounds(plan), "stats": messages.stats(plan),
+                "clearance_min": float(plan.min_clearance), "closest_pair": [n for n in plan.closest_pair if n]}
 
     def _failed(self, plan_id, stamp, preq, code, message) -> dict:
         self.get_logger().error(f"{plan_id}: {code}: {message}")

@@ -16,7 +16,7 @@ import numpy as np
 from coop_dynamics.model import build_chain
 from coop_dynamics.system import ConfigError
 
-from .rows import dynamics_summary, empty_row
+from .rows import clearance_summary, dynamics_summary, empty_row
 from .variant import applied
 
 SERVICE = "/coop_planner/plan_transfer"
@@ -74,6 +74,7 @@ def node_backend(config, base: dict, keys, variants, timeout: float = 120.0):
                 row.update(success=True, T=res.transfer_time, criterion_value=res.criterion_value,
                            binding=bindings.get(res.bounds.binding, ""), partial=res.partial,
                            iterations=res.stats.iterations, evaluations=res.stats.evaluations, message=res.message,
+                           **clearance_summary(res.clearance_min, res.closest_pair),
                            **dynamics_summary(chain, *[[a[i] for a in arrays] for i in range(3)], "torque_qp"))
             yield row, {"id": v.id, "plan_time_s": time.perf_counter() - t0, "worker": SERVICE}
     finally:

@@ -92,13 +92,15 @@ def summary(meta, rows) -> str:
     if T:
         lines += ["", f"T: min {min(T):.4f} s, median {float(np.median(T)):.4f} s, max {max(T):.4f} s"]
     keys = meta["keys"]
-    lines += ["", "| id | " + " | ".join(keys) + " | T (s) | binding | peak torque/limit | outcome |",
-              "| --- | " + " | ".join("---" for _ in keys) + " | --- | --- | --- | --- |"]
+    lines += ["", "| id | " + " | ".join(keys) + " | T (s) | binding | peak torque/limit | clearance (mm) | outcome |",
+              "| --- | " + " | ".join("---" for _ in keys) + " | --- | --- | --- | --- | --- |"]
     for r in rows:
         vals = " | ".join("-" if math.isnan(r[k]) else f"{r[k]:.4g}" for k in keys)
         T_ = "-" if math.isnan(r["T"]) else f"{r['T']:.4f}"
         pk = "-" if math.isnan(r["peak_torque_ratio"]) else f"{r['peak_torque_ratio']:.3f}"
-        lines.append(f"| {r['id']} | {vals} | {T_} | {r['binding'] or '-'} | {pk} | "
+        cl = r.get("min_clearance", math.nan)
+        cl = "-" if not math.isfinite(cl) else f"{1e3 * cl:.1f} ({r['closest_pair']})"
+        lines.append(f"| {r['id']} | {vals} | {T_} | {r['binding'] or '-'} | {pk} | {cl} | "
                      f"{'planned' if r['success'] else r['error']} |")
     return "\n".join(lines) + "\n"
 

@@ -28,7 +28,8 @@ from .study import Study
 FLUSH_ROWS = 1
 COMPACT_PARTS = 64
 RESULT_COLUMNS = ("success", "error", "message", "T", "criterion_value", "binding", "partial",
-                  "peak_torque_ratio", "max_internal_force", "iterations", "evaluations")
+                  "peak_torque_ratio", "max_internal_force", "iterations", "evaluations", "min_clearance",
+                  "closest_pair")
 TIMING_COLUMNS = ("plan_time_s", "worker")
 
 
@@ -41,7 +42,8 @@ def _schema(study: Study, timings: bool = True) -> pa.Schema:
     types = {"id": pa.string(), "success": pa.bool_(), "error": pa.string(), "message": pa.string(),
              "T": pa.float64(), "criterion_value": pa.float64(), "binding": pa.string(), "partial": pa.bool_(),
              "peak_torque_ratio": pa.float64(), "max_internal_force": pa.float64(), "iterations": pa.int64(),
-             "evaluations": pa.int64(), "plan_time_s": pa.float64(), "worker": pa.string()}
+             "evaluations": pa.int64(), "plan_time_s": pa.float64(), "worker": pa.string(),
+             "min_clearance": pa.float64(), "closest_pair": pa.string()}
     names = ["id", *study.keys, *RESULT_COLUMNS] + (list(TIMING_COLUMNS) if timings else [])
     return pa.schema([(n, types.get(n, pa.float64())) for n in names],
                      metadata={"study": json.dumps(_manifest(study))})

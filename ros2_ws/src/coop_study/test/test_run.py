@@ -1,6 +1,7 @@
 """Running studies: the same rows (bitwise) in this process, on two local
 workers and on a local Ray cluster; a killed run resumed gives the same
 file; unreachable variants carry their code; maps."""
+import math
 import os
 import signal
 import subprocess
@@ -34,6 +35,8 @@ def test_rows_and_their_outcomes(reference):
     assert len(far) == 2 and all(not r["success"] and r["error"] == "UNREACHABLE" and r["message"] for r in far)
     ok = [r for r in rows if r["success"]]
     assert len(ok) == 4 and all(r["T"] > 0 and r["peak_torque_ratio"] <= 1 + 1e-9 and r["binding"] for r in ok)
+    assert all(0.01 <= r["min_clearance"] < 1.0 and " | " in r["closest_pair"] for r in ok)   # demo has geometry
+    assert all(math.isnan(r["min_clearance"]) and r["closest_pair"] == "" for r in far)
     assert "plan_time_s" not in pq.read_schema(results).names
     timings = pq.read_table(results.parent / "timings.parquet").to_pylist()
     assert [t["id"] for t in timings] == [r["id"] for r in rows] and all(t["plan_time_s"] > 0 for t in timings)
