@@ -42,7 +42,7 @@ from coop_msgs.msg import PlanError, PlanSummary
 from coop_msgs.srv import PlanTransfer
 
 from . import messages
-from .planner import LIMITS, Defaults, Planner, PlanningError, PlanRequest
+from .planner import PARAMETERS, Defaults, Planner, PlanningError, PlanRequest
 from .start_state import StartTolerances, check_plan_start, measured_joints, start_pose
 from coop_dynamics.node_main import run
 
@@ -53,32 +53,14 @@ class PlannerNode(Node):
         super().__init__("coop_planner")
         p = self._param
         config_dir = p("config_dir", "", "Configuration directory (empty: $COOP_CONFIG_DIR or the repository's config/)")
-        d = Defaults(
-            scenario=p("default_scenario", "demo", "Scenario planned when a request names none"),
-            max_iterations=p("default_max_iterations", 200, "Search iterations when a request gives 0",
-                             IntegerRange(from_value=1, to_value=100000, step=1)),
-            max_seconds=p("default_max_seconds", 10.0, "s: search wall-time budget when a request gives 0",
-                          FloatingPointRange(from_value=0.01, to_value=600.0)),
-            sample_period=p("sample_period", 0.01, "s: output sample period when a request gives 0",
-                            FloatingPointRange(from_value=LIMITS["sample_period"][0],
-                                               to_value=LIMITS["sample_period"][1])),
-            clearance=p("clearance", Defaults.clearance, "m: least distance between every checked pair of collision "
-                        "bodies when neither the request nor the scenario gives one",
-                        FloatingPointRange(from_value=LIMITS["clearance"][0], to_value=LIMITS["clearance"][1])),
-            per_segment=p("search_grid", 4, "Search grid intervals per knot segment (the final grid has 10x)",
-                          IntegerRange(from_value=2, to_value=64, step=1)),
-            starts=p("search_starts", 2, "Shapes polished by SLSQP (multi-start)",
-                     IntegerRange(from_value=1, to_value=16, step=1)),
-            internal_forces=p("plan_internal_forces", True, "Dynamic mode: also plan the internal (squeeze) "
-                              "wrench, so the limits hold under the torque_qp rule (False: under torque_optimal)"))
+        d = Defaults(**{f.name: p(name, f.default, f.metadata["description"], f.metadata["range"])
+                        for name, f in PARAMETERS.items()})
         self.frame_id = p("frame_id", "world", "Frame of the object path and the trajectories' headers")
         ns = p("topic_namespace", "/coop", "Outputs go to <ns>/<arm>/joint_trajectory, <ns>/object_path, <ns>/plan_summary")
         introspection = p("service_introspection", True, "Publish the service's requests and responses (contents)")
         self.start_delay = p("start_delay", 0.3, "s from publishing a plan to its header.stamp (t = 0: when the "
                              "trajectory controllers start it; both arms at one instant)",
-                             FloatingPointRange(from_value=0.0, to_value=START_DELAY_MAX))
-        d.effort = p("effort_feed_forward", False, "Fill the points' effort with the closed-chain torques "
-                     "(under the plan's load-distribution rule) unless a request asks for them")
+                             (0.0, START_DELAY_MAX))
         states = p("joint_states_topic", "/joint_states", "sensor_msgs/JointState input: the arms' measured "
                    "state, for start_from_current (one merged publisher or one per arm)")
         self.start_tol = StartTolerances(
@@ -116,12 +98,15 @@ class PlannerNode(Node):
         self.get_logger().info(f"ready: service and action {self.resolve_service_name('~/plan_transfer')}, default scenario "
                                f"{d.scenario}, scenarios {sorted(self.config.scenarios)}")
 
-    def _param(self, name, default, description, value_range=None):
+    def _param(self, name, default, description, value_range: tuple | None = None):
+        """Declare a read-only parameter; value_range (lo, hi) becomes its
+        integer or floating-point range (by the default's type)."""
         desc = ParameterDescriptor(description=description, read_only=True)
-        if isinstance(value_range, IntegerRange):
-            desc.integer_range = [value_range]
-        elif isinstance(value_range, FloatingPointRange):
-            desc.floating_point_range = [value_range]
+        if value_range is not None and isinstance(default, int) and not isinstance(default, bool):
+            desc.integer_range = [IntegerRange(from_value=int(value_range[0]), to_value=int(value_range[1]), step=1)]
+        elif value_range is not None:
+            desc.floating_point_range = [FloatingPointRange(from_value=float(value_range[0]),
+                                                            to_value=float(value_range[1]))]
         return self.declare_parameter(name, default, desc).value
 
     def on_joint_state(self, msg: JointState):

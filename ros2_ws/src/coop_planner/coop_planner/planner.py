@@ -37,7 +37,7 @@ from .timescale import Timing
 
 MODES = ("dynamic", "kinematic")
 LIMITS = {"knots": (1, 12), "max_iterations": (1, 100000), "max_seconds": (0.0, 600.0),
-          "sample_period": (1e-4, 1.0), "clearance": (0.0, 1.0)}
+          "sample_period": (1e-4, 1.0), "clearance": (0.0, 1.0)}     # what a request may ask
 CLEARANCE_ROUNDS = 3      # searches with a wider padding when the final grid finds a pair closer than asked
 QUATERNION_TOLERANCE = 1e-3  # |q| - 1 accepted (4-digit quaternions typed by hand); q is normalised
 FINAL_DENSITY = 10        # final grid = FINAL_DENSITY x the search grid's samples per segment
@@ -66,21 +66,42 @@ class PlanRequest:
     start_pose: np.ndarray | None = None     # 4x4 object pose: overrides start (the arms' measured state)
 
 
+def _setting(default, param: str, description: str, value_range: tuple | None = None):
+    """A ``Defaults`` field: its default, the ROS parameter that sets it on
+    the planning node, that parameter's description and (lo, hi) range."""
+    return dataclasses.field(default=default, metadata={"param": param, "description": description,
+                                                          "range": value_range})
+
+
 @dataclasses.dataclass
 class Defaults:
-    """The node's defaults (ROS parameters): scenario, budget, output period
-    (s), search settings; internal_forces: plan the internal wrench in
-    dynamic mode (False: the torque-optimal rule's torques must fit)."""
-    scenario: str = "demo"
-    max_iterations: int = 200
-    max_seconds: float = 10.0
-    sample_period: float = 0.01
-    per_segment: int = 4
-    starts: int = 2
-    random_candidates: int = 12
-    internal_forces: bool = True
-    effort: bool = False
-    clearance: float = 0.01
+    """What a request leaves unset: the one source of the planning node's
+    parameters (``PARAMETERS``: name, description and range from each
+    field's metadata; ``config/coop.params.yaml`` repeats the values, a test
+    holds them equal). The search's budget and settings default to the
+    search library's own (``search.Options``); random_candidates is a
+    library setting only."""
+    scenario: str = _setting("demo", "default_scenario", "Scenario planned when a request names none")
+    max_iterations: int = _setting(Options.max_iterations, "default_max_iterations", "Search iterations when a request gives 0",
+                                   LIMITS["max_iterations"])
+    max_seconds: float = _setting(Options.max_seconds, "default_max_seconds", "s: search wall-time budget when a request gives 0",
+                                  (0.01, 600.0))
+    sample_period: float = _setting(0.01, "sample_period", "s: output sample period when a request gives 0 "
+                                    "(the points' largest spacing)", LIMITS["sample_period"])
+    per_segment: int = _setting(Options.per_segment, "search_grid", "Search grid intervals per knot segment (the final grid has "
+                                f"{FINAL_DENSITY}x)", (2, 64))
+    starts: int = _setting(Options.starts, "search_starts", "Shapes polished by SLSQP (multi-start)", (1, 16))
+    random_candidates: int = Options.random_candidates
+    internal_forces: bool = _setting(Options.internal_forces, "plan_internal_forces", "Dynamic mode: also plan the internal (squeeze) "
+                                     "wrench, so the limits hold under the torque_qp rule (False: under "
+                                     "torque_optimal)")
+    effort: bool = _setting(False, "effort_feed_forward", "Fill the points' effort with the closed-chain torques "
+                            "(under the plan's load-distribution rule) unless a request asks for them")
+    clearance: float = _setting(0.01, "clearance", "m: least distance between every checked pair of collision "
+                                "bodies when neither the request nor the scenario gives one", LIMITS["clearance"])
+
+
+PARAMETERS = {f.metadata["param"]: f for f in dataclasses.fields(Defaults) if "param" in f.metadata}
 
 
 @dataclasses.dataclass

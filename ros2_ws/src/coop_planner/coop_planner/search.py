@@ -76,15 +76,15 @@ class Options:
     knots: int = 4
     per_segment: int = 4
     random_candidates: int = 12
-    starts: int = 3
+    starts: int = 2
     max_iterations: int = 200
-    max_seconds: float = 30.0
+    max_seconds: float = 10.0
     seed: int = 0
     zero_end_acceleration: bool = False
     knot_spacing: str = "uniform"
     stall_iterations: int = 4
     stall_rtol: float = 1e-4
-    internal_forces: bool = False
+    internal_forces: bool = True
 
 
 @dataclasses.dataclass
