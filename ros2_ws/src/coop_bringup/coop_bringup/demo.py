@@ -20,7 +20,6 @@ import sys
 import threading
 import time
 
-CRITERIA = {"default": 0, "min_time": 1, "time_torque": 2, "time_torque_power": 3}
 DEFAULT_REQUESTS = [("demo", "min_time"), ("demo", "time_torque"), ("seed_example1", "default"),
                     ("ur5_box_lift_turn", "default"), ("ur5_over_barrier", "default")]
 
@@ -108,7 +107,9 @@ def request_plan(node, action, scenario: str, criterion: str, max_iterations: in
     """Send one goal, print progress, return the result."""
     from coop_msgs.action import PlanTransfer
     from .actions import get_result, send_goal
-    goal = PlanTransfer.Goal(scenario=scenario, criterion=CRITERIA[criterion], max_iterations=max_iterations)
+    from coop_planner.messages import CRITERION_NAMES
+    code = {name: c for c, name in CRITERION_NAMES.items()}[criterion]
+    goal = PlanTransfer.Goal(scenario=scenario, criterion=code, max_iterations=max_iterations)
     last = [0.0]
 
     def feedback(fb):
@@ -208,7 +209,6 @@ def run(scenario=None, criterion=None, max_iterations=0, runs_dir="runs", out=pr
     return {"rows": rows, "saturation": saturation, "bag": bag_dir, "report": summary, "logs": logs}
 
 
-BINDING = ["none", "velocity", "acceleration", "torque", "criterion", "torque_upper"]
 
 
 def _planned(result) -> tuple[str, str]:
@@ -224,6 +224,7 @@ def _mode(result) -> str:
 
 
 def table(rows) -> str:
+    from coop_planner.messages import BINDING_NAMES
     head = ("scenario", "criterion", "mode", "T (s)", "T_v", "T_a", "T_l", "T_r", "binding", "peak |tau|/limit per arm",
             "max internal (N)", "closure (m)", "plan (s)", "sim object (mm)", "sim saturated")
     lines = [head]
@@ -235,7 +236,7 @@ def table(rows) -> str:
         lines.append((r["scenario"], _planned(res)[0], mode, f"{res.transfer_time:.4f}", f"{b.t_velocity:.4f}",
                       f"{b.t_acceleration:.4f}", f"{b.t_torque_lower:.4f}",
                       "inf" if math.isinf(b.t_torque_upper) else f"{b.t_torque_upper:.4f}",
-                      BINDING[b.binding], peaks, f"{d.max_internal_force:.2f}",
+                      BINDING_NAMES[b.binding], peaks, f"{d.max_internal_force:.2f}",
                       f"{d.max_closure_position_residual:.1e}", f"{res.stats.wall_time:.2f}",
                       f"{1e3 * r['tracking'].max_object_position_error:.3f}",
                       f"{r['tracking'].saturated_steps}/{r['tracking'].steps}"))
@@ -256,9 +257,10 @@ def saturation_lines(rows) -> str:
 
 
 def main(argv=None):
+    from coop_planner.messages import CRITERION_NAMES
     ap = argparse.ArgumentParser(description="Run the coop pipeline once and report")
     ap.add_argument("--scenario", default=None)
-    ap.add_argument("--criterion", default=None, choices=sorted(CRITERIA))
+    ap.add_argument("--criterion", default=None, choices=list(CRITERION_NAMES.values()))
     ap.add_argument("--max-iterations", type=int, default=0, help="search budget (0: the node's default)")
     ap.add_argument("--runs-dir", default="runs")
     args = ap.parse_args(argv)

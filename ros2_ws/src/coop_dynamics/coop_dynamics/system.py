@@ -23,8 +23,6 @@ import jsonschema
 import numpy as np
 import yaml
 
-CRITERIA = ("min_time", "time_torque", "time_torque_power")
-MODES = ("dynamic", "kinematic")
 GRASP_CONSTRAINTS_PLANAR = {"rigid": 3, "point": 2}
 GRASP_CONSTRAINTS_SPATIAL = {"rigid": 6, "point": 3}
 

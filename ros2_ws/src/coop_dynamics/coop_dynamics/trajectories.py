@@ -16,16 +16,6 @@ from .coordinates import Coordinates
 from .kinematics import joint_rates
 
 
-def pose_coords(X):
-    """Planar (x, y, yaw) of a pose (4x4)."""
-    return np.array([X[0, 3], X[1, 3], math.atan2(X[1, 0], X[0, 0])])
-
-
-def planar_poses(c):
-    """(N, 4, 4) object poses from (N, 3) planar coordinates x, y, yaw."""
-    return Coordinates(True, True).poses(np.asarray(c, dtype=float))
-
-
 def smooth_trajectory(chain, scenario, T=1.5, N=1001, wobble=0.02, seed=0, reach=None):
     """A smooth closed-chain trajectory from the scenario's start towards its
     goal (minimum-jerk blend plus a random sinusoidal wobble), t in [0, T].

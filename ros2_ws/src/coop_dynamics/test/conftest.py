@@ -3,7 +3,10 @@ import pathlib
 
 import pytest
 
+import numpy as np
+
 from coop_dynamics import trajectories
+from coop_dynamics.coordinates import Coordinates
 from coop_dynamics.model import build_chain
 from coop_dynamics.system import load_config
 
@@ -16,8 +19,9 @@ def config():
     return load_config(CONFIG_DIR)
 
 
-planar_poses = trajectories.planar_poses
-pose_coords = trajectories.pose_coords
+def planar_poses(c):
+    """(N, 4, 4) object poses from (N, 3) planar coordinates x, y, yaw."""
+    return Coordinates(True, True).poses(np.asarray(c, dtype=float))
 
 # seed example 3: the straight line from start to goal passes within arm 2's
 # inner workspace limit; the planner routes around it, the tests go 40 % of the way

@@ -10,9 +10,10 @@ from coop_dynamics import load_distribution as ld
 from coop_dynamics.closed_chain import (inverse_dynamics, internal_torques, object_wrench,
                                         start_internal_directions, torque_split)
 from coop_dynamics.kinematics import SingularError, grasp_offsets_world, joint_rates
-from coop_dynamics.model import arm_terms, build_arm_model, build_chain, closed_chain_model
+from coop_dynamics.model import arm_terms, build_arm_model, build_chain
 from coop_dynamics.system import Arm, Joint, Link, planar_pose
 from conftest import planar_poses, smooth_trajectory
+from constrained import closed_chain_model
 
 RULES = ["torque_optimal", "min_norm", "torque_qp"]
 
@@ -60,13 +61,18 @@ def test_crba_equals_thesis_closed_form_inertia():
 
 
 def test_thesis_misprint_is_real():
-    """The printed cos(q3) would be wrong: it disagrees with crba off q2 = q3."""
+    """The printed a1 term (cos(q3) where cos(q2) belongs) disagrees with the
+    suite's model (pinocchio's crba) off q2 = q3; the corrected one agrees."""
     m, l, d, I = (4.0, 3.0, 1.5), (0.4, 0.35), (0.18, 0.15), (0.05, 0.03, 0.004)
+    links = (Link(0.4, (0.18, 0.0), 4.0, 0.05), Link(0.35, (0.15, 0.0), 3.0, 0.03), Link(0.15, (0.07, 0.0), 1.5, 0.004))
+    joints = tuple(Joint(f"j{i}", -3, 3, 1, math.inf, 1) for i in range(3))
+    am = build_arm_model(Arm("a", planar_pose(), links, joints, np.eye(4)), np.zeros(3))
     q = np.array([0.3, 0.2, 1.1])
+    M = pin.crba(am.model, am.data, q)
     M_ok = thesis_inertia(q, m, l, d, 0.07, 0.0, I)
-    # the misprinted a1 term: 2 m3 l1 l2 cos(q3) instead of cos(q2)
-    wrong_a1 = M_ok[0, 0] / 2 + m[2] * l[0] * l[1] * (math.cos(q[2]) - math.cos(q[1]))
-    assert abs(2 * wrong_a1 - M_ok[0, 0]) > 0.1
+    printed = M_ok[0, 0] + 2 * m[2] * l[0] * l[1] * (math.cos(q[2]) - math.cos(q[1]))
+    assert M[0, 0] == pytest.approx(M_ok[0, 0], abs=1e-12)
+    assert abs(printed - M[0, 0]) > 0.1
 
 
 # --- energy balance -----------------------------------------------------------

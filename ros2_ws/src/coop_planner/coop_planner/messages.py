@@ -27,6 +27,8 @@ MODE_CODES = {v: k for k, v in MODES.items()}
 BINDINGS = {"none": TimeBounds.BINDING_NONE, "velocity": TimeBounds.BINDING_VELOCITY,
             "acceleration": TimeBounds.BINDING_ACCELERATION, "torque": TimeBounds.BINDING_TORQUE,
             "criterion": TimeBounds.BINDING_CRITERION, "torque_upper": TimeBounds.BINDING_TORQUE_UPPER}
+BINDING_NAMES = {v: k for k, v in BINDINGS.items()}
+CRITERION_NAMES = {PlanTransfer.Request.CRITERION_DEFAULT: "default", **CRITERIA}   # every code a message carries
 MAX_NAME = 64
 
 

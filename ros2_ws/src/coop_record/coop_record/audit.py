@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import dataclasses
 
+from coop_msgs.msg import ClosedChainDynamics
+
 from .reading import decoded
 
 STREAM_NAMESPACE = "/coop"
@@ -46,7 +48,7 @@ def plan_streams(path, dynamics_topic: str = "/coop/closed_chain_dynamics",
                  namespace: str = STREAM_NAMESPACE) -> list[PlanStreams]:
     """Every successfully computed plan of a recording, in recorded order,
     with the count of its stream messages per topic."""
-    plans = [m for _, _, m in decoded(path, {dynamics_topic}) if m.status == 0]
+    plans = [m for _, _, m in decoded(path, {dynamics_topic}) if m.status == ClosedChainDynamics.STATUS_OK]
     topics = sorted({t for m in plans for t in stream_topics([a.arm for a in m.arms], namespace)})
     owner = {}                                        # (topic, stamp ns) -> plan index
     for i, m in enumerate(plans):

@@ -20,6 +20,10 @@ import pathlib
 import sys
 
 import numpy as np
+from coop_msgs.msg import ClosedChainDynamics
+
+from coop_dynamics.convert import effort_array
+from coop_planner.messages import BINDING_NAMES, CRITERION_NAMES
 
 from .reading import RecordingError, decoded
 
@@ -304,7 +308,7 @@ def plot_plan(plan, system, out: pathlib.Path) -> list[str]:
         axes[-1].set_xlabel("t (s)")
         save(fig, f"joints_{spec.name}.png")
 
-    if dyn is not None and dyn.status == 0:
+    if dyn is not None and dyn.status == ClosedChainDynamics.STATUS_OK:
         td = np.array(dyn.time_from_start)
         def per_arm(name, ylabel, ncol, title, draw):
             """One panel per arm against t: draw(ax, arm) plots, the rest is shared."""
@@ -319,7 +323,7 @@ def plot_plan(plan, system, out: pathlib.Path) -> list[str]:
             save(fig, name)
 
         def torques(ax, arm):
-            E = np.array(arm.effort).reshape(-1, len(arm.joint_names))
+            E = effort_array(arm)
             for j, joint in enumerate(arm.joint_names):
                 line, = ax.plot(td, E[:, j], label=joint)
                 ax.axhline(arm.effort_limit[j], color=line.get_color(), ls="--", lw=0.8)
@@ -352,8 +356,6 @@ def plot_plan(plan, system, out: pathlib.Path) -> list[str]:
     return files
 
 
-BINDING = ["none", "velocity", "acceleration", "torque", "criterion", "torque_upper"]
-CRITERIA = ["default", "min_time", "time_torque", "time_torque_power"]
 
 
 def report(bag, out: pathlib.Path, config_dir=None) -> pathlib.Path:
@@ -369,7 +371,7 @@ def report(bag, out: pathlib.Path, config_dir=None) -> pathlib.Path:
     sections = []
     for i, plan in enumerate(plans):
         s, d = plan["summary"], plan["dynamics"]
-        folder = out / f"{i + 1:02d}_{s.scenario}_{CRITERIA[s.criterion]}"
+        folder = out / f"{i + 1:02d}_{s.scenario}_{CRITERION_NAMES[s.criterion]}"
         folder.mkdir(exist_ok=True)
         plan["scenario"] = config.scenarios.get(s.scenario)
         files = plot_plan(plan, config.system_of(s.scenario), folder) if s.scenario in config.scenarios else []
@@ -378,13 +380,13 @@ def report(bag, out: pathlib.Path, config_dir=None) -> pathlib.Path:
             files += animate(plan, config.system_of(s.scenario), folder)
         b = s.bounds
         dyn = (f"{d.max_abs_effort_ratio:.3f} | {d.max_internal_force:.2f} | {d.max_closure_position_residual:.1e}"
-               if d is not None and d.status == 0 else "- | - | -")
+               if d is not None and d.status == ClosedChainDynamics.STATUS_OK else "- | - | -")
         tr = plan["tracking"]
         sim = (f"{1e3 * tr.max_object_position_error:.3f} ({tr.feed_forward}) | {tr.saturated_steps}/{tr.steps}"
                if tr is not None else "- | -")
-        lines.append(f"| {s.plan_id} | {s.scenario} | {CRITERIA[s.criterion]} | {s.transfer_time:.4f} | "
+        lines.append(f"| {s.plan_id} | {s.scenario} | {CRITERION_NAMES[s.criterion]} | {s.transfer_time:.4f} | "
                      f"{b.t_velocity:.4f} | {b.t_acceleration:.4f} | {b.t_torque_lower:.4f} | "
-                     f"{BINDING[b.binding]} | {dyn} | {sim} |")
+                     f"{BINDING_NAMES[b.binding]} | {dyn} | {sim} |")
         sections += ["", f"## {s.plan_id}: {s.scenario}", "", s.message, ""]
         sections += [f"![{f}]({folder.name}/{f})" for f in files]
     path = out / "summary.md"
