@@ -26,7 +26,7 @@ from coop_dynamics.closed_chain import inverse_dynamics
 from coop_dynamics.closure import closure_residual, endpoint_pose, scenario_branches
 from coop_dynamics.collision import collision_model
 from coop_dynamics.model import arm_terms, build_chain
-from coop_dynamics.system import Config, planar_pose
+from coop_dynamics.system import Config, Scenario, planar_pose
 
 from .criteria import NAMES as CRITERIA
 from .problem import ClosedChainProblem, PlanningError, ShapeError
@@ -102,6 +102,29 @@ class Defaults:
 
 
 PARAMETERS = {f.metadata["param"]: f for f in dataclasses.fields(Defaults) if "param" in f.metadata}
+
+
+@dataclasses.dataclass(frozen=True)
+class Settings:
+    """A request resolved against its scenario and the defaults, validated
+    (``Planner.settings``): start and goal are 4x4 object poses (world
+    frame); the rest as in ``PlanRequest`` and ``Defaults``. The budget's
+    defaults are what a re-evaluation of a known shape needs (``resample``)."""
+    scenario: Scenario
+    start: np.ndarray
+    goal: np.ndarray
+    criterion: str
+    mu: float
+    alpha: float
+    mode: str
+    knots: int
+    knot_spacing: str
+    seed: int = 0
+    max_iterations: int = 1
+    max_seconds: float = 1.0
+    sample_period: float = 0.01
+    effort: bool = False
+    clearance: float = 0.0
 
 
 @dataclasses.dataclass
@@ -206,7 +229,7 @@ class Planner:
         return self._chains[system]
 
     # -- request -> settings ----------------------------------------------------
-    def settings(self, req: PlanRequest) -> dict:
+    def settings(self, req: PlanRequest) -> Settings:
         """The request with every default filled in, validated (PlanningError)."""
         d = self.defaults
         name = req.scenario or d.scenario
@@ -214,7 +237,7 @@ class Planner:
             raise PlanningError("UNKNOWN_SCENARIO", f"unknown scenario {name!r}; scenarios: "
                                 f"{', '.join(sorted(self.config.scenarios))}")
         sc = self.config.scenarios[name]
-        s = {"scenario": sc, "seed": int(req.seed)}
+        s = {"scenario": sc, "seed": int(req.seed)}          # the fields of the Settings returned
         for key in ("mu", "alpha", "max_seconds", "sample_period", "clearance"):
             v = getattr(req, key)
             if v is not None:
@@ -250,7 +273,7 @@ class Planner:
             s["start"] = np.asarray(req.start_pose, dtype=float)
             s["goal"] = (endpoint_pose(chain, sc.goal) if req.goal is None
                          else request_endpoint("goal", req.goal, chain.system.planar))
-            return s
+            return Settings(**s)
         if (req.start is None) != (req.goal is None):
             raise PlanningError("MISSING_POSE", f"{'goal' if req.goal is None else 'start'} pose missing: give both "
                                 "start and goal poses, or neither (the scenario's)")
@@ -260,7 +283,7 @@ class Planner:
             planar = chain.system.planar
             s["start"] = request_endpoint("start", req.start, planar)
             s["goal"] = request_endpoint("goal", req.goal, planar)
-        return s
+        return Settings(**s)
 
     # -- planning -----------------------------------------------------------------
     def plan(self, req: PlanRequest, progress=None) -> Plan:
@@ -268,11 +291,11 @@ class Planner:
         request is invalid or no feasible shape is found."""
         t0 = time.monotonic()
         s = self.settings(req)
-        sc = s["scenario"]
+        sc = s.scenario
         chain = self.chain(sc.system)
         search = self._search(s, progress)
         problem = search.p
-        problem.check_endpoints(s["mode"] == "dynamic")
+        problem.check_endpoints(s.mode == "dynamic")
         for round_ in range(CLEARANCE_ROUNDS):
             res = search.run()
             if res.timing is None:
@@ -289,9 +312,9 @@ class Planner:
         T = final.T
         if "closest_time" in close:
             close = dict(close, closest_time=close["closest_time"] * T)
-        if s["sample_period"] > T:
+        if s.sample_period > T:
             raise PlanningError("SAMPLE_PERIOD_TOO_LONG",
-                                f"sample_period = {s['sample_period']:g} s is longer than the planned "
+                                f"sample_period = {s.sample_period:g} s is longer than the planned "
                                 f"transfer T = {T:.4f} s; accepted: at most T")
         distribution = "torque_qp" if internal is not None else problem.rule
         t = self._point_times(search, knots, T, s, distribution)
@@ -299,7 +322,7 @@ class Planner:
         Q = problem.arm_joints(out.Q)
         Qd, Qdd = problem.arm_joints(out.Qp / T), problem.arm_joints(out.Qpp / T ** 2)
         effort = (inverse_dynamics(chain, Q, Qd, Qdd, rule=distribution).tau
-                  if s["effort"] else None)
+                  if s.effort else None)
         if close and not close["closest_pair"][0]:      # nothing within the search's margin: measure it all
             d, pair = problem.collision.clearance(Q, out.X, math.inf)
             k = int(np.argmin(d))
@@ -308,26 +331,26 @@ class Planner:
         pos, rot = closure_residual(chain, [arm_terms(am, q, dynamics=False).pose
                                             for am, q in zip(chain.arms, Q)])
         return Plan(
-            scenario=sc.name, system=sc.system, criterion=s["criterion"], mu=s["mu"], alpha=s["alpha"],
-            mode=s["mode"], knots=s["knots"], knot_spacing=s["knot_spacing"], seed=s["seed"],
+            scenario=sc.name, system=sc.system, criterion=s.criterion, mu=s.mu, alpha=s.alpha,
+            mode=s.mode, knots=s.knots, knot_spacing=s.knot_spacing, seed=s.seed,
             arm_names=chain.system.arm_names,
             joint_names=[am.spec.joint_names for am in chain.arms], t=t, Q=Q,
             Qd=Qd, Qdd=Qdd, effort=effort,
             object=out.X, knot_values=knots, internal=internal, distribution=distribution,
-            start=s["start"], goal=s["goal"], T=T, cost=final.cost,
+            start=s.start, goal=s.goal, T=T, cost=final.cost,
             timing=final, partial=res.stop_reason != "converged", stop_reason=res.stop_reason,
             iterations=res.iterations, evaluations=res.evaluations,
             feasible_evaluations=res.feasible_evaluations, starts=res.starts,
             wall_time=time.monotonic() - t0, closure_position=float(pos.max()),
-            closure_orientation=float(rot.max()), clearance=s["clearance"], **close)
+            closure_orientation=float(rot.max()), clearance=s.clearance, **close)
 
-    def _point_times(self, search: Search, knots, T: float, s: dict, distribution: str) -> np.ndarray:
+    def _point_times(self, search: Search, knots, T: float, s: Settings, distribution: str) -> np.ndarray:
         """The published points' times: the fixed-period grid, the spline's
         knots, and wherever a trajectory controller's interpolation between
         them would stray from the plan (``points.controller_times``)."""
-        p, chain = search.p, self.chain(s["scenario"].system)
-        grid = np.concatenate([sample_times(T, s["sample_period"]),
-                               knot_lambdas(s["knots"], s["knot_spacing"]) * T])
+        p, chain = search.p, self.chain(s.scenario.system)
+        grid = np.concatenate([sample_times(T, s.sample_period),
+                               knot_lambdas(s.knots, s.knot_spacing) * T])
 
         def motion(t):
             out = search.shape(knots, np.clip(t / T, 0.0, 1.0), clearance=False)
@@ -336,7 +359,7 @@ class Planner:
         def torques(t, Q, Qd, Qdd):
             d = inverse_dynamics(chain, p.arm_joints(Q), p.arm_joints(Qd), p.arm_joints(Qdd), rule=distribution)
             return np.hstack(d.tau)
-        if not s["effort"]:
+        if not s.effort:
             return controller_times(motion, grid, p.qd_max, p.qdd_max)
         effort_max = np.concatenate([am.spec.limits("effort") for am in chain.arms])
         return controller_times(motion, grid, p.qd_max, p.qdd_max, torques, effort_max)
@@ -350,27 +373,26 @@ class Planner:
             self._collisions[scenario.name] = collision_model(self.chain(scenario.system), scenario.environment)
         return self._collisions[scenario.name]
 
-    def _search(self, s: dict, progress=None) -> Search:
-        sc, d = s["scenario"], self.defaults
+    def _search(self, s: Settings, progress=None) -> Search:
+        sc, d = s.scenario, self.defaults
         chain = self.chain(sc.system)
-        problem = ClosedChainProblem(chain, s["start"], s["goal"], scenario_branches(chain, sc),
-                                     collision=self.collision(sc), clearance=s.get("clearance", d.clearance))
-        opts = Options(criterion=s["criterion"], mu=s["mu"], alpha=s["alpha"],
-                       torque_limits=s["mode"] == "dynamic", knots=s["knots"], per_segment=d.per_segment,
+        problem = ClosedChainProblem(chain, s.start, s.goal, scenario_branches(chain, sc),
+                                     collision=self.collision(sc), clearance=s.clearance)
+        opts = Options(criterion=s.criterion, mu=s.mu, alpha=s.alpha,
+                       torque_limits=s.mode == "dynamic", knots=s.knots, per_segment=d.per_segment,
                        random_candidates=d.random_candidates, starts=d.starts,
-                       max_iterations=s["max_iterations"], max_seconds=s["max_seconds"], seed=s["seed"],
-                       knot_spacing=s.get("knot_spacing", sc.knot_spacing),
-                       internal_forces=d.internal_forces and s["mode"] == "dynamic")
+                       max_iterations=s.max_iterations, max_seconds=s.max_seconds, seed=s.seed,
+                       knot_spacing=s.knot_spacing,
+                       internal_forces=d.internal_forces and s.mode == "dynamic")
         return Search(problem, opts, progress)
 
     def resample(self, plan: Plan, t: np.ndarray):
         """The plan's shape at other times t (s, within [0, T]): per arm Q, Qd,
         Qdd lists and object poses (M, 4, 4) (for checks on denser grids)."""
         sc = self.config.scenarios[plan.scenario]
-        s = {"scenario": sc, "start": plan.start, "goal": plan.goal, "criterion": plan.criterion,
-             "mu": plan.mu, "alpha": plan.alpha, "mode": plan.mode, "knots": plan.knots,
-             "knot_spacing": plan.knot_spacing,
-             "max_iterations": 1, "max_seconds": 1.0, "seed": plan.seed}
+        s = Settings(scenario=sc, start=plan.start, goal=plan.goal, criterion=plan.criterion, mu=plan.mu,
+                     alpha=plan.alpha, mode=plan.mode, knots=plan.knots, knot_spacing=plan.knot_spacing,
+                     seed=plan.seed, clearance=plan.clearance)
         search = self._search(s)
         out = search.shape(plan.knot_values, np.asarray(t) / plan.T, clearance=False)
         p, T = search.p, plan.T

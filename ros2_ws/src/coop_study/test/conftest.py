@@ -18,6 +18,7 @@ study:
   name: small
   scenario: demo
   max_iterations: 10
+  max_seconds: 600          # only the iteration budget binds: the rows are bitwise the same on a loaded machine
   vary:
     goal.x: {range: [0.0, 0.2], steps: 2}
     goal.y: {values: [0.5, 0.6, 1.3]}
