@@ -92,8 +92,8 @@ def test_rosbags_reads_every_message_with_the_stored_definitions(demo_run):
     n = len(rows)
     assert counts["/coop/plan_summary"] == n and counts["/coop/closed_chain_dynamics"] == n
     assert counts["/coop/sim/tracking"] == n
-    with_left = [r for r in rows if "left" in r["result"].arm_names]      # demo twice, the UR5 pair
-    assert counts["/coop/left/joint_trajectory"] == len(with_left) == 3
+    with_left = [r for r in rows if "left" in r["result"].arm_names]      # demo twice, the UR5 pair twice
+    assert counts["/coop/left/joint_trajectory"] == len(with_left) == 4
     assert counts["/coop/arm1/joint_trajectory"] == 1 + len(demo_run["saturation"])
     assert counts["/coop/left/joint_states"] == sum(len(r["dynamics"].time_from_start) for r in with_left)
     assert counts["/coop/object/wrench"] == sum(len(r["dynamics"].time_from_start) for r in rows)

@@ -30,6 +30,7 @@ from .closed_chain import inverse_dynamics
 from .kinematics import SingularError
 from .load_distribution import RULES
 from .model import build_chain
+from .pairing import Pairing
 from .qos import INPUT, LATCHED, STREAM
 from .system import load_config
 from .node_main import run
@@ -43,10 +44,10 @@ class DynamicsNode(Node):
         self.rule = p("distribution_rule", "torque_qp", f"Load-distribution rule: {', '.join(RULES)} "
                       "(torque_qp: the torque-optimal wrenches where they fit the limits, the nearest that "
                       "fit elsewhere; the rule under which dynamic plans keep their limits)")
-        self.timeout = p("pairing_timeout", 5.0, "s: an unpaired trajectory is rejected after this long")
-        self.summary_wait = p("summary_wait", 3.0, "s: how long a pair waits for its plan summary "
+        timeout = p("pairing_timeout", 5.0, "s: an unpaired trajectory is rejected after this long")
+        summary_wait = p("summary_wait", 3.0, "s: how long a pair waits for its plan summary "
                               "(a node that joins late gets the latched plan and its summary over two topics)")
-        self.max_pending = p("max_pending", 16, "Most plans waiting for their partner trajectory (the oldest is "
+        max_pending = p("max_pending", 16, "Most plans waiting for their partner trajectory (the oldest is "
                              "rejected beyond it; paired plans waiting for their summary do not count)")
         self.closure_tolerance = p("closure_tolerance", 1e-6, "m / rad: largest closure gap accepted")
         self.streams = p("publish_streams", True, "Publish the per-sample JointState / WrenchStamped streams")
@@ -62,11 +63,8 @@ class DynamicsNode(Node):
         if self.default_scenario not in self.config.scenarios:
             raise SystemExit(f"scenario {self.default_scenario!r} unknown; known: {', '.join(self.config.scenarios)}")
         self.chains = {name: build_chain(s) for name, s in self.config.systems.items()}
-        # waits (pairing, summary) count from when the node last stopped being busy: a message
-        # that sat in a DDS queue while a long plan was computed and streamed has not waited
-        self.idle_since = time.monotonic()
-        self.pending: dict[tuple, dict] = {}
-        self.summaries: dict[tuple, PlanSummary] = {}
+        self.pairing = Pairing(self.config, self.rule, self.default_scenario, timeout, summary_wait, max_pending)
+        self.pairing.idle(time.monotonic())
         self.pub = self.create_publisher(ClosedChainDynamics, out_topic, LATCHED)
         arms = sorted({a.name for s in self.config.systems.values() for a in s.arms})
         self.stream_pubs = {}
@@ -84,90 +82,49 @@ class DynamicsNode(Node):
     def _param(self, name, default, description):
         return self.declare_parameter(name, default, ParameterDescriptor(description=description)).value
 
-    # --- input ---------------------------------------------------------------
+    # --- input: the pairing decides, the node acts ----------------------------
     def on_summary(self, msg: PlanSummary):
-        key = convert.stamp_key(msg.header.stamp)
-        self.summaries[key] = msg
-        while len(self.summaries) > 64:
-            self.summaries.pop(next(iter(self.summaries)))
+        self.pairing.add_summary(convert.stamp_key(msg.header.stamp), msg)
 
     def on_trajectory(self, arm: str, msg: JointTrajectory):
         key = convert.stamp_key(msg.header.stamp)
-        entry = self.pending.get(key)
-        if entry is None:
-            # the bound is on plans still missing a partner (complete pairs only wait for their
-            # summary, which is queued behind them when a burst arrives while the node streams)
-            unpaired = [k for k, e in self.pending.items() if len(e["msgs"]) < 2]
-            if len(unpaired) >= self.max_pending:
-                oldest = min(unpaired, key=lambda k: self.pending[k]["since"])
-                self.reject(oldest, self.pending.pop(oldest), "dropped: too many unpaired plans waiting")
-            entry = self.pending[key] = {"since": time.monotonic(), "msgs": {}, "header": msg.header}
-        entry["msgs"][arm] = msg
-        if len(entry["msgs"]) >= 2:
-            self.try_complete(key)
-
-    def waited(self, entry) -> float:
-        """s a pending plan has waited while the node was free to take its other messages."""
-        return time.monotonic() - max(entry["since"], self.idle_since)
+        for k, entry, reason in self.pairing.add_trajectory(key, arm, msg, time.monotonic()):
+            self.reject(k, entry, reason)
+        if len(self.pairing.pending[key].msgs) >= 2:
+            self.process()
 
     def on_timer(self):
-        for key in list(self.pending):
-            entry = self.pending.get(key)
-            if entry is None:
-                continue
-            if len(entry["msgs"]) >= 2:
-                self.try_complete(key)
-            elif self.waited(entry) > self.timeout:
-                self.pending.pop(key)
-                self.reject(key, entry, f"unpaired: only {list(entry['msgs'])}'s trajectory arrived "
-                            f"within {self.timeout:.1f} s")
+        self.process()
 
-    # --- pairing and computing ----------------------------------------------
-    def resolve(self, key, arms: set):
-        """(system name, scenario, plan id) of a pair, or None to wait for its summary."""
-        summary = self.summaries.get(key)
-        if summary is not None and summary.scenario in self.config.scenarios:
-            # torque_qp keeps the limits wherever any distribution can; another rule only its own plans
-            if summary.distribution_rule not in ("", self.rule) and self.rule != "torque_qp":
-                self.get_logger().warning(
-                    f"plan {summary.plan_id} keeps its torque limits under rule {summary.distribution_rule}; "
-                    f"this node distributes by {self.rule}, so its torques may exceed them")
-            return self.config.scenarios[summary.scenario].system, summary.scenario, summary.plan_id
-        candidates = [n for n, s in self.config.systems.items() if set(s.arm_names) == arms]
-        if not candidates:
-            return "", "", ""
-        if self.waited(self.pending[key]) < self.summary_wait:
-            return None                  # the summary travels on another topic: give it time
-        default = self.config.scenarios[self.default_scenario]
-        system = default.system if default.system in candidates else candidates[0]
-        scenario = self.default_scenario if default.system == system else ""
-        return system, scenario, f"stamp-{key[0]}.{key[1]:09d}"
+    def process(self):
+        """Reject the plans the pairing gave up, compute those it completed."""
+        ready, given_up = self.pairing.take(time.monotonic())
+        for key, entry, reason in given_up:
+            self.reject(key, entry, reason)
+        for key, entry, resolved in ready:
+            self.complete(key, entry, resolved)
 
-    def try_complete(self, key):
-        entry = self.pending[key]
-        resolved = self.resolve(key, set(entry["msgs"]))
-        if resolved is None:
-            return
-        self.pending.pop(key)
-        system, scenario, plan_id = resolved
-        if not system:
-            self.reject(key, entry, f"no configured system has the arms {sorted(entry['msgs'])}")
+    def complete(self, key, entry, resolved):
+        if resolved.warning:
+            self.get_logger().warning(resolved.warning)
+        if not resolved.system:
+            self.reject(key, entry, f"no configured system has the arms {sorted(entry.msgs)}")
             return
         try:
-            self.compute(entry, system, scenario, plan_id)
+            self.compute(entry, resolved.system, resolved.scenario, resolved.plan_id)
         except SingularError as e:          # well-formed input the dynamics cannot be computed for
-            self.reject(key, entry, str(e), plan_id, scenario, ClosedChainDynamics.STATUS_FAILED)
+            self.reject(key, entry, str(e), resolved.plan_id, resolved.scenario, ClosedChainDynamics.STATUS_FAILED)
         except (convert.TrajectoryError, ValueError) as e:
-            self.reject(key, entry, str(e), plan_id, scenario)
+            self.reject(key, entry, str(e), resolved.plan_id, resolved.scenario)
         finally:
-            self.idle_since = time.monotonic()
+            self.pairing.idle(time.monotonic())
 
     def compute(self, entry, system, scenario, plan_id):
         chain = self.chains[system]
         arrays = []
         for am in chain.arms:
             try:
-                arrays.append(convert.trajectory_arrays(entry["msgs"][am.spec.name], am.spec.joint_names))
+                arrays.append(convert.trajectory_arrays(entry.msgs[am.spec.name], am.spec.joint_names))
             except convert.TrajectoryError as e:
                 raise convert.TrajectoryError(f"arm {am.spec.name}: {e}") from None
         t = arrays[0][0]
@@ -182,7 +139,7 @@ class DynamicsNode(Node):
             raise convert.TrajectoryError(f"closure gap {gap_p:.3g} m / {gap_r:.3g} rad at sample {k} "
                                           f"(t = {t[k]:.4f} s) exceeds {self.closure_tolerance:g}: the arms "
                                           "do not hold one object")
-        header = Header(stamp=entry["header"].stamp, frame_id="world")
+        header = Header(stamp=entry.header.stamp, frame_id="world")
         msg = convert.dynamics_message(header, plan_id, scenario, chain, t, dyn)
         self.pub.publish(msg)
         peaks = ", ".join(f"{am.spec.name} {np.abs(r).max():.3f}" for am, r in zip(chain.arms, dyn.ratio))
@@ -239,10 +196,9 @@ class DynamicsNode(Node):
                     return False
 
     def reject(self, key, entry, reason, plan_id="", scenario="", status=ClosedChainDynamics.STATUS_REJECTED):
-        summary = self.summaries.get(key)
-        plan_id = plan_id or (summary.plan_id if summary else f"stamp-{key[0]}.{key[1]:09d}")
-        msg = ClosedChainDynamics(header=Header(stamp=entry["header"].stamp, frame_id="world"),
-                                  plan_id=plan_id, scenario=scenario or (summary.scenario if summary else ""),
+        plan_id, scenario = self.pairing.named(key, plan_id, scenario)
+        msg = ClosedChainDynamics(header=Header(stamp=entry.header.stamp, frame_id="world"),
+                                  plan_id=plan_id, scenario=scenario,
                                   status=status, status_message=reason,
                                   distribution_rule=self.rule, feasible=False)
         self.pub.publish(msg)
