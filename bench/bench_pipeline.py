@@ -44,8 +44,9 @@ def run(scenarios, requests, progress_every=20, extra_nodes=()):
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
-    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from coop_bringup.processes import NodeProcess
+    from coop_dynamics import names
+    from coop_dynamics.qos import SUMMARIES
     from coop_msgs.msg import ClosedChainDynamics
     from coop_msgs.srv import PlanTransfer
 
@@ -62,10 +63,8 @@ def run(scenarios, requests, progress_every=20, extra_nodes=()):
     def on_dyn(m):
         with lock:
             arrived.setdefault(m.plan_id, time.perf_counter())
-    node.create_subscription(ClosedChainDynamics, "/coop/closed_chain_dynamics", on_dyn,
-                             QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
-                                        durability=DurabilityPolicy.TRANSIENT_LOCAL))
-    client = node.create_client(PlanTransfer, "/coop_planner/plan_transfer")
+    node.create_subscription(ClosedChainDynamics, names.DYNAMICS, on_dyn, SUMMARIES)
+    client = node.create_client(PlanTransfer, names.PLAN_SERVICE)
     ex = SingleThreadedExecutor(context=ctx)
     ex.add_node(node)
     threading.Thread(target=ex.spin, daemon=True).start()

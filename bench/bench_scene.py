@@ -20,6 +20,7 @@ from std_msgs.msg import Header
 
 from bench_pipeline import SCENARIOS, run
 from benchio import write_results
+from coop_dynamics import names
 from coop_dynamics.model import build_chain
 from coop_dynamics.system import load_config
 from coop_scene.markers import scene
@@ -51,7 +52,7 @@ def share(bag) -> dict:
     for topic, _, _, data, _ in raw_messages(bag):
         sizes[topic] = sizes.get(topic, 0) + len(data)
     total = sum(sizes.values())
-    sc = sum(v for k, v in sizes.items() if k.startswith("/coop/scene/"))
+    sc = sum(v for k, v in sizes.items() if k in (names.SCENE_LIVE, names.SCENE_PLAN))
     return {"recording": str(bag), "message_bytes": total, "scene_bytes": sc, "scene_share": sc / total}
 
 

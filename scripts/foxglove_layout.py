@@ -14,6 +14,7 @@ import pathlib
 import sys
 
 from foxglove import layouts as L
+from coop_dynamics import names
 
 OUT = pathlib.Path(__file__).resolve().parents[1] / "docs" / "foxglove" / "coop_layout.json"
 
@@ -21,21 +22,21 @@ OUT = pathlib.Path(__file__).resolve().parents[1] / "docs" / "foxglove" / "coop_
 def layout() -> L.Layout:
     three_d = L.ThreeDeePanel(title="workcell", config=L.ThreeDeeConfig(
         fixed_frame="world", follow_mode="follow-none",
-        topics={"/coop/scene/live": L.BaseRendererRosMarkerTopicSettings(visible=True),
-                "/coop/scene/plan": L.BaseRendererRosMarkerTopicSettings(visible=True)},
+        topics={names.SCENE_LIVE: L.BaseRendererRosMarkerTopicSettings(visible=True),
+                names.SCENE_PLAN: L.BaseRendererRosMarkerTopicSettings(visible=True)},
         layers={"urdf": L.BaseRendererUrdfLayerSettings(
             visible=True, layer_id="foxglove.Urdf", label="workcell (URDF)", source_type="topic",
-            topic="/robot_description", control_mode="jointStates", joint_states_topic="/joint_states",
+            topic=names.ROBOT_DESCRIPTION, control_mode="jointStates", joint_states_topic=names.JOINT_STATES,
             opacity=0.6)}))
     torques = L.PlotPanel(title="planned torques, left arm (N.m)", config=L.PlotConfig(paths=[
-        L.PlotSeries(value=f"/coop/left/joint_states.effort[{j}]", label=f"left_joint{j + 1}",
+        L.PlotSeries(value=f"{names.arm_stream('left', 'joint_states')}.effort[{j}]", label=f"left_joint{j + 1}",
                      timestamp_method="headerStamp", enabled=True) for j in range(3)]))
     forces = L.PlotPanel(title="grasp forces (N)", config=L.PlotConfig(paths=[
-        L.PlotSeries(value=f"/coop/{arm}/grasp_wrench.wrench.force.{c}", label=f"{arm} f{c}",
+        L.PlotSeries(value=f"{names.arm_stream(arm, 'grasp_wrench')}.wrench.force.{c}", label=f"{arm} f{c}",
                      timestamp_method="headerStamp", enabled=True)
         for arm in ("left", "right") for c in ("x", "y")]))
-    summary = L.RawMessagesPanel(title="plan summary", config=L.RawMessagesConfig(topic_path="/coop/plan_summary"))
-    tracking = L.RawMessagesPanel(title="simulated tracking", config=L.RawMessagesConfig(topic_path="/coop/sim/tracking"))
+    summary = L.RawMessagesPanel(title="plan summary", config=L.RawMessagesConfig(topic_path=names.PLAN_SUMMARY))
+    tracking = L.RawMessagesPanel(title="simulated tracking", config=L.RawMessagesConfig(topic_path=names.SIM_TRACKING))
     right = L.SplitContainer(direction="column", items=[
         L.SplitItem(proportion=1, content=torques), L.SplitItem(proportion=1, content=forces),
         L.SplitItem(proportion=1, content=summary), L.SplitItem(proportion=1, content=tracking)])

@@ -22,6 +22,8 @@ import tempfile
 import threading
 import time
 
+from coop_dynamics import names
+
 # (scenario, sample period s): long plans and fine periods; a few hundred to a few thousand samples
 VALID = [("demo", 0.002), ("seed_example3", 0.002), ("seed_example1", 0.001), ("seed_example2", 0.0005),
          ("ur5_box_lift_turn", 0.004)]
@@ -77,7 +79,7 @@ def run(n: int, runs_dir=None, max_iterations: int = 2, timeout: float = 600.0) 
         for p in procs[1:]:
             p.wait_for("ready:")
         streams = stream_topics(["left", "right", "arm1", "arm2"])
-        wait_recorded(rec, tuple(streams) + ("/coop/plan_summary", "/coop/closed_chain_dynamics"))
+        wait_recorded(rec, tuple(streams) + (names.PLAN_SUMMARY, names.DYNAMICS))
         ctx = rclpy.Context()
         rclpy.init(context=ctx)
         node = rclpy.create_node("coop_burst_client", context=ctx)
@@ -86,8 +88,8 @@ def run(n: int, runs_dir=None, max_iterations: int = 2, timeout: float = 600.0) 
         def on_dynamics(m):
             with lock:
                 done.add(m.plan_id)
-        node.create_subscription(ClosedChainDynamics, "/coop/closed_chain_dynamics", on_dynamics, INPUT)
-        client = node.create_client(PlanTransfer, "/coop_planner/plan_transfer")
+        node.create_subscription(ClosedChainDynamics, names.DYNAMICS, on_dynamics, INPUT)
+        client = node.create_client(PlanTransfer, names.PLAN_SERVICE)
         ex = SingleThreadedExecutor(context=ctx)
         ex.add_node(node)
         threading.Thread(target=ex.spin, daemon=True).start()
@@ -122,10 +124,10 @@ def run(n: int, runs_dir=None, max_iterations: int = 2, timeout: float = 600.0) 
     audit = {p.plan_id: p for p in plan_streams(bag)}
     trajectories = {}
     summaries = {}
-    topics = {f"/coop/{a}/joint_trajectory" for a in ("left", "right", "arm1", "arm2")} | {"/coop/plan_summary"}
+    topics = {names.trajectory(a) for a in ("left", "right", "arm1", "arm2")} | {names.PLAN_SUMMARY}
     for topic, _, msg in decoded(bag, topics):
         key = (msg.header.stamp.sec, msg.header.stamp.nanosec)
-        if topic == "/coop/plan_summary":
+        if topic == names.PLAN_SUMMARY:
             summaries[msg.plan_id] = key
         else:
             trajectories[key] = trajectories.get(key, 0) + 1

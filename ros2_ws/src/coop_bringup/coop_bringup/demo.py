@@ -32,7 +32,8 @@ def _client(domain_ready_timeout=30.0):
     import rclpy
     from rclpy.action import ActionClient
     from rclpy.executors import SingleThreadedExecutor
-    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from coop_dynamics import names
+    from coop_dynamics.qos import SUMMARIES
     from coop_msgs.action import PlanTransfer
     from coop_msgs.msg import ClosedChainDynamics, TrackingSummary
     from rcl_interfaces.srv import GetParameters, SetParameters
@@ -44,19 +45,15 @@ def _client(domain_ready_timeout=30.0):
     def on_dyn(m):
         with lock:
             dyn[m.plan_id] = m
-    node.create_subscription(ClosedChainDynamics, "/coop/closed_chain_dynamics", on_dyn,
-                             QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
-                                        durability=DurabilityPolicy.TRANSIENT_LOCAL))
+    node.create_subscription(ClosedChainDynamics, names.DYNAMICS, on_dyn, SUMMARIES)
 
     def on_tracking(m):
         with lock:
             dyn.setdefault("tracking", {})[m.plan_id] = m
-    node.create_subscription(TrackingSummary, "/coop/sim/tracking", on_tracking,
-                             QoSProfile(depth=20, reliability=ReliabilityPolicy.RELIABLE,
-                                        durability=DurabilityPolicy.TRANSIENT_LOCAL))
-    node.sim_params = node.create_client(SetParameters, "/coop_sim/set_parameters")
-    node.sim_get = node.create_client(GetParameters, "/coop_sim/get_parameters")
-    action = ActionClient(node, PlanTransfer, "/coop_planner/plan_transfer")
+    node.create_subscription(TrackingSummary, names.SIM_TRACKING, on_tracking, SUMMARIES)
+    node.sim_params = node.create_client(SetParameters, f"/{names.SIM_NODE}/set_parameters")
+    node.sim_get = node.create_client(GetParameters, f"/{names.SIM_NODE}/get_parameters")
+    action = ActionClient(node, PlanTransfer, names.PLAN_SERVICE)
     ex = SingleThreadedExecutor(context=ctx)
     ex.add_node(node)
     threading.Thread(target=ex.spin, daemon=True).start()

@@ -8,6 +8,8 @@ import subprocess
 import sys
 import time
 
+from coop_dynamics import names
+
 NODES = {"recorder": "coop_record.recorder", "dynamics": "coop_dynamics.node", "planner": "coop_planner.node",
          "sim": "coop_sim.node", "scene": "coop_scene.node"}
 
@@ -62,8 +64,8 @@ class NodeProcess:
 
 # topics whose first messages must not be missed: requests wait until the
 # recorder has subscribed to them (graph discovery takes a few seconds)
-KEY_TOPICS = ("/coop/plan_summary", "/coop/object_path", "/coop/closed_chain_dynamics",
-              "/coop_planner/plan_transfer/_service_event", "/coop_planner/plan_transfer/_action/feedback")
+KEY_TOPICS = (names.PLAN_SUMMARY, names.OBJECT_PATH, names.DYNAMICS,
+              f"{names.PLAN_SERVICE}/_service_event", f"{names.PLAN_SERVICE}/_action/feedback")
 
 
 def wait_recorded(recorder: NodeProcess, topics=KEY_TOPICS, timeout: float = 60.0) -> None:

@@ -19,13 +19,15 @@ from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
 from launch_ros.actions import Node
 from launch_ros.substitutions import FindPackageShare
 
+from coop_dynamics import names
+
 
 def generate_launch_description():
     config_dir = LaunchConfiguration("config_dir")
     scenario = LaunchConfiguration("scenario")
     params = PathJoinSubstitution([FindPackageShare("coop_bringup"), "config", "coop.params.yaml"])
-    remap = [("/coop/left/joint_trajectory", LaunchConfiguration("left_trajectory")),
-             ("/coop/right/joint_trajectory", LaunchConfiguration("right_trajectory"))]
+    remap = [(names.trajectory("left"), LaunchConfiguration("left_trajectory")),
+             (names.trajectory("right"), LaunchConfiguration("right_trajectory"))]
     return LaunchDescription([
         DeclareLaunchArgument("config_dir", default_value="", description="configuration directory ('' = $COOP_CONFIG_DIR)"),
         DeclareLaunchArgument("scenario", default_value="demo", description="default scenario"),
@@ -33,9 +35,9 @@ def generate_launch_description():
         DeclareLaunchArgument("output_dir", default_value="runs", description="where recordings go"),
         DeclareLaunchArgument("sim", default_value="false",
                               description="simulate the arms and the object in MuJoCo (coop_sim)"),
-        DeclareLaunchArgument("left_trajectory", default_value="/coop/left/joint_trajectory",
+        DeclareLaunchArgument("left_trajectory", default_value=names.trajectory("left"),
                               description="topic of the left arm's trajectory (a controller's joint_trajectory)"),
-        DeclareLaunchArgument("right_trajectory", default_value="/coop/right/joint_trajectory",
+        DeclareLaunchArgument("right_trajectory", default_value=names.trajectory("right"),
                               description="topic of the right arm's trajectory"),
         Node(package="coop_planner", executable="planner_node", name="coop_planner", output="screen",
              parameters=[params, {"config_dir": config_dir, "default_scenario": scenario}],

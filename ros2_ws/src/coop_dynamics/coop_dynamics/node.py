@@ -25,7 +25,7 @@ from trajectory_msgs.msg import JointTrajectory
 
 from coop_msgs.msg import ClosedChainDynamics, PlanSummary
 
-from . import convert
+from . import convert, names
 from .closed_chain import inverse_dynamics
 from .kinematics import SingularError
 from .load_distribution import RULES
@@ -53,10 +53,10 @@ class DynamicsNode(Node):
         self.streams = p("publish_streams", True, "Publish the per-sample JointState / WrenchStamped streams")
         self.stream_timeout = p("stream_timeout", 30.0, "s: how long a plan's streams wait for subscribers that "
                                 "fall behind before the rest is dropped (with a warning naming the plan and count)")
-        traj_topic = p("trajectory_topic", "/coop/{arm}/joint_trajectory", "Per-arm trajectory input ({arm}: arm name)")
-        out_topic = p("dynamics_topic", "/coop/closed_chain_dynamics", "Closed-chain dynamics output (latched)")
-        summary_topic = p("summary_topic", "/coop/plan_summary", "Plan summaries (plan id and scenario per stamp)")
-        stream_ns = p("stream_namespace", "/coop", "Per-sample streams go under <ns>/<arm>/ and <ns>/object/")
+        traj_topic = p("trajectory_topic", names.TRAJECTORY, "Per-arm trajectory input ({arm}: arm name)")
+        out_topic = p("dynamics_topic", names.DYNAMICS, "Closed-chain dynamics output (latched)")
+        summary_topic = p("summary_topic", names.PLAN_SUMMARY, "Plan summaries (plan id and scenario per stamp)")
+        stream_ns = p("stream_namespace", names.NAMESPACE, "Per-sample streams go under <ns>/<arm>/ and <ns>/object/")
         if self.rule not in RULES:
             raise SystemExit(f"distribution_rule {self.rule!r} unknown; use one of {', '.join(RULES)}")
         self.config = load_config(config_dir or None)

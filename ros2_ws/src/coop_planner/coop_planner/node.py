@@ -35,6 +35,7 @@ from rclpy.duration import Duration
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
+from coop_dynamics import names
 from coop_dynamics.qos import LATCHED, SUMMARIES
 from coop_dynamics.system import ConfigError, load_config
 from coop_msgs.action import PlanTransfer as PlanTransferAction
@@ -56,12 +57,12 @@ class PlannerNode(Node):
         d = Defaults(**{f.name: p(name, f.default, f.metadata["description"], f.metadata["range"])
                         for name, f in PARAMETERS.items()})
         self.frame_id = p("frame_id", "world", "Frame of the object path and the trajectories' headers")
-        ns = p("topic_namespace", "/coop", "Outputs go to <ns>/<arm>/joint_trajectory, <ns>/object_path, <ns>/plan_summary")
+        ns = p("topic_namespace", names.NAMESPACE, "Outputs go to <ns>/<arm>/joint_trajectory, <ns>/object_path, <ns>/plan_summary")
         introspection = p("service_introspection", True, "Publish the service's requests and responses (contents)")
         self.start_delay = p("start_delay", 0.3, "s from publishing a plan to its header.stamp (t = 0: when the "
                              "trajectory controllers start it; both arms at one instant)",
                              (0.0, START_DELAY_MAX))
-        states = p("joint_states_topic", "/joint_states", "sensor_msgs/JointState input: the arms' measured "
+        states = p("joint_states_topic", names.JOINT_STATES, "sensor_msgs/JointState input: the arms' measured "
                    "state, for start_from_current (one merged publisher or one per arm)")
         self.start_tol = StartTolerances(
             max_age=p("max_state_age", 0.5, "s: oldest joint state start_from_current accepts"),

@@ -11,16 +11,17 @@ from __future__ import annotations
 
 import dataclasses
 
+from coop_dynamics import names
 from coop_msgs.msg import ClosedChainDynamics
 
 from .reading import decoded
 
-STREAM_NAMESPACE = "/coop"
+STREAM_NAMESPACE = names.NAMESPACE
 
 
 def stream_topics(arms, namespace: str = STREAM_NAMESPACE) -> list[str]:
     """The per-sample stream topics of a plan of these arms."""
-    return ([f"{namespace}/{a}/{kind}" for a in arms for kind in ("joint_states", "grasp_wrench")]
+    return ([names.arm_stream(a, kind, namespace) for a in arms for kind in ("joint_states", "grasp_wrench")]
             + [f"{namespace}/object/wrench"])
 
 
@@ -44,7 +45,7 @@ def _ns(stamp) -> int:
     return stamp.sec * 1_000_000_000 + stamp.nanosec
 
 
-def plan_streams(path, dynamics_topic: str = "/coop/closed_chain_dynamics",
+def plan_streams(path, dynamics_topic: str = names.DYNAMICS,
                  namespace: str = STREAM_NAMESPACE) -> list[PlanStreams]:
     """Every successfully computed plan of a recording, in recorded order,
     with the count of its stream messages per topic."""

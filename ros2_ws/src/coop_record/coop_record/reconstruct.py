@@ -18,6 +18,7 @@ import types
 import numpy as np
 import yaml
 
+from coop_dynamics import names
 from coop_dynamics.convert import pose_array
 from coop_dynamics.system import ConfigError, Config, load_config
 from coop_planner.messages import CRITERIA, MODES
@@ -27,7 +28,7 @@ from .reading import decoded
 
 def configuration(bag, folder) -> Config:
     """The configuration a recording was made with, rebuilt in ``folder``."""
-    texts = [m.data for _, _, m in decoded(bag, {"/coop/system_description"})]
+    texts = [m.data for _, _, m in decoded(bag, {names.SYSTEM_DESCRIPTION})]
     if not texts:
         raise ConfigError(f"{bag}: no /coop/system_description in the recording (recorded without the scene node, "
                           "or before it existed)")
@@ -61,7 +62,7 @@ def plan_of(summary) -> types.SimpleNamespace:
 def summaries(bag) -> list:
     """The successful plans' summaries of a recording, in order, once each."""
     out, seen = [], set()
-    for _, _, m in decoded(bag, {"/coop/plan_summary"}):
+    for _, _, m in decoded(bag, {names.PLAN_SUMMARY}):
         if m.success and m.plan_id not in seen:
             seen.add(m.plan_id)
             out.append(m)

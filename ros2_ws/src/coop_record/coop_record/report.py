@@ -22,13 +22,14 @@ import sys
 import numpy as np
 from coop_msgs.msg import ClosedChainDynamics
 
+from coop_dynamics import names
 from coop_dynamics.convert import effort_array
 from coop_planner.messages import BINDING_NAMES, CRITERION_NAMES
 
 from .reading import RecordingError, decoded
 
-TOPICS_FIXED = {"/coop/plan_summary", "/coop/closed_chain_dynamics", "/coop/object_path"}
-SIM_TOPICS = {"/coop/sim/tracking", "/coop/sim/object_pose"}
+TOPICS_FIXED = {names.PLAN_SUMMARY, names.DYNAMICS, names.OBJECT_PATH}
+SIM_TOPICS = {names.SIM_TRACKING, names.SIM_OBJECT_POSE}
 
 
 def _stamp(h) -> tuple[int, int]:
@@ -38,21 +39,21 @@ def _stamp(h) -> tuple[int, int]:
 def collect(path, arm_names: set[str]):
     """Plans of a recording: list of dicts with summary, trajectories (by arm)
     and dynamics (or None)."""
-    topics = TOPICS_FIXED | SIM_TOPICS | {f"/coop/{a}/joint_trajectory" for a in arm_names}
+    topics = TOPICS_FIXED | SIM_TOPICS | {names.trajectory(a) for a in arm_names}
     summaries, trajs, dyns, paths, tracking, poses = [], {}, {}, {}, {}, []
     for topic, _, m in decoded(path, topics):
-        if topic == "/coop/sim/object_pose":
+        if topic == names.SIM_OBJECT_POSE:
             p = m.pose.position
             poses.append((m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec, p.x, p.y, p.z))
-        elif topic == "/coop/sim/tracking":
+        elif topic == names.SIM_TRACKING:
             if m.plan_id and m.status != 2:
                 tracking[m.plan_id] = m
-        elif topic == "/coop/plan_summary":
+        elif topic == names.PLAN_SUMMARY:
             if m.success and all(s.plan_id != m.plan_id for s in summaries):
                 summaries.append(m)
-        elif topic == "/coop/closed_chain_dynamics":
+        elif topic == names.DYNAMICS:
             dyns[m.plan_id] = m
-        elif topic == "/coop/object_path":
+        elif topic == names.OBJECT_PATH:
             paths[_stamp(m.header)] = m
         else:
             trajs.setdefault(_stamp(m.header), {})[topic.split("/")[2]] = m

@@ -31,6 +31,7 @@ from std_msgs.msg import Header, String
 from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import MarkerArray
 
+from coop_dynamics import names
 from coop_msgs.msg import ClosedChainDynamics
 from coop_dynamics import convert
 from coop_dynamics.model import build_chain
@@ -61,7 +62,7 @@ class SceneNode(Node):
         config_dir = p("config_dir", "", "Configuration directory (empty: $COOP_CONFIG_DIR or the repository's config/)")
         self.rate = p("rate", 15.0, "Hz: scene updates while something moves")
         scenario = p("scenario", "demo", "Scenario whose workcell /robot_description describes")
-        traj_topic = p("trajectory_topic", "/coop/{arm}/joint_trajectory", "Per-arm trajectories ({arm}: arm name)")
+        traj_topic = p("trajectory_topic", names.TRAJECTORY, "Per-arm trajectories ({arm}: arm name)")
         self.config = load_config(config_dir or None)
         self.scenario = scenario
         self.chains = {n: build_chain(s) for n, s in self.config.systems.items()}
@@ -73,17 +74,17 @@ class SceneNode(Node):
         for arm in arms:
             self.create_subscription(JointTrajectory, traj_topic.format(arm=arm),
                                      lambda m, arm=arm: self.on_trajectory(arm, m), INPUT)
-        self.create_subscription(ClosedChainDynamics, "/coop/closed_chain_dynamics", self.on_dynamics, INPUT)
-        self.create_subscription(JointState, "/joint_states", self.on_joint_states, STATE)
-        self.live_pub = self.create_publisher(MarkerArray, "/coop/scene/live", STATE)
-        self.plan_pub = self.create_publisher(MarkerArray, "/coop/scene/plan", STATE)
+        self.create_subscription(ClosedChainDynamics, names.DYNAMICS, self.on_dynamics, INPUT)
+        self.create_subscription(JointState, names.JOINT_STATES, self.on_joint_states, STATE)
+        self.live_pub = self.create_publisher(MarkerArray, names.SCENE_LIVE, STATE)
+        self.plan_pub = self.create_publisher(MarkerArray, names.SCENE_PLAN, STATE)
         self.create_timer(1.0 / self.rate, self.on_timer)
         if scenario not in self.config.scenarios:
             raise ConfigError(f"scenario {scenario!r} unknown; known: {', '.join(sorted(self.config.scenarios))}")
         self.tf_pub = self.create_publisher(TFMessage, "/tf", STATE) if TFMessage is not None else None
         self.robot_pub = self.create_publisher(String, "/robot_description", LATCHED)
         self.robot_pub.publish(String(data=robot_description(self.chains[self.config.scenarios[scenario].system])))
-        self.system_pub = self.create_publisher(String, "/coop/system_description", LATCHED)
+        self.system_pub = self.create_publisher(String, names.SYSTEM_DESCRIPTION, LATCHED)
         self.system_pub.publish(String(data=system_description(self.config, config_dir or None)))
         self.get_logger().info(f"ready: scenes of {list(self.chains)} on /coop/scene/live and /coop/scene/plan")
 

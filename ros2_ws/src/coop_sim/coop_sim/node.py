@@ -40,6 +40,7 @@ from std_msgs.msg import Header
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
+from coop_dynamics import names
 from coop_msgs.msg import PlanSummary, TrackingSummary
 from coop_planner.messages import pose_msg
 from coop_dynamics import convert
@@ -86,8 +87,8 @@ class SimNode(Node):
         self.max_start_delay = p("max_start_delay", 60.0, "s: trajectories stamped further ahead are rejected")
         self.pair_wait = p("pair_wait", 0.5, "s (simulated): how long a trajectory without effort waits for the "
                            "other arm's (their closed-chain torques are its feed-forward) before it runs alone")
-        traj_topic = p("trajectory_topic", "/coop/{arm}/joint_trajectory", "Per-arm trajectory input ({arm}: arm name)")
-        ns = p("namespace", "/coop", "Outputs go to <ns>/sim/...; plan summaries are read from <ns>/plan_summary")
+        traj_topic = p("trajectory_topic", names.TRAJECTORY, "Per-arm trajectory input ({arm}: arm name)")
+        ns = p("namespace", names.NAMESPACE, "Outputs go to <ns>/sim/...; plan summaries are read from <ns>/plan_summary")
         if self.ff_mode != "points" and self.ff_mode not in RULES:
             raise SystemExit(f"feed_forward {self.ff_mode!r} unknown; use points or one of {', '.join(RULES)}")
         if self.rule not in RULES:
@@ -103,7 +104,7 @@ class SimNode(Node):
             self.create_subscription(JointTrajectory, traj_topic.format(arm=arm),
                                      lambda m, arm=arm: self.on_trajectory(arm, m), COMMAND)
         self.create_subscription(PlanSummary, f"{ns}/plan_summary", self.on_summary, SUMMARIES)
-        self.state_pub = self.create_publisher(JointState, "/joint_states", STATE)
+        self.state_pub = self.create_publisher(JointState, names.JOINT_STATES, STATE)
         self.pose_pub = self.create_publisher(PoseStamped, f"{ns}/sim/object_pose", STATE)
         self.wrench_pubs = {arm: self.create_publisher(WrenchStamped, f"{ns}/sim/{arm}/grasp_wrench", STATE) for arm in arms}
         self.tracking_pub = self.create_publisher(TrackingSummary, f"{ns}/sim/tracking", SUMMARIES)

@@ -13,13 +13,14 @@ import time
 
 import numpy as np
 
+from coop_dynamics import names
 from coop_dynamics.model import build_chain
 from coop_dynamics.system import ConfigError
 
 from .rows import clearance_summary, dynamics_summary, empty_row
 from .variant import applied
 
-SERVICE = "/coop_planner/plan_transfer"
+SERVICE = names.PLAN_SERVICE
 
 
 def _pose_msg(t):
