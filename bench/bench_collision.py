@@ -14,7 +14,9 @@ import platform
 import statistics
 import time
 
-from coop_dynamics.system import Config, load_config
+from coop_dynamics.loading import load_config
+
+from coop_dynamics.system import Config
 from coop_planner.planner import PlanRequest, Planner
 
 from benchio import write_results

@@ -20,7 +20,7 @@ import numpy as np
 from coop_dynamics import trajectories
 from coop_dynamics.closed_chain import inverse_dynamics
 from coop_dynamics.model import build_chain
-from coop_dynamics.system import load_config
+from coop_dynamics.loading import load_config
 from coop_planner.planner import Planner, PlanRequest
 
 from benchio import write_results

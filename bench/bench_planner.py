@@ -45,7 +45,7 @@ sys.path.insert(0, str(ROOT / "bench"))
 import collocation  # noqa: E402
 from benchio import write_results  # noqa: E402
 from coop_dynamics.closed_chain import inverse_dynamics  # noqa: E402
-from coop_dynamics.system import load_config  # noqa: E402
+from coop_dynamics.loading import load_config  # noqa: E402
 from coop_planner.planner import Defaults, Planner, PlanRequest  # noqa: E402
 
 # a realistic acceleration limit on the seed presets' joints (rad/s^2), which have none: with none,

@@ -19,7 +19,7 @@ sys.path.insert(0, str(ROOT / "ros2_ws" / "src" / "coop_planner" / "test"))
 from test_points import interpolation_ratios  # noqa: E402  (the test's independent quintic)
 from benchio import write_results  # noqa: E402
 from coop_dynamics.closed_chain import inverse_dynamics  # noqa: E402
-from coop_dynamics.system import load_config  # noqa: E402
+from coop_dynamics.loading import load_config  # noqa: E402
 from coop_planner.planner import Planner, PlanRequest, sample_times  # noqa: E402
 
 EFFORT = {"seed_example1_dynamic"}       # feed-forward measured where the plan squeezes

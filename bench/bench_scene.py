@@ -22,7 +22,7 @@ from bench_pipeline import SCENARIOS, run
 from benchio import write_results
 from coop_dynamics import names
 from coop_dynamics.model import build_chain
-from coop_dynamics.system import load_config
+from coop_dynamics.loading import load_config
 from coop_scene.markers import scene
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]

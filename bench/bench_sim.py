@@ -17,7 +17,7 @@ import sys
 
 import numpy as np
 
-from coop_dynamics.system import load_config
+from coop_dynamics.loading import load_config
 from coop_planner.planner import PlanRequest, Planner
 from coop_sim.offline import rule_torques, run_plan
 

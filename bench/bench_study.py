@@ -15,7 +15,7 @@ import sys
 import tempfile
 import time
 
-from coop_dynamics.system import load_config
+from coop_dynamics.loading import load_config
 from coop_study.rows import plan_row
 from coop_study.run import run
 from coop_study.study import load_study

@@ -108,7 +108,7 @@ def test_the_recording_says_which_robots_it_came_from(demo_run):
     demo workcell's masses."""
     import pinocchio as pin
     from coop_record.reading import decoded
-    from coop_dynamics.system import load_config
+    from coop_dynamics.loading import load_config
     got = {t: m for t, _, m in decoded(demo_run["bag"], {"/coop/system_description", "/robot_description"})}
     systems = yaml.safe_load(got["/coop/system_description"].data)["systems"]
     config = load_config()
@@ -177,7 +177,7 @@ def test_the_recorded_scene_is_where_the_recorded_joints_put_the_arms(demo_run):
     joint states with its stamp."""
     import numpy as np
     from coop_dynamics.model import build_chain
-    from coop_dynamics.system import load_config
+    from coop_dynamics.loading import load_config
     from coop_record.reading import decoded
     from coop_scene.geometry import arm_points
     from visualization_msgs.msg import Marker

@@ -14,7 +14,7 @@ from coop_dynamics import convert, trajectories
 from coop_dynamics.closed_chain import inverse_dynamics
 from coop_dynamics.model import build_chain
 from coop_dynamics.qos import INPUT, LATCHED, SUMMARIES as SUMMARY
-from coop_dynamics.system import load_config
+from coop_dynamics.loading import load_config
 from coop_msgs.msg import ClosedChainDynamics, PlanSummary
 from conftest import REPO, NodeProcess, wait_until
 

@@ -12,7 +12,7 @@ from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
 from coop_dynamics.qos import INPUT
-from coop_dynamics.system import load_config
+from coop_dynamics.loading import load_config
 from coop_msgs.msg import ClosedChainDynamics, PlanError
 from coop_msgs.srv import PlanTransfer
 from conftest import REPO, planner_and_dynamics, wait_until

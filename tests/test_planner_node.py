@@ -18,7 +18,7 @@ from coop_dynamics import convert
 from coop_dynamics.closure import closure_residual
 from coop_dynamics.model import arm_terms, build_chain
 from coop_dynamics.qos import INPUT, LATCHED, SUMMARIES as SUMMARY
-from coop_dynamics.system import load_config
+from coop_dynamics.loading import load_config
 from coop_msgs.action import PlanTransfer as PlanTransferAction
 from coop_msgs.msg import ClosedChainDynamics, PlanError, PlanSummary
 from coop_msgs.srv import PlanTransfer

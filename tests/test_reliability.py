@@ -15,7 +15,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from coop_dynamics.qos import LATCHED, SUMMARIES as SUMMARY
-from coop_dynamics.system import load_config
+from coop_dynamics.loading import load_config
 from coop_msgs.msg import ClosedChainDynamics, PlanError, PlanSummary
 from coop_msgs.srv import PlanTransfer
 from conftest import REPO, NodeProcess, node_env, wait_until

@@ -16,7 +16,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from coop_dynamics.closure import endpoint_pose
 from coop_dynamics.model import build_chain
 from coop_dynamics.qos import COMMAND, STATE, SUMMARIES
-from coop_dynamics.system import load_config
+from coop_dynamics.loading import load_config
 from coop_msgs.msg import TrackingSummary
 from coop_msgs.srv import PlanTransfer
 from coop_planner.messages import pose_msg

@@ -8,7 +8,9 @@ import sys
 import pyarrow.parquet as pq
 import pytest
 
-from coop_dynamics.system import ConfigError, load_config
+from coop_dynamics.loading import load_config
+
+from coop_dynamics.system import ConfigError
 from coop_study.node_client import node_backend
 from coop_study.run import run
 from coop_study.study import load_study

@@ -26,7 +26,8 @@ import numpy as np
 import pinocchio as pin
 
 from .model import Chain
-from .system import Obstacle, collision_names
+from .loading import collision_names
+from .system import Obstacle
 
 
 @dataclasses.dataclass
@@ -118,7 +119,7 @@ def _link_capsules(chain: Chain, a: int, radius_of) -> list[Body]:
 def _urdf_bodies(chain: Chain, a: int) -> list[Body]:
     """The URDF's collision elements on arm a's moving joints (meshes as
     convex hulls), reduced like its model (``model._urdf_arm_model``)."""
-    from .system import share_dirs
+    from .urdf_arms import share_dirs
     am = chain.arms[a]
     spec = am.spec
     full = pin.buildModelFromUrdf(spec.urdf.path)

@@ -32,7 +32,7 @@ from .load_distribution import RULES
 from .model import build_chain
 from .pairing import Pairing
 from .qos import INPUT, LATCHED, STREAM
-from .system import load_config
+from .loading import load_config
 from .node_main import run
 
 class DynamicsNode(Node):

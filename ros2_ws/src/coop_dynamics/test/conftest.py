@@ -8,7 +8,7 @@ import numpy as np
 from coop_dynamics import trajectories
 from coop_dynamics.coordinates import Coordinates
 from coop_dynamics.model import build_chain
-from coop_dynamics.system import load_config
+from coop_dynamics.loading import load_config
 
 REPO = pathlib.Path(__file__).resolve().parents[4]
 CONFIG_DIR = REPO / "config"

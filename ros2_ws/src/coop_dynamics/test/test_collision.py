@@ -10,7 +10,8 @@ import yaml
 from coop_dynamics.closure import endpoint_pose, scenario_branches, solve_ik
 from coop_dynamics.collision import FIXED, OBJECT, CollisionModel
 from coop_dynamics.model import build_chain
-from coop_dynamics.system import ConfigError, Obstacle, load_config, load_system_file, planar_pose
+from coop_dynamics.loading import load_config, load_system_file
+from coop_dynamics.system import ConfigError, Obstacle, planar_pose
 
 REPO = pathlib.Path(__file__).resolve().parents[4]
 CONFIG = REPO / "config"

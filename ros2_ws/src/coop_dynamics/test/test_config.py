@@ -4,7 +4,9 @@ import shutil
 import pytest
 import yaml
 
-from coop_dynamics.system import ConfigError, load_config, load_system_file
+from coop_dynamics.loading import load_config, load_system_file
+
+from coop_dynamics.system import ConfigError
 from conftest import CONFIG_DIR
 
 

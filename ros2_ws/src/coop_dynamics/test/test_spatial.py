@@ -157,7 +157,7 @@ def test_a_chain_can_start_at_an_inner_link(config, tmp_path):
     """Baxter's left arm from its arm mount (root: left_arm_mount, placed
     where the mount is on the robot) is the same arm as from the robot's base."""
     import yaml
-    from coop_dynamics.system import load_system_file
+    from coop_dynamics.loading import load_system_file
     from conftest import CONFIG_DIR
     chain = build_chain(config.systems["baxter"])
     am = chain.arms[0]

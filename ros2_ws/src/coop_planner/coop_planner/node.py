@@ -37,7 +37,8 @@ from trajectory_msgs.msg import JointTrajectory
 
 from coop_dynamics import names
 from coop_dynamics.qos import LATCHED, SUMMARIES
-from coop_dynamics.system import ConfigError, load_config
+from coop_dynamics.loading import load_config
+from coop_dynamics.system import ConfigError
 from coop_msgs.action import PlanTransfer as PlanTransferAction
 from coop_msgs.msg import PlanError, PlanSummary
 from coop_msgs.srv import PlanTransfer

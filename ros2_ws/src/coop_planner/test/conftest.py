@@ -3,7 +3,7 @@ import pathlib
 
 import pytest
 
-from coop_dynamics.system import load_config
+from coop_dynamics.loading import load_config
 from coop_planner.planner import Planner, PlanRequest
 
 REPO = pathlib.Path(__file__).resolve().parents[4]

@@ -107,7 +107,7 @@ def test_same_request_and_seed_give_a_bitwise_identical_plan(config):
 
 
 def test_bitwise_identical_across_processes(plan_of):
-    code = ("import sys; from coop_dynamics.system import load_config; "
+    code = ("import sys; from coop_dynamics.loading import load_config; "
             "from coop_planner.planner import Planner, PlanRequest; "
             "p = Planner(load_config(sys.argv[1])).plan(PlanRequest(scenario='seed_example1')); "
             "print(p.T.hex(), *[q.tobytes().hex() for q in p.Q])")

@@ -20,7 +20,8 @@ import yaml
 
 from coop_dynamics import names
 from coop_dynamics.convert import pose_array
-from coop_dynamics.system import ConfigError, Config, load_config
+from coop_dynamics.loading import load_config
+from coop_dynamics.system import ConfigError, Config
 from coop_planner.messages import CRITERIA, MODES
 
 from .reading import decoded

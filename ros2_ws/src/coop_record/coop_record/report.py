@@ -361,7 +361,7 @@ def plot_plan(plan, system, out: pathlib.Path) -> list[str]:
 
 def report(bag, out: pathlib.Path, config_dir=None) -> pathlib.Path:
     """Write the report of a recording into ``out``; returns summary.md's path."""
-    from coop_dynamics.system import load_config
+    from coop_dynamics.loading import load_config
     config = load_config(config_dir)
     arms = {a.name for s in config.systems.values() for a in s.arms}
     plans = collect(bag, arms)

@@ -36,7 +36,8 @@ from coop_msgs.msg import ClosedChainDynamics
 from coop_dynamics import convert
 from coop_dynamics.model import build_chain
 from coop_dynamics.qos import INPUT, LATCHED, STATE
-from coop_dynamics.system import ConfigError, load_config
+from coop_dynamics.loading import load_config
+from coop_dynamics.system import ConfigError
 
 from .geometry import object_of
 from .markers import scene
@@ -192,7 +193,7 @@ def system_description(config, config_dir=None) -> str:
     rebuilds the configuration from it)."""
     import pathlib
     import yaml
-    from coop_dynamics.system import default_config_dir
+    from coop_dynamics.loading import default_config_dir
     out = {}
     for name, system in config.systems.items():
         urdf = {a.name: pathlib.Path(a.urdf.path).read_text() for a in system.arms if a.urdf is not None}

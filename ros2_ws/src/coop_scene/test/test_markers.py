@@ -8,7 +8,7 @@ from std_msgs.msg import Header
 from visualization_msgs.msg import Marker
 
 from coop_dynamics.model import build_chain, tool_pose
-from coop_dynamics.system import load_config
+from coop_dynamics.loading import load_config
 from coop_scene.geometry import object_of
 from coop_scene.markers import FORCE_SCALE, scene
 

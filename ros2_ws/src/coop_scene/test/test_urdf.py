@@ -7,7 +7,7 @@ import pinocchio as pin
 import pytest
 
 from coop_dynamics.model import build_chain, tool_pose
-from coop_dynamics.system import load_config
+from coop_dynamics.loading import load_config
 from coop_scene.urdf import robot_description
 
 CONFIG = load_config(pathlib.Path(__file__).resolve().parents[4] / "config")

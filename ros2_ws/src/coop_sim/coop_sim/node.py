@@ -49,7 +49,7 @@ from coop_dynamics.closure import endpoint_pose, scenario_branches, solve_ik
 from coop_dynamics.load_distribution import RULES
 from coop_dynamics.model import build_chain
 from coop_dynamics.qos import COMMAND, STATE, SUMMARIES
-from coop_dynamics.system import load_config
+from coop_dynamics.loading import load_config
 
 from .controllers import Controllers, Gains, Tracking, default_gains
 from .follower import Trajectory

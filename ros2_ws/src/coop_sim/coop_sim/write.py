@@ -9,7 +9,8 @@ import argparse
 import sys
 
 from coop_dynamics.model import build_chain
-from coop_dynamics.system import ConfigError, load_config
+from coop_dynamics.loading import load_config
+from coop_dynamics.system import ConfigError
 
 from .mjcf import mjcf
 

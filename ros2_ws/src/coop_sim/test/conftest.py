@@ -4,7 +4,7 @@ import pathlib
 
 import pytest
 
-from coop_dynamics.system import load_config
+from coop_dynamics.loading import load_config
 from coop_planner.planner import PlanRequest, Planner
 
 REPO = pathlib.Path(__file__).resolve().parents[4]

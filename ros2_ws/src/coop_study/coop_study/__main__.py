@@ -10,7 +10,9 @@ import argparse
 import os
 import sys
 
-from coop_dynamics.system import ConfigError, load_config
+from coop_dynamics.loading import load_config
+
+from coop_dynamics.system import ConfigError
 
 
 def main(argv=None) -> int:

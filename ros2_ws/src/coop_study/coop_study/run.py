@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from coop_dynamics.system import load_config
+from coop_dynamics.loading import load_config
 
 from . import backends
 from .store import Store

@@ -17,7 +17,9 @@ import pathlib
 
 import numpy as np
 
-from coop_dynamics.system import ConfigError, check_schema, default_config_dir, read_yaml
+from coop_dynamics.loading import check_schema, default_config_dir, read_yaml
+
+from coop_dynamics.system import ConfigError
 
 
 @dataclasses.dataclass(frozen=True)

@@ -2,7 +2,7 @@ import pathlib
 
 import pytest
 
-from coop_dynamics.system import load_config
+from coop_dynamics.loading import load_config
 
 REPO = pathlib.Path(__file__).resolve().parents[4]
 CONFIG_DIR = REPO / "config"
