@@ -392,7 +392,7 @@ class Planner:
         sc = self.config.scenarios[plan.scenario]
         s = Settings(scenario=sc, start=plan.start, goal=plan.goal, criterion=plan.criterion, mu=plan.mu,
                      alpha=plan.alpha, mode=plan.mode, knots=plan.knots, knot_spacing=plan.knot_spacing,
-                     seed=plan.seed, clearance=plan.clearance)
+                     seed=plan.seed)                  # the motion only: no clearance measured
         search = self._search(s)
         out = search.shape(plan.knot_values, np.asarray(t) / plan.T, clearance=False)
         p, T = search.p, plan.T
