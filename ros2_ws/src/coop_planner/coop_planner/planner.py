@@ -38,7 +38,7 @@ from .timescale import Timing
 MODES = ("dynamic", "kinematic")
 LIMITS = {"knots": (1, 12), "max_iterations": (1, 100000), "max_seconds": (0.0, 600.0),
           "sample_period": (1e-4, 1.0), "clearance": (0.0, 1.0)}     # what a request may ask
-CLEARANCE_ROUNDS = 3      # searches with a wider padding when the final grid finds a pair closer than asked
+CLEARANCE_ROUNDS = 3      # polishes with a wider padding when the final grid finds a pair closer than asked
 QUATERNION_TOLERANCE = 1e-3  # |q| - 1 accepted (4-digit quaternions typed by hand); q is normalised
 FINAL_DENSITY = 10        # final grid = FINAL_DENSITY x the search grid's samples per segment
 
@@ -296,8 +296,9 @@ class Planner:
         search = self._search(s, progress)
         problem = search.p
         problem.check_endpoints(s.mode == "dynamic")
+        warm = None
         for round_ in range(CLEARANCE_ROUNDS):
-            res = search.run()
+            res = search.run(warm)
             if res.timing is None:
                 raise _no_shape(search, res)
             try:
@@ -307,8 +308,8 @@ class Planner:
             except _Closer as e:           # a pair dips below the clearance between search samples
                 if round_ == CLEARANCE_ROUNDS - 1 or res.stop_reason == "cancelled":
                     raise PlanningError("COLLISION", str(e)) from None
-                problem.padding += e.short + 1e-3
-                search = Search(problem, search.o, progress)
+                problem.padding += e.short + 1e-3          # keep more, polishing the best shape again
+                search, warm = Search(problem, search.o, progress), res.knots
         T = final.T
         if "closest_time" in close:
             close = dict(close, closest_time=close["closest_time"] * T)

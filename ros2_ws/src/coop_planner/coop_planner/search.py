@@ -549,6 +549,15 @@ class Search:
         out += [self.scaled(b + rng.normal(size=b.shape) * amp) for b in base]
         return [np.clip(x, 0.0, 1.0) for x in out]
 
+    def _warm(self, knots: np.ndarray) -> list:
+        """The one start of a warm search: (cost, x, T), T from its closed form
+        even where it misses the clearance (the polish pushes it clear)."""
+        x = self.scaled(knots)
+        _, t = self.evaluate(x)
+        if t is None or not math.isfinite(t.T):
+            return self._rank(self.candidates())         # not even a timing: search afresh
+        return [(t.cost if t.feasible else math.inf, x, t.T)]
+
     def _rank(self, xs) -> list:
         ranked = []
         for x in xs:
@@ -557,11 +566,13 @@ class Search:
                 ranked.append((t.cost, x, t.T))
         return sorted(ranked, key=lambda r: r[0])
 
-    def run(self) -> Result:
+    def run(self, warm: np.ndarray | None = None) -> Result:
+        """Search from the initial shapes, or only from ``warm`` (knot values
+        (K, d): a shape to polish again, e.g. under a wider clearance)."""
         stop, converged = "converged", False
         starts = 0
         try:
-            ranked = self._rank(self.candidates())
+            ranked = self._warm(warm) if warm is not None else self._rank(self.candidates())
             if not ranked and self.closest_miss is not None:        # blocked: try around the obstacles
                 ranked = self._rank(self.detour_candidates())
             if not ranked and self.closest_miss is not None:        # still blocked: push the nearest miss clear
