@@ -2,7 +2,8 @@
 geometry, its default plan with the clearance kept and with every geometry
 ignored, planned alternately in one run (medians of REPEATS): T both ways,
 planning time both ways and their ratio, the closest pair and its distance
-on the final grid; for an obstacle scenario also T without its obstacles.
+on the final grid; for an obstacle scenario also T and planning time
+without its obstacles (planned in the same alternation).
 Writes bench/results/collision.json.
 
     python bench/bench_collision.py
@@ -37,13 +38,18 @@ def main():
     on, off = Planner(config), Planner(config, check_collisions=False)
     rows = []
     for name in SCENARIOS:
-        walls = {"on": [], "off": []}
-        for _ in range(REPEATS):                          # alternate: the machine's load hits both alike
+        sc = config.scenarios[name]
+        free = (Planner(Config(config.systems, {**config.scenarios, name: dataclasses.replace(sc, environment=())}))
+                if sc.environment else None)              # the scenario's own obstacles removed, checking on
+        walls = {"on": [], "off": [], "free": []}
+        for _ in range(REPEATS):                          # alternate: the machine's load hits all alike
             plan, w = timed(on, name)
             walls["on"].append(w)
             plan_off, w = timed(off, name)
             walls["off"].append(w)
-        sc = config.scenarios[name]
+            if free is not None:
+                plan_free, w = timed(free, name)
+                walls["free"].append(w)
         row = {"scenario": name, "T": plan.T, "T_no_collision_checking": plan_off.T,
                "plan_time_s": statistics.median(walls["on"]),
                "plan_time_no_collision_checking_s": statistics.median(walls["off"]),
@@ -52,12 +58,10 @@ def main():
                                                                     config.systems[sc.system].environment
                                                                     + sc.environment]}
         row["time_ratio"] = row["plan_time_s"] / row["plan_time_no_collision_checking_s"]
-        if sc.environment:                                 # the scenario's own obstacles removed, checking on
-            free = Planner(Config(config.systems, {**config.scenarios,
-                                                   name: dataclasses.replace(sc, environment=())}))
-            plan_free, w = timed(free, name)
+        if free is not None:
             row["T_without_its_obstacles"] = plan_free.T
-            row["plan_time_without_its_obstacles_s"] = w
+            row["plan_time_without_its_obstacles_s"] = statistics.median(walls["free"])
+            row["time_ratio_to_without_its_obstacles"] = row["plan_time_s"] / row["plan_time_without_its_obstacles_s"]
         rows.append(row)
         print(f"{name}: T {row['T']:.4f} s (unchecked {row['T_no_collision_checking']:.4f}), plan "
               f"{row['plan_time_s']:.2f} s vs {row['plan_time_no_collision_checking_s']:.2f} s "
