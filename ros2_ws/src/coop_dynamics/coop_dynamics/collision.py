@@ -46,6 +46,7 @@ class Body:
 
 
 OBJECT, FIXED = -1, -2
+GJK_TOLERANCE = 1e-9     # m: coal's distances this close to exact (its default 1e-6 m; no slower here)
 
 
 @dataclasses.dataclass
@@ -181,6 +182,7 @@ class CollisionModel:
         self.obstacles = obstacles
         self.pairs = self._checked_pairs(obstacles)
         self._request = coal.DistanceRequest()
+        self._request.gjk_tolerance = GJK_TOLERANCE
         self._result = coal.DistanceResult()
         self._joints = [sorted({b.joint for b in bodies if b.arm == a}) for a in range(len(chain.arms))]
 

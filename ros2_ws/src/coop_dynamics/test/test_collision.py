@@ -89,6 +89,36 @@ def planar_bodies(chain, Qs, X, obstacles):
     return out
 
 
+# -- separating planes in space (a second way, for the tests) ----------------------
+def support(geometry, M: np.ndarray, u: np.ndarray) -> float:
+    """max of u . x over the body (coal geometry at world pose M): its support
+    function in closed form per shape (a convex hull: over its vertices)."""
+    v = M[:3, :3].T @ u
+    kind = type(geometry).__name__
+    if kind == "Convex":
+        h = float(np.max(np.asarray(geometry.points()) @ v))
+    elif kind == "Box":
+        h = float(np.abs(v) @ np.asarray(geometry.halfSide))
+    elif kind == "Sphere":
+        h = geometry.radius * float(np.linalg.norm(v))
+    elif kind == "Capsule":
+        h = geometry.halfLength * abs(v[2]) + geometry.radius * float(np.linalg.norm(v))
+    elif kind == "Cylinder":
+        h = geometry.halfLength * abs(v[2]) + geometry.radius * math.hypot(v[0], v[1])
+    else:
+        raise TypeError(f"no support function for {kind}")
+    return h + float(u @ M[:3, 3])
+
+
+def separation(ga, Ma, gb, Mb, u: np.ndarray) -> float:
+    """A lower bound of the distance between two convex bodies, whatever the
+    direction u (from a towards b): every point pair is at least as far
+    apart as the gap between their projections on u; equal to the distance
+    when u joins the closest points."""
+    u = u / np.linalg.norm(u)
+    return -support(ga, Ma, u) - support(gb, Mb, -u)
+
+
 @pytest.fixture(scope="module")
 def config():
     return load_config(CONFIG)
@@ -130,6 +160,36 @@ def test_planar_distances_match_closed_forms(config):
                 assert D[p] <= 1e-9, (a, b, D[p])
                 overlap += 1
     assert apart > 1000 and overlap > 20          # both cases exercised
+
+
+@pytest.mark.parametrize("scenario", ["ur5_over_barrier", "baxter_box_transfer"])
+def test_spatial_distances_match_separating_planes(config, scenario):
+    """Along the scenario's straight path (URDF meshes as convex hulls,
+    boxes, cylinders): every checked pair closer than 0.1 m that coal finds
+    apart is separated by the plane through coal's witness points by
+    exactly coal's distance (support functions, 1e-6 m), and no other
+    direction separates it by more (a lower bound that coal would break if
+    it overstated a distance)."""
+    sc = config.scenarios[scenario]
+    chain = build_chain(config.systems[sc.system])
+    cm = CollisionModel(chain, sc.environment)
+    start, goal = endpoint_pose(chain, sc.start), endpoint_pose(chain, sc.goal)
+    X = np.repeat(start[None], 9, axis=0)
+    X[:, :3, 3] = start[:3, 3] + np.linspace(0.0, 1.0, 9)[:, None] * (goal[:3, 3] - start[:3, 3])
+    Qs = solve_ik(chain, X, scenario_branches(chain, sc))
+    D, W = cm.all_distances(Qs, X), cm.placements(Qs, X)
+    rng = np.random.default_rng(5)
+    checked = 0
+    for n, p in zip(*np.nonzero((D > 1e-4) & (D < 0.1))):
+        i, k = cm.pairs[p]
+        (near,) = cm.closest([Q[n:n + 1] for Q in Qs], X[n:n + 1], pairs=[cm.pair_names(p)])
+        ga, gb = cm.bodies[i].geometry, cm.bodies[k].geometry
+        u = near.points[1] - near.points[0]
+        assert separation(ga, W[n, i], gb, W[n, k], u) == pytest.approx(D[n, p], abs=1e-7), cm.pair_names(p)
+        for v in rng.normal(size=(20, 3)):
+            assert separation(ga, W[n, i], gb, W[n, k], v) <= D[n, p] + 1e-9
+        checked += 1
+    assert checked > 20
 
 
 def test_clearance_prunes_without_changing_the_minimum(config):

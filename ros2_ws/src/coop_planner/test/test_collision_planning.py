@@ -17,7 +17,7 @@ from coop_planner.planner import Planner, PlanningError, PlanRequest
 from test_planner import dense_times
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "coop_dynamics" / "test"))
-from test_collision import planar_bodies, planar_distance  # noqa: E402  (the closed forms in the plane)
+from test_collision import planar_bodies, planar_distance, separation  # noqa: E402  (the second ways)
 
 PRESETS = ["demo", "vertical_3r_time_torque", "seed_example1", "seed_example1_dynamic", "seed_example1_around_post",
            "ur5_box_lift_turn", "baxter_box_transfer", "ur5_over_barrier"]
@@ -30,9 +30,11 @@ def _joints_and_poses(planner, plan, t):
 
 @pytest.mark.parametrize("scenario", PRESETS)
 def test_clearance_holds_on_a_ten_times_denser_grid(planner, plan_of, config, scenario):
-    """Every checked pair, measured exactly (every pair, no pruning; in the
-    plane also by closed forms from the joint angles), keeps the clearance
-    on a grid ten times denser than the planner's final grid."""
+    """Every checked pair, measured exactly (every pair, no pruning), keeps
+    the clearance on a grid ten times denser than the planner's final grid;
+    a second way confirms it: in the plane closed forms from the joint
+    angles, in space a separating plane (support functions) for every pair
+    that comes within 5 cm of the clearance."""
     plan = plan_of(scenario)
     sc = config.scenarios[scenario]
     cm = CollisionModel(planner.chain(sc.system), sc.environment)
@@ -48,6 +50,17 @@ def test_clearance_holds_on_a_ten_times_denser_grid(planner, plan_of, config, sc
             for p in range(len(cm.pairs)):
                 a, b = cm.pair_names(p)
                 assert planar_distance(bodies[a], bodies[b]) >= plan.clearance - 1e-9, (a, b, t[n])
+    else:
+        W = cm.placements(Q, X)
+        near = list(zip(*np.nonzero(D < plan.clearance + 0.05)))
+        for n, p in near:
+            i, k = cm.pairs[p]
+            (c,) = cm.closest([q[n:n + 1] for q in Q], X[n:n + 1], pairs=[cm.pair_names(p)])
+            bound = separation(cm.bodies[i].geometry, W[n, i], cm.bodies[k].geometry, W[n, k],
+                               c.points[1] - c.points[0])
+            assert bound >= plan.clearance - 1e-9, (cm.pair_names(p), t[n], bound)
+            assert bound == pytest.approx(D[n, p], abs=1e-7)
+        print(f"{scenario}: {len(near)} (sample, pair) within 5 cm of the clearance, each separated")
 
 
 def _straight(chain, sc, n: int = 41) -> np.ndarray:
