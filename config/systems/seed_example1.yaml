@@ -78,7 +78,7 @@ scenarios:
     goal: {x: 0.71, y: 0.53}
     criterion: min_time
     mode: dynamic
-    knots: 4
+    knots: 6
     branches: {arm1: 1, arm2: -1}
     environment:
       - {name: post, cylinder: {radius: 0.03, length: 0.3}, pose: {x: 0.735, y: 0.22}}
