@@ -44,8 +44,8 @@ def main():
     print(f"{'scenario':<26}{'points':>7}{'fixed':>7}{'v/lim':>8}{'a/lim':>8}{'fixed v':>9}{'fixed a':>9}{'effort':>8}")
     for r in rows:
         sc = config.scenarios[r["scenario"]]
-        defaults = (r.get("acceleration_limit") is None and r["knots"] == sc.knots and r["mode"] == sc.mode
-                    and r["criterion"] == sc.criterion)
+        defaults = (r.get("acceleration_limit") is None and r["knots"] == sc.plan.knots and r["mode"] == sc.plan.mode
+                    and r["criterion"] == sc.plan.criterion)
         if not defaults:
             continue
         planner = Planner(config)

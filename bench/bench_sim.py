@@ -47,7 +47,7 @@ def main() -> int:
     planner = Planner(config)
     rows = []
     for name in sorted(config.scenarios):
-        for mode in ([None, "dynamic"] if config.scenarios[name].mode == "kinematic" else [None]):
+        for mode in ([None, "dynamic"] if config.scenarios[name].plan.mode == "kinematic" else [None]):
             plan = planner.plan(PlanRequest(scenario=name, mode=mode))
             chain = planner.chain(plan.system)
             rows.append(row(chain, plan, rule_torques(chain, plan, plan.distribution), plan.distribution))

@@ -10,6 +10,7 @@ from collections import Counter
 import pytest
 import yaml
 
+from coop_dynamics import names
 from coop_bringup import demo
 from coop_bringup.processes import NodeProcess
 from conftest import wait_until
@@ -65,7 +66,7 @@ def test_bag_layout_and_metadata(demo_run):
     for name in ("/coop/left/joint_trajectory", "/coop/right/joint_trajectory", "/coop/object_path",
                  "/coop/plan_summary", "/coop/closed_chain_dynamics", "/coop/left/joint_states",
                  "/coop/object/wrench", "/rosout", "/parameter_events",
-                 "/coop_planner/plan_transfer/_action/feedback", "/coop_planner/plan_transfer/_action/status"):
+                 f"{names.PLAN_SERVICE}/_action/feedback", f"{names.PLAN_SERVICE}/_action/status"):
         assert name in topics, name
     latched = topics["/coop/plan_summary"]["topic_metadata"]["offered_qos_profiles"][0]
     assert latched["durability"] == "transient_local"

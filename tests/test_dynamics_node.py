@@ -186,13 +186,11 @@ def test_a_subscriber_that_takes_nothing_cuts_the_streams_short_with_a_warning(r
     keep-all subscriber that never takes any (a stuck process) fills DDS's
     queue, and after ``stream_timeout`` the rest of that plan's streams is
     dropped, said at warning level with the plan id and the count; the node
-    serves on. Own topic namespace, so no other dynamics node joins in."""
+    serves on. In its own namespace, so no other dynamics node joins in."""
     from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
     from geometry_msgs.msg import WrenchStamped
     ns = "/coop_stuck"
-    node = NodeProcess("coop_dynamics.node", tmp_path, "-p", "stream_timeout:=1.0", "-p", f"stream_namespace:={ns}",
-                       "-p", f"trajectory_topic:={ns}/{{arm}}/joint_trajectory",
-                       "-p", f"dynamics_topic:={ns}/closed_chain_dynamics", "-p", f"summary_topic:={ns}/plan_summary")
+    node = NodeProcess("coop_dynamics.node", tmp_path, "-p", "stream_timeout:=1.0", "-r", f"__ns:={ns}")
     stuck = rclpy.create_node("coop_test_stuck")     # never spun: takes nothing
     try:
         node.wait_for("ready:")

@@ -11,6 +11,7 @@ from builtin_interfaces.msg import Time
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
+from coop_dynamics import names
 from coop_dynamics.qos import INPUT
 from coop_dynamics.loading import load_config
 from coop_msgs.msg import ClosedChainDynamics, PlanError
@@ -24,14 +25,14 @@ CONFIG = load_config(REPO / "config")
 
 @pytest.fixture(scope="module")
 def nodes(tmp_path_factory):
-    with planner_and_dynamics(tmp_path_factory.mktemp("exec"), "-p", f"joint_states_topic:={STATES}",
+    with planner_and_dynamics(tmp_path_factory.mktemp("exec"), "-r", f"{names.JOINT_STATES}:={STATES}",
                               "-p", "start_delay:=0.4") as nodes:
         yield nodes
 
 
 @pytest.fixture(scope="module")
 def io(ros_client, nodes):
-    client = ros_client.create_client(PlanTransfer, "/coop_planner/plan_transfer")
+    client = ros_client.create_client(PlanTransfer, names.PLAN_SERVICE)
     assert client.wait_for_service(timeout_sec=20)
     states = ros_client.create_publisher(JointState, STATES, 10)
     assert wait_until(lambda: states.get_subscription_count() > 0, 20)

@@ -13,6 +13,7 @@ from nav_msgs.msg import Path
 from rclpy.action import ActionClient
 from trajectory_msgs.msg import JointTrajectory
 
+from coop_dynamics import names
 from coop_bringup import actions
 from coop_dynamics import convert
 from coop_dynamics.closure import closure_residual
@@ -51,7 +52,7 @@ class Collector:
 
 @pytest.fixture(scope="module")
 def pipe(ros_client, nodes):
-    client = ros_client.create_client(PlanTransfer, "/coop_planner/plan_transfer")
+    client = ros_client.create_client(PlanTransfer, names.PLAN_SERVICE)
     assert client.wait_for_service(timeout_sec=20)
     dyn = Collector(ros_client, ClosedChainDynamics, "/coop/closed_chain_dynamics", INPUT)   # keeps every one
     summaries = Collector(ros_client, PlanSummary, "/coop/plan_summary", SUMMARY)
@@ -130,7 +131,7 @@ def test_every_preset_end_to_end(pipe, nodes, scenario, criterion):
     assert d.status == ClosedChainDynamics.STATUS_OK, d.status_message
     assert same_stamp(d.header.stamp, stamp) and d.scenario == scenario
     assert len(d.time_from_start) == len(arrays[0][0])
-    if config.scenarios[scenario].mode == "dynamic":
+    if config.scenarios[scenario].plan.mode == "dynamic":
         assert d.feasible and d.max_abs_effort_ratio <= 1 + 1e-9
     # the summary agrees with the response
     assert wait_until(lambda: summaries.find(lambda m: m.plan_id == resp.plan_id), 10)
@@ -225,11 +226,10 @@ def test_static_overload_code(tmp_path, ros_client):
     shutil.copytree(REPO / "config", cfg)
     f = cfg / "systems" / "vertical_3r.yaml"
     f.write_text(f.read_text().replace("    mass: 2.0\n", "    mass: 60.0\n"))
-    proc = NodeProcess("coop_planner.node", tmp_path, "-r", "__node:=coop_planner_heavy",
-                       "-p", f"config_dir:={cfg}", "-p", "topic_namespace:=/heavy")
+    proc = NodeProcess("coop_planner.node", tmp_path, "-r", "__ns:=/heavy", "-p", f"config_dir:={cfg}")
     try:
         proc.wait_for("ready:")
-        client = ros_client.create_client(PlanTransfer, "/coop_planner_heavy/plan_transfer")
+        client = ros_client.create_client(PlanTransfer, names.moved(names.PLAN_SERVICE, "/heavy"))
         assert client.wait_for_service(timeout_sec=20)
         resp = call(client, R())
         assert resp.error_code == PlanError.STATIC_OVERLOAD, resp.message
@@ -240,7 +240,7 @@ def test_static_overload_code(tmp_path, ros_client):
 
 def test_service_introspection_publishes_request_and_response(ros_client, pipe):
     client, _, _ = pipe
-    events = Collector(ros_client, PlanTransfer.Event, "/coop_planner/plan_transfer/_service_event", 100)
+    events = Collector(ros_client, PlanTransfer.Event, f"{names.PLAN_SERVICE}/_service_event", 100)
     assert wait_until(lambda: events.sub.get_publisher_count() > 0, 10)
     resp = call(client, R(scenario="seed_example2"))
     assert wait_until(lambda: len(events.find(lambda e: e.response and e.response[0].plan_id == resp.plan_id)) > 0, 10)
@@ -249,7 +249,7 @@ def test_service_introspection_publishes_request_and_response(ros_client, pipe):
 
 def test_action_feedback_cancel_and_busy(ros_client, pipe):
     client, _, _ = pipe
-    action = ActionClient(ros_client, PlanTransferAction, "/coop_planner/plan_transfer")
+    action = ActionClient(ros_client, PlanTransferAction, names.PLAN_SERVICE)
     assert action.wait_for_server(timeout_sec=20)
     feedback = []
     goal = PlanTransferAction.Goal(scenario="seed_example3", max_iterations=100000, max_seconds=60.0)

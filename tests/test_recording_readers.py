@@ -18,6 +18,7 @@ import pytest
 import yaml
 from rclpy.serialization import deserialize_message
 
+from coop_dynamics import names
 from coop_record.reading import raw_messages
 from coop_record.recorder import message_class
 from conftest import REPO, NodeProcess, wait_until
@@ -148,21 +149,21 @@ def service_recording(tmp_path_factory, ros_client):
     try:
         rec.wait_for("ready:")
         planner.wait_for("ready:")
-        rec.wait_for("recording /coop_planner/plan_transfer/_service_event", 30)
-        client = ros_client.create_client(PlanTransfer, "/coop_planner/plan_transfer")
+        rec.wait_for(f"recording {names.PLAN_SERVICE}/_service_event", 30)
+        client = ros_client.create_client(PlanTransfer, names.PLAN_SERVICE)
         assert client.wait_for_service(timeout_sec=20)
         for req in (PlanTransfer.Request(scenario="seed_example2", max_iterations=3),
                     PlanTransfer.Request(scenario="no_such_scenario")):
             fut = client.call_async(req)
             assert wait_until(fut.done, 60)
-        action = ActionClient(ros_client, PlanTransferAction, "/coop_planner/plan_transfer")
+        action = ActionClient(ros_client, PlanTransferAction, names.PLAN_SERVICE)
         assert action.wait_for_server(timeout_sec=20)
         send = actions.send_goal(ros_client, action, PlanTransferAction.Goal(scenario="seed_example1",
                                                                              max_iterations=3))
         assert wait_until(send.done, 20) and send.result().accepted
         res = actions.get_result(ros_client, send.result())
         assert wait_until(res.done, 60)
-        rec.wait_for("recording /coop_planner/plan_transfer/_action/feedback", 20)
+        rec.wait_for(f"recording {names.PLAN_SERVICE}/_action/feedback", 20)
         time.sleep(1.5)                            # the recorder's queues drain
     finally:
         planner.stop()
@@ -174,14 +175,14 @@ def test_foxglove_decodes_every_message_of_the_demo(demo_run):
     counts = check_foxglove_decodes_everything(demo_run["bag"])
     for topic in ("/coop/closed_chain_dynamics", "/coop/plan_summary", "/coop/left/joint_trajectory",
                   "/coop/left/joint_states", "/coop/object/wrench", "/coop/object_path",
-                  "/coop_planner/plan_transfer/_action/feedback", "/coop_planner/plan_transfer/_action/status"):
+                  f"{names.PLAN_SERVICE}/_action/feedback", f"{names.PLAN_SERVICE}/_action/status"):
         assert counts[topic] > 0, topic
 
 
 def test_foxglove_decodes_service_events_and_action_feedback(service_recording):
     counts = check_foxglove_decodes_everything(service_recording)
-    assert counts["/coop_planner/plan_transfer/_service_event"] >= 4       # request + response, twice
-    assert counts["/coop_planner/plan_transfer/_action/feedback"] >= 1
+    assert counts[f"{names.PLAN_SERVICE}/_service_event"] >= 4       # request + response, twice
+    assert counts[f"{names.PLAN_SERVICE}/_action/feedback"] >= 1
 
 
 @pytest.mark.parametrize("check", [check_rosbags_reads_everything, check_mcap_ros2_reads_everything])

@@ -14,6 +14,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
+from coop_dynamics import names
 from coop_dynamics.qos import LATCHED, SUMMARIES as SUMMARY
 from coop_dynamics.loading import load_config
 from coop_msgs.msg import ClosedChainDynamics, PlanError, PlanSummary
@@ -36,7 +37,7 @@ def planner(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def client(ros_client, planner):
-    c = ros_client.create_client(PlanTransfer, "/coop_planner/plan_transfer")
+    c = ros_client.create_client(PlanTransfer, names.PLAN_SERVICE)
     assert c.wait_for_service(timeout_sec=20)
     return c
 
@@ -65,8 +66,8 @@ def _scenario_of(resp):
 
 finite = st.floats(-2.0, 2.0, allow_nan=False)
 hostile = st.one_of(finite, st.sampled_from([math.nan, math.inf, -math.inf, 1e308, -1e308, 0.0, 5e-324]))
-names = st.one_of(st.sampled_from(sorted(CONFIG.scenarios) + ["", "x" * 5000, "démo", "demo\x00", "../etc"]),
-                  st.text(max_size=80))
+scenario_names = st.one_of(st.sampled_from(sorted(CONFIG.scenarios) + ["", "x" * 5000, "démo", "demo\x00", "../etc"]),
+                           st.text(max_size=80))
 
 
 def _pose(draw, pose, x, y):
@@ -104,7 +105,7 @@ def requests(draw):
     for field in draw(st.lists(st.sampled_from(CORRUPT), max_size=2, unique=True)):
         bad = draw(hostile)
         if field == "scenario":
-            r.scenario = draw(names)
+            r.scenario = draw(scenario_names)
         elif field in ("criterion", "mode"):
             setattr(r, field, draw(st.integers(4, 255)))
         elif field in ("mu", "alpha", "max_seconds", "sample_period"):
@@ -112,7 +113,7 @@ def requests(draw):
         elif field == "knots":
             r.knots = draw(st.integers(13, 2 ** 32 - 1))
         elif field == "knot_spacing":
-            r.knot_spacing = draw(names.filter(lambda n: n not in ("", "uniform", "cosine")))
+            r.knot_spacing = draw(scenario_names.filter(lambda n: n not in ("", "uniform", "cosine")))
         elif field == "max_iterations":
             r.max_iterations = draw(st.integers(100001, 2 ** 32 - 1))
         else:
@@ -161,7 +162,7 @@ def test_eight_concurrent_clients_get_their_own_answers(ros_client, client):
     policy), never another client's plan; the latched outputs are those of
     the last completed plan."""
     scen = ["seed_example1", "seed_example2", "demo", "seed_example3"] * 2
-    clients = [ros_client.create_client(PlanTransfer, "/coop_planner/plan_transfer") for _ in scen]
+    clients = [ros_client.create_client(PlanTransfer, names.PLAN_SERVICE) for _ in scen]
     for c in clients:
         assert c.wait_for_service(timeout_sec=10)
     futures = [c.call_async(PlanTransfer.Request(scenario=s, seed=i)) for i, (c, s) in enumerate(zip(clients, scen))]

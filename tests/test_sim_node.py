@@ -13,6 +13,7 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
+from coop_dynamics import names
 from coop_dynamics.closure import endpoint_pose
 from coop_dynamics.model import build_chain
 from coop_dynamics.qos import COMMAND, STATE, SUMMARIES
@@ -48,8 +49,8 @@ class IO:
         self.subs = [node.create_subscription(TrackingSummary, "/coop/sim/tracking", self.tracking.append, SUMMARIES),
                      node.create_subscription(JointState, "/joint_states", self.states.append, STATE),
                      node.create_subscription(PoseStamped, "/coop/sim/object_pose", self.poses.append, STATE)]
-        self.plan = node.create_client(PlanTransfer, "/coop_planner/plan_transfer")
-        self.reset = node.create_client(Trigger, "/coop_sim/reset")
+        self.plan = node.create_client(PlanTransfer, names.PLAN_SERVICE)
+        self.reset = node.create_client(Trigger, names.SIM_RESET)
         self.pubs = {arm: node.create_publisher(JointTrajectory, f"/coop/{arm}/joint_trajectory", COMMAND)
                      for arm in ("left", "right")}
 

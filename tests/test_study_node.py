@@ -8,6 +8,7 @@ import sys
 import pyarrow.parquet as pq
 import pytest
 
+from coop_dynamics import names
 from coop_dynamics.loading import load_config
 
 from coop_dynamics.system import ConfigError
@@ -58,7 +59,7 @@ def test_a_study_through_the_planning_node(planner, tmp_path):
         else:
             assert a["error"] == "UNREACHABLE" and math.isnan(a["T"])
     workers = {t["worker"] for t in pq.read_table(tmp_path / "node" / "timings.parquet").to_pylist()}
-    assert workers == {"/coop_planner/plan_transfer"}
+    assert workers == {names.PLAN_SERVICE}
 
 
 def test_a_study_that_changes_the_system_is_refused():

@@ -67,7 +67,9 @@ def run(n: int, runs_dir=None, max_iterations: int = 2, timeout: float = 600.0) 
     from coop_dynamics.qos import INPUT
     from coop_record.audit import plan_streams, stream_topics
     from coop_record.reading import decoded
+    from coop_dynamics.loading import load_config
     from .processes import NodeProcess, wait_recorded
+    arms = sorted({a.name for s in load_config().systems.values() for a in s.arms})   # the nodes' arms
     out = pathlib.Path(runs_dir or tempfile.mkdtemp(prefix="coop_burst_"))
     out.mkdir(parents=True, exist_ok=True)
     rec = NodeProcess("recorder", out, ["-p", f"output_dir:={out}", "-p", "bag_name:=burst"])
@@ -78,7 +80,7 @@ def run(n: int, runs_dir=None, max_iterations: int = 2, timeout: float = 600.0) 
         procs += [NodeProcess("dynamics", out), NodeProcess("planner", out)]
         for p in procs[1:]:
             p.wait_for("ready:")
-        streams = stream_topics(["left", "right", "arm1", "arm2"])
+        streams = stream_topics(arms)
         wait_recorded(rec, tuple(streams) + (names.PLAN_SUMMARY, names.DYNAMICS))
         ctx = rclpy.Context()
         rclpy.init(context=ctx)
@@ -124,7 +126,7 @@ def run(n: int, runs_dir=None, max_iterations: int = 2, timeout: float = 600.0) 
     audit = {p.plan_id: p for p in plan_streams(bag)}
     trajectories = {}
     summaries = {}
-    topics = {names.trajectory(a) for a in ("left", "right", "arm1", "arm2")} | {names.PLAN_SUMMARY}
+    topics = {names.trajectory(a) for a in arms} | {names.PLAN_SUMMARY}
     for topic, _, msg in decoded(bag, topics):
         key = (msg.header.stamp.sec, msg.header.stamp.nanosec)
         if topic == names.PLAN_SUMMARY:

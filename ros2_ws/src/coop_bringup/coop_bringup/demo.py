@@ -51,14 +51,14 @@ def _client(domain_ready_timeout=30.0):
         with lock:
             dyn.setdefault("tracking", {})[m.plan_id] = m
     node.create_subscription(TrackingSummary, names.SIM_TRACKING, on_tracking, SUMMARIES)
-    node.sim_params = node.create_client(SetParameters, f"/{names.SIM_NODE}/set_parameters")
-    node.sim_get = node.create_client(GetParameters, f"/{names.SIM_NODE}/get_parameters")
+    node.sim_params = node.create_client(SetParameters, f"{names.NAMESPACE}/{names.SIM_NODE}/set_parameters")
+    node.sim_get = node.create_client(GetParameters, f"{names.NAMESPACE}/{names.SIM_NODE}/get_parameters")
     action = ActionClient(node, PlanTransfer, names.PLAN_SERVICE)
     ex = SingleThreadedExecutor(context=ctx)
     ex.add_node(node)
     threading.Thread(target=ex.spin, daemon=True).start()
     if not action.wait_for_server(timeout_sec=domain_ready_timeout):
-        raise DemoError("the planning action /coop_planner/plan_transfer did not appear")
+        raise DemoError(f"the planning action {names.PLAN_SERVICE} did not appear")
     return ctx, node, action, dyn, ex
 
 

@@ -10,6 +10,8 @@ import signal
 import sys
 import time
 
+from coop_dynamics import names
+
 from .processes import NodeProcess, wait_recorded
 
 
@@ -37,7 +39,7 @@ def main(argv=None):
             wait_recorded(procs[0])
         print(f"coop is up (logs: {logs}{'' if args.no_record else f', recording: {runs / stamp}'}); "
               "call it from another shell after `source env.sh`, e.g.\n"
-              "  ros2 service call /coop_planner/plan_transfer coop_msgs/srv/PlanTransfer '{}'\n"
+              f"  ros2 service call {names.PLAN_SERVICE} coop_msgs/srv/PlanTransfer '{{}}'\n"
               "Ctrl-C stops it.", flush=True)
         while all(p.proc.poll() is None for p in procs):
             time.sleep(0.2)

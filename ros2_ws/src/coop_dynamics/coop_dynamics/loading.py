@@ -16,8 +16,8 @@ import jsonschema
 import numpy as np
 import yaml
 
-from .system import (POSE_KEYS, Arm, Config, ConfigError, Endpoint, Grasp, Joint, Link, Obstacle, RigidObject,
-                     Scenario, System, fail, pose_of)
+from .system import (POSE_KEYS, Arm, Config, ConfigError, Endpoint, Grasp, Joint, Link, Obstacle, PlanDefaults,
+                     RigidObject, Scenario, System, fail, pose_of)
 from .urdf_arms import build_urdf_arm, link_names
 
 GRASP_CONSTRAINTS_PLANAR = {"rigid": 3, "point": 2}
@@ -316,19 +316,17 @@ def _build_scenario(d: dict, i: int, system: System, source: str) -> Scenario:
     for arm in branches:
         if arm not in system.arm_names:
             fail(source, f"{key}.branches", f"unknown arm {arm!r}; arms are {system.arm_names}")
-    criterion = d.get("criterion", "min_time")
-    if criterion != "min_time" and "mu" not in d:
-        fail(source, f"{key}.mu", f"criterion {criterion} needs mu in (0, 1)")
-    if criterion == "time_torque_power" and "alpha" not in d:
+    numbers = {"mu": float, "alpha": float, "knots": int, "clearance": float}      # YAML may write 1 for 1.0
+    plan = PlanDefaults(**{f.name: numbers.get(f.name, str)(d[f.name]) for f in dataclasses.fields(PlanDefaults)
+                           if d.get(f.name) is not None})
+    if plan.criterion != "min_time" and "mu" not in d:
+        fail(source, f"{key}.mu", f"criterion {plan.criterion} needs mu in (0, 1)")
+    if plan.criterion == "time_torque_power" and "alpha" not in d:
         fail(source, f"{key}.alpha", "criterion time_torque_power needs alpha in [0, 1]")
     return Scenario(
         name=d["name"], system=system.name, description=d.get("description", ""),
         start=_endpoint(d["start"], f"{key}.start", system, source),
         goal=_endpoint(d["goal"], f"{key}.goal", system, source),
-        criterion=criterion, mu=float(d.get("mu", 0.5)), alpha=float(d.get("alpha", 0.5)),
-        mode=d.get("mode", "dynamic"), knots=int(d.get("knots", 4)),
-        branches=branches, reference=dict(d.get("reference", {})),
-        knot_spacing=d.get("knot_spacing", "uniform"),
-        clearance=None if d.get("clearance") is None else float(d["clearance"]),
+        branches=branches, reference=dict(d.get("reference", {})), plan=plan,
         environment=_obstacles(d.get("environment", ()), f"{key}.environment", system.planar, source,
                                [o.name for o in system.environment] + [system.object.name] + system.arm_names))

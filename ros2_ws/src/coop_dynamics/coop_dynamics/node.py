@@ -1,22 +1,23 @@
 """The dynamics node: closed-chain torques and contact forces of each plan.
 
-Subscribes (latched) to ``/coop/<arm>/joint_trajectory`` for the arms of every
-configured system and to ``/coop/plan_summary``; pairs the two trajectories of
+Subscribes (latched) to ``<arm>/joint_trajectory`` for the arms of every
+configured system and to ``plan_summary`` (names relative to the node's
+namespace, ``/coop``: ``coop_dynamics.names``); pairs the two trajectories of
 a plan by their header stamp (the plan's start time, identical for both arms),
 takes the plan id and scenario from the summary with that stamp, checks them,
 computes the closed-chain inverse dynamics and publishes
-``/coop/closed_chain_dynamics`` (latched) and per-sample streams:
-``/coop/<arm>/joint_states`` (JointState with effort), ``/coop/<arm>/grasp_wrench``
-and ``/coop/object/wrench`` (WrenchStamped), stamped at plan start + t.
+``closed_chain_dynamics`` (latched) and per-sample streams:
+``<arm>/joint_states`` (JointState with effort), ``<arm>/grasp_wrench``
+and ``object/wrench`` (WrenchStamped), stamped at plan start + t.
 Bad input is published with STATUS_REJECTED and its reason; the node goes on.
 """
 from __future__ import annotations
 
+import dataclasses
 import time
 
 import numpy as np
 from geometry_msgs.msg import WrenchStamped
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rclpy._rclpy_pybind11 import RCLError
 from sensor_msgs.msg import JointState
@@ -34,53 +35,58 @@ from .pairing import Pairing
 from .qos import INPUT, LATCHED, STREAM
 from .loading import load_config
 from .node_main import run
+from .parameters import declare, parameter
+
+
+@dataclasses.dataclass(frozen=True)
+class NodeParameters:
+    """The dynamics node's parameters."""
+    config_dir: str = parameter("", "Configuration directory (empty: $COOP_CONFIG_DIR or the repository's config/)")
+    scenario: str = parameter("demo", "Scenario whose system is assumed when a plan has no summary")
+    distribution_rule: str = parameter("torque_qp", f"Load-distribution rule: {', '.join(RULES)} (torque_qp: the "
+                                       "torque-optimal wrenches where they fit the limits, the nearest that fit "
+                                       "elsewhere; the rule under which dynamic plans keep their limits)")
+    pairing_timeout: float = parameter(5.0, "s: an unpaired trajectory is rejected after this long", (0.0, 3600.0))
+    summary_wait: float = parameter(3.0, "s: how long a pair waits for its plan summary (a node that joins late "
+                                    "gets the latched plan and its summary over two topics)", (0.0, 3600.0))
+    max_pending: int = parameter(16, "Most plans waiting for their partner trajectory (the oldest is rejected "
+                                 "beyond it; paired plans waiting for their summary do not count)", (1, 10000))
+    closure_tolerance: float = parameter(1e-6, "m / rad: largest closure gap accepted", (0.0, 1.0))
+    publish_streams: bool = parameter(True, "Publish the per-sample JointState / WrenchStamped streams")
+    stream_timeout: float = parameter(30.0, "s: how long a plan's streams wait for subscribers that fall behind "
+                                      "before the rest is dropped (with a warning naming the plan and count)",
+                                      (0.0, 3600.0))
+
 
 class DynamicsNode(Node):
     def __init__(self):
-        super().__init__("coop_dynamics")
-        p = self._param
-        config_dir = p("config_dir", "", "Configuration directory (empty: $COOP_CONFIG_DIR or the repository's config/)")
-        self.default_scenario = p("scenario", "demo", "Scenario whose system is assumed when a plan has no summary")
-        self.rule = p("distribution_rule", "torque_qp", f"Load-distribution rule: {', '.join(RULES)} "
-                      "(torque_qp: the torque-optimal wrenches where they fit the limits, the nearest that "
-                      "fit elsewhere; the rule under which dynamic plans keep their limits)")
-        timeout = p("pairing_timeout", 5.0, "s: an unpaired trajectory is rejected after this long")
-        summary_wait = p("summary_wait", 3.0, "s: how long a pair waits for its plan summary "
-                              "(a node that joins late gets the latched plan and its summary over two topics)")
-        max_pending = p("max_pending", 16, "Most plans waiting for their partner trajectory (the oldest is "
-                             "rejected beyond it; paired plans waiting for their summary do not count)")
-        self.closure_tolerance = p("closure_tolerance", 1e-6, "m / rad: largest closure gap accepted")
-        self.streams = p("publish_streams", True, "Publish the per-sample JointState / WrenchStamped streams")
-        self.stream_timeout = p("stream_timeout", 30.0, "s: how long a plan's streams wait for subscribers that "
-                                "fall behind before the rest is dropped (with a warning naming the plan and count)")
-        traj_topic = p("trajectory_topic", names.TRAJECTORY, "Per-arm trajectory input ({arm}: arm name)")
-        out_topic = p("dynamics_topic", names.DYNAMICS, "Closed-chain dynamics output (latched)")
-        summary_topic = p("summary_topic", names.PLAN_SUMMARY, "Plan summaries (plan id and scenario per stamp)")
-        stream_ns = p("stream_namespace", names.NAMESPACE, "Per-sample streams go under <ns>/<arm>/ and <ns>/object/")
+        super().__init__(names.DYNAMICS_NODE, namespace=names.NAMESPACE)
+        n = declare(self, NodeParameters)
+        self.default_scenario, self.rule = n.scenario, n.distribution_rule
+        self.closure_tolerance, self.streams, self.stream_timeout = \
+            n.closure_tolerance, n.publish_streams, n.stream_timeout
         if self.rule not in RULES:
             raise SystemExit(f"distribution_rule {self.rule!r} unknown; use one of {', '.join(RULES)}")
-        self.config = load_config(config_dir or None)
+        self.config = load_config(n.config_dir or None)
         if self.default_scenario not in self.config.scenarios:
             raise SystemExit(f"scenario {self.default_scenario!r} unknown; known: {', '.join(self.config.scenarios)}")
         self.chains = {name: build_chain(s) for name, s in self.config.systems.items()}
-        self.pairing = Pairing(self.config, self.rule, self.default_scenario, timeout, summary_wait, max_pending)
+        self.pairing = Pairing(self.config, self.rule, self.default_scenario, n.pairing_timeout, n.summary_wait,
+                               n.max_pending)
         self.pairing.idle(time.monotonic())
-        self.pub = self.create_publisher(ClosedChainDynamics, out_topic, LATCHED)
+        self.pub = self.create_publisher(ClosedChainDynamics, names.local(names.DYNAMICS), LATCHED)
         arms = sorted({a.name for s in self.config.systems.values() for a in s.arms})
         self.stream_pubs = {}
         for arm in arms:
-            self.create_subscription(JointTrajectory, traj_topic.format(arm=arm),
+            self.create_subscription(JointTrajectory, names.local(names.trajectory(arm)),
                                      lambda m, arm=arm: self.on_trajectory(arm, m), INPUT)
             self.stream_pubs[arm] = (
-                self.create_publisher(JointState, f"{stream_ns}/{arm}/joint_states", STREAM),
-                self.create_publisher(WrenchStamped, f"{stream_ns}/{arm}/grasp_wrench", STREAM))
-        self.object_pub = self.create_publisher(WrenchStamped, f"{stream_ns}/object/wrench", STREAM)
-        self.create_subscription(PlanSummary, summary_topic, self.on_summary, INPUT)
+                self.create_publisher(JointState, names.local(names.arm_stream(arm, "joint_states")), STREAM),
+                self.create_publisher(WrenchStamped, names.local(names.arm_stream(arm, "grasp_wrench")), STREAM))
+        self.object_pub = self.create_publisher(WrenchStamped, names.local(names.OBJECT_WRENCH), STREAM)
+        self.create_subscription(PlanSummary, names.local(names.PLAN_SUMMARY), self.on_summary, INPUT)
         self.create_timer(0.1, self.on_timer)
         self.get_logger().info(f"ready: arms {arms}, rule {self.rule}, systems {list(self.chains)}")
-
-    def _param(self, name, default, description):
-        return self.declare_parameter(name, default, ParameterDescriptor(description=description)).value
 
     # --- input: the pairing decides, the node acts ----------------------------
     def on_summary(self, msg: PlanSummary):

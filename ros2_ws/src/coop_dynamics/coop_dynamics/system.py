@@ -148,22 +148,34 @@ class Endpoint:
 
 
 @dataclasses.dataclass(frozen=True)
+class PlanDefaults:
+    """A scenario's planner settings: what its requests leave unset (the
+    planner resolves and validates a request against them). criterion:
+    min_time | time_torque | time_torque_power, with its weights mu in
+    (0, 1) and alpha in [0, 1]; mode: kinematic | dynamic (torque limits);
+    knots: interior spline knots; knot_spacing: uniform | cosine;
+    clearance: m between checked collision pairs (None: the planning
+    node's). The defaults here are a scenario file's."""
+    criterion: str = "min_time"
+    mu: float = 0.5
+    alpha: float = 0.5
+    mode: str = "dynamic"
+    knots: int = 4
+    knot_spacing: str = "uniform"
+    clearance: float | None = None
+
+
+@dataclasses.dataclass(frozen=True)
 class Scenario:
-    """A transfer on a system and its default request settings."""
+    """A transfer on a system and its default request settings (``plan``)."""
     name: str
     system: str
     description: str
     start: Endpoint
     goal: Endpoint
-    criterion: str
-    mu: float
-    alpha: float
-    mode: str
-    knots: int
     branches: dict[str, int]
     reference: dict[str, Any]
-    knot_spacing: str = "uniform"
-    clearance: float | None = None                  # m; None: the planning node's default
+    plan: PlanDefaults = PlanDefaults()
     environment: tuple[Obstacle, ...] = ()          # this transfer's obstacles (added to the system's)
 
 

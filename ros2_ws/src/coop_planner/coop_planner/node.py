@@ -4,13 +4,14 @@ latched topics.
 - service ``~/plan_transfer`` (coop_msgs/srv/PlanTransfer), introspected
   (contents), and action ``~/plan_transfer`` (coop_msgs/action/PlanTransfer:
   feedback per iteration; cancel returns the best plan so far, partial);
-- on success, latched: ``<ns>/<arm>/joint_trajectory`` (trajectory_msgs/
+- on success, latched: ``<arm>/joint_trajectory`` (trajectory_msgs/
   JointTrajectory, both stamped with the plan's start instant: publish time
   + start_delay, when joint_trajectory_controller starts them),
-  ``<ns>/joint_trajectory`` (both arms in one), ``<ns>/object_path``
+  ``joint_trajectory`` (both arms in one), ``object_path``
   (nav_msgs/Path); after every request that was planned or rejected:
-  ``<ns>/plan_summary`` (coop_msgs/PlanSummary).
-- in: the arms' measured joint states (``joint_states_topic``), for
+  ``plan_summary`` (coop_msgs/PlanSummary). Names relative to the node's
+  namespace (``/coop``; ``coop_dynamics.names``), remapped by launch.
+- in: the arms' measured joint states (``/joint_states``), for
   requests that start from the current state.
 - One request at a time: one that arrives while another is being planned is
   answered at once with BUSY. Budgets bound every request's time.
@@ -23,7 +24,6 @@ import time
 import traceback
 import uuid
 
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.executors import MultiThreadedExecutor
@@ -44,33 +44,38 @@ from coop_msgs.msg import PlanError, PlanSummary
 from coop_msgs.srv import PlanTransfer
 
 from . import messages
-from .planner import PARAMETERS, Defaults, Planner, PlanningError, PlanRequest
+from .planner import Defaults, Planner, PlanningError, PlanRequest
 from .start_state import StartTolerances, check_plan_start, measured_joints, start_pose
 from coop_dynamics.node_main import run
+from coop_dynamics.parameters import declare, parameter
 
 START_DELAY_MAX = 60.0      # s
 
+
+@dataclasses.dataclass(frozen=True)
+class NodeParameters:
+    """The planning node's own parameters (the planner's: ``Defaults``)."""
+    config_dir: str = parameter("", "Configuration directory (empty: $COOP_CONFIG_DIR or the repository's config/)")
+    frame_id: str = parameter("world", "Frame of the object path and the trajectories' headers")
+    service_introspection: bool = parameter(True, "Publish the service's requests and responses (contents)")
+    start_delay: float = parameter(0.3, "s from publishing a plan to its header.stamp (t = 0: when the "
+                                   "trajectory controllers start it; both arms at one instant)", (0.0, START_DELAY_MAX))
+    max_state_age: float = parameter(0.5, "s: oldest joint state start_from_current accepts", (0.0, 3600.0))
+    start_velocity_tolerance: float = parameter(0.01, "rad/s: largest |velocity| taken as rest", (0.0, 100.0))
+    start_closure_tolerance: float = parameter(1e-3, "m / rad: largest gap between the arms' views of the object",
+                                               (0.0, 1.0))
+
+
 class PlannerNode(Node):
     def __init__(self):
-        super().__init__("coop_planner")
-        p = self._param
-        config_dir = p("config_dir", "", "Configuration directory (empty: $COOP_CONFIG_DIR or the repository's config/)")
-        d = Defaults(**{f.name: p(name, f.default, f.metadata["description"], f.metadata["range"])
-                        for name, f in PARAMETERS.items()})
-        self.frame_id = p("frame_id", "world", "Frame of the object path and the trajectories' headers")
-        ns = p("topic_namespace", names.NAMESPACE, "Outputs go to <ns>/<arm>/joint_trajectory, <ns>/object_path, <ns>/plan_summary")
-        introspection = p("service_introspection", True, "Publish the service's requests and responses (contents)")
-        self.start_delay = p("start_delay", 0.3, "s from publishing a plan to its header.stamp (t = 0: when the "
-                             "trajectory controllers start it; both arms at one instant)",
-                             (0.0, START_DELAY_MAX))
-        states = p("joint_states_topic", names.JOINT_STATES, "sensor_msgs/JointState input: the arms' measured "
-                   "state, for start_from_current (one merged publisher or one per arm)")
-        self.start_tol = StartTolerances(
-            max_age=p("max_state_age", 0.5, "s: oldest joint state start_from_current accepts"),
-            velocity=p("start_velocity_tolerance", 0.01, "rad/s: largest |velocity| taken as rest"),
-            closure=p("start_closure_tolerance", 1e-3, "m / rad: largest gap between the arms' views of the object"))
+        super().__init__(names.PLANNER_NODE, namespace=names.NAMESPACE)
+        n = declare(self, NodeParameters)
+        d = declare(self, Defaults)
+        self.frame_id, self.start_delay = n.frame_id, n.start_delay
+        self.start_tol = StartTolerances(max_age=n.max_state_age, velocity=n.start_velocity_tolerance,
+                                         closure=n.start_closure_tolerance)
         try:
-            self.config = load_config(config_dir or None)
+            self.config = load_config(n.config_dir or None)
         except ConfigError as e:
             raise SystemExit(f"configuration: {e}") from None
         if d.scenario not in self.config.scenarios:
@@ -79,37 +84,27 @@ class PlannerNode(Node):
         self.lock = threading.Lock()
         self.count = 0
         arms = sorted({a.name for s in self.config.systems.values() for a in s.arms})
-        self.traj_pubs = {a: self.create_publisher(JointTrajectory, f"{ns}/{a}/joint_trajectory", LATCHED)
+        self.traj_pubs = {a: self.create_publisher(JointTrajectory, names.local(names.trajectory(a)), LATCHED)
                           for a in arms}
-        self.path_pub = self.create_publisher(Path, f"{ns}/object_path", LATCHED)
-        self.both_pub = self.create_publisher(JointTrajectory, f"{ns}/joint_trajectory", LATCHED)
+        self.path_pub = self.create_publisher(Path, names.local(names.OBJECT_PATH), LATCHED)
+        self.both_pub = self.create_publisher(JointTrajectory, names.local(names.BOTH_ARMS_TRAJECTORY), LATCHED)
         self.state: dict[str, tuple[float, float, int]] = {}       # joint -> (position, velocity, stamp ns)
         self.state_lock = threading.Lock()
-        self.create_subscription(JointState, states, self.on_joint_state, 10)
-        self.summary_pub = self.create_publisher(PlanSummary, f"{ns}/plan_summary", SUMMARIES)
+        self.create_subscription(JointState, names.JOINT_STATES, self.on_joint_state, 10)
+        self.summary_pub = self.create_publisher(PlanSummary, names.local(names.PLAN_SUMMARY), SUMMARIES)
         group = ReentrantCallbackGroup()
-        self.srv = self.create_service(PlanTransfer, "~/plan_transfer", self.on_service, callback_group=group)
-        if introspection:
+        service = names.local(names.PLAN_SERVICE)
+        self.srv = self.create_service(PlanTransfer, service, self.on_service, callback_group=group)
+        if n.service_introspection:
             self.srv.configure_introspection(self.get_clock(), qos_profile_services_default,
                                              ServiceIntrospectionState.CONTENTS)
-        self.action = ActionServer(self, PlanTransferAction, "~/plan_transfer", self.on_goal_execute,
+        self.action = ActionServer(self, PlanTransferAction, service, self.on_goal_execute,
                                    goal_callback=lambda _: GoalResponse.ACCEPT,
                                    cancel_callback=lambda _: CancelResponse.ACCEPT, callback_group=group)
         for name in sorted(self.config.systems):    # build the models now, not on the first request
             self.planner.chain(name)
-        self.get_logger().info(f"ready: service and action {self.resolve_service_name('~/plan_transfer')}, default scenario "
+        self.get_logger().info(f"ready: service and action {self.resolve_service_name(service)}, default scenario "
                                f"{d.scenario}, scenarios {sorted(self.config.scenarios)}")
-
-    def _param(self, name, default, description, value_range: tuple | None = None):
-        """Declare a read-only parameter; value_range (lo, hi) becomes its
-        integer or floating-point range (by the default's type)."""
-        desc = ParameterDescriptor(description=description, read_only=True)
-        if value_range is not None and isinstance(default, int) and not isinstance(default, bool):
-            desc.integer_range = [IntegerRange(from_value=int(value_range[0]), to_value=int(value_range[1]), step=1)]
-        elif value_range is not None:
-            desc.floating_point_range = [FloatingPointRange(from_value=float(value_range[0]),
-                                                            to_value=float(value_range[1]))]
-        return self.declare_parameter(name, default, desc).value
 
     def on_joint_state(self, msg: JointState):
         stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec

@@ -26,7 +26,8 @@ from coop_dynamics.closed_chain import inverse_dynamics
 from coop_dynamics.closure import closure_residual, endpoint_pose, scenario_branches
 from coop_dynamics.collision import collision_model
 from coop_dynamics.model import arm_terms, build_chain
-from coop_dynamics.system import Config, Scenario, planar_pose
+from coop_dynamics.parameters import fields, parameter
+from coop_dynamics.system import Config, PlanDefaults, Scenario, planar_pose
 
 from .criteria import NAMES as CRITERIA
 from .problem import ClosedChainProblem, PlanningError, ShapeError
@@ -66,13 +67,6 @@ class PlanRequest:
     start_pose: np.ndarray | None = None     # 4x4 object pose: overrides start (the arms' measured state)
 
 
-def _setting(default, param: str, description: str, value_range: tuple | None = None):
-    """A ``Defaults`` field: its default, the ROS parameter that sets it on
-    the planning node, that parameter's description and (lo, hi) range."""
-    return dataclasses.field(default=default, metadata={"param": param, "description": description,
-                                                          "range": value_range})
-
-
 @dataclasses.dataclass
 class Defaults:
     """What a request leaves unset: the one source of the planning node's
@@ -81,27 +75,27 @@ class Defaults:
     holds them equal). The search's budget and settings default to the
     search library's own (``search.Options``); random_candidates is a
     library setting only."""
-    scenario: str = _setting("demo", "default_scenario", "Scenario planned when a request names none")
-    max_iterations: int = _setting(Options.max_iterations, "default_max_iterations", "Search iterations when a request gives 0",
-                                   LIMITS["max_iterations"])
-    max_seconds: float = _setting(Options.max_seconds, "default_max_seconds", "s: search wall-time budget when a request gives 0",
-                                  (0.01, 600.0))
-    sample_period: float = _setting(0.01, "sample_period", "s: output sample period when a request gives 0 "
-                                    "(the points' largest spacing)", LIMITS["sample_period"])
-    per_segment: int = _setting(Options.per_segment, "search_grid", "Search grid intervals per knot segment (the final grid has "
-                                f"{FINAL_DENSITY}x)", (2, 64))
-    starts: int = _setting(Options.starts, "search_starts", "Shapes polished by SLSQP (multi-start)", (1, 16))
+    scenario: str = parameter("demo", "Scenario planned when a request names none", name="default_scenario")
+    max_iterations: int = parameter(Options.max_iterations, "Search iterations when a request gives 0",
+                                    LIMITS["max_iterations"], name="default_max_iterations")
+    max_seconds: float = parameter(Options.max_seconds, "s: search wall-time budget when a request gives 0",
+                                   (0.01, 600.0), name="default_max_seconds")
+    sample_period: float = parameter(0.01, "s: output sample period when a request gives 0 (the points' "
+                                     "largest spacing)", LIMITS["sample_period"])
+    per_segment: int = parameter(Options.per_segment, "Search grid intervals per knot segment (the final grid "
+                                 f"has {FINAL_DENSITY}x)", (2, 64), name="search_grid")
+    starts: int = parameter(Options.starts, "Shapes polished by SLSQP (multi-start)", (1, 16), name="search_starts")
     random_candidates: int = Options.random_candidates
-    internal_forces: bool = _setting(Options.internal_forces, "plan_internal_forces", "Dynamic mode: also plan the internal (squeeze) "
-                                     "wrench, so the limits hold under the torque_qp rule (False: under "
-                                     "torque_optimal)")
-    effort: bool = _setting(False, "effort_feed_forward", "Fill the points' effort with the closed-chain torques "
-                            "(under the plan's load-distribution rule) unless a request asks for them")
-    clearance: float = _setting(0.01, "clearance", "m: least distance between every checked pair of collision "
-                                "bodies when neither the request nor the scenario gives one", LIMITS["clearance"])
+    internal_forces: bool = parameter(Options.internal_forces, "Dynamic mode: also plan the internal (squeeze) "
+                                      "wrench, so the limits hold under the torque_qp rule (False: under "
+                                      "torque_optimal)", name="plan_internal_forces")
+    effort: bool = parameter(False, "Fill the points' effort with the closed-chain torques (under the plan's "
+                             "load-distribution rule) unless a request asks for them", name="effort_feed_forward")
+    clearance: float = parameter(0.01, "m: least distance between every checked pair of collision bodies when "
+                                 "neither the request nor the scenario gives one", LIMITS["clearance"])
 
 
-PARAMETERS = {f.metadata["param"]: f for f in dataclasses.fields(Defaults) if "param" in f.metadata}
+PARAMETERS = fields(Defaults)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -242,19 +236,17 @@ class Planner:
             v = getattr(req, key)
             if v is not None:
                 _finite(key, v)
-        s["criterion"] = req.criterion or sc.criterion
+        for f in dataclasses.fields(PlanDefaults):      # the scenario's where the request leaves it unset
+            v = getattr(req, f.name)
+            s[f.name] = getattr(sc.plan, f.name) if v is None or v == "" else v
+        s["mu"], s["alpha"], s["knots"] = float(s["mu"]), float(s["alpha"]), int(s["knots"])
         if s["criterion"] not in CRITERIA:
             raise PlanningError("BAD_CRITERION", f"unknown criterion {s['criterion']!r}; criteria: {', '.join(CRITERIA)}")
-        s["mu"] = sc.mu if req.mu is None else float(req.mu)
         _in("mu", s["mu"], 0.0, 1.0, "BAD_CRITERION", lo_open=True, hi_open=True)
-        s["alpha"] = sc.alpha if req.alpha is None else float(req.alpha)
         _in("alpha", s["alpha"], 0.0, 1.0, "BAD_CRITERION")
-        s["mode"] = req.mode or sc.mode
         if s["mode"] not in MODES:
             raise PlanningError("BAD_MODE", f"unknown mode {s['mode']!r}; modes: {', '.join(MODES)}")
-        s["knots"] = sc.knots if req.knots is None else int(req.knots)
         _in("knots", s["knots"], *LIMITS["knots"], "BAD_KNOTS")
-        s["knot_spacing"] = req.knot_spacing or sc.knot_spacing
         if s["knot_spacing"] not in SPACINGS:
             raise PlanningError("BAD_KNOTS", f"unknown knot spacing {s['knot_spacing']!r}; spacings: "
                                 f"{', '.join(SPACINGS)}")
@@ -265,8 +257,7 @@ class Planner:
         s["sample_period"] = d.sample_period if req.sample_period is None else float(req.sample_period)
         s["effort"] = d.effort if req.effort is None else bool(req.effort)
         _in("sample_period", s["sample_period"], *LIMITS["sample_period"], "BAD_SAMPLE_PERIOD")
-        s["clearance"] = (float(req.clearance) if req.clearance else
-                          sc.clearance if sc.clearance is not None else d.clearance)
+        s["clearance"] = float(req.clearance or (d.clearance if sc.plan.clearance is None else sc.plan.clearance))
         _in("clearance", s["clearance"], *LIMITS["clearance"], "BAD_CLEARANCE")
         chain = self.chain(sc.system)
         if req.start_pose is not None:       # from the arms' state: the goal is the request's or the scenario's

@@ -1,11 +1,14 @@
-"""The planning node's parameters have one source (planner.Defaults): the
-parameters file repeats exactly those values, and the search library's
-defaults are the same."""
+"""The planning node's parameters have one source (planner.Defaults and the
+node's NodeParameters): the parameters file repeats exactly those values,
+and the search library's defaults are the same. (Every node's file section:
+tests/test_parameters_file.py.)"""
 import dataclasses
 import pathlib
 
 import yaml
 
+from coop_dynamics.parameters import fields
+from coop_planner.node import NodeParameters
 from coop_planner.planner import PARAMETERS, Defaults
 from coop_planner.search import Options
 
@@ -13,14 +16,17 @@ PARAMS_FILE = pathlib.Path(__file__).resolve().parents[4] / "config" / "coop.par
 
 
 def test_the_parameters_file_repeats_the_defaults():
-    given = yaml.safe_load(PARAMS_FILE.read_text())["coop_planner"]["ros__parameters"]
-    for name, field in PARAMETERS.items():
-        assert name in given, f"{PARAMS_FILE.name} lacks {name}"
-        assert given[name] == field.default, (name, given[name], field.default)
+    given = yaml.safe_load(PARAMS_FILE.read_text())["/**/planner"]["ros__parameters"]
+    every = {**fields(NodeParameters), **PARAMETERS}
+    for name, field in every.items():
+        if name != "config_dir":
+            assert name in given, f"{PARAMS_FILE.name} lacks {name}"
+            assert given[name] == field.default, (name, given[name], field.default)
+    assert set(given) <= set(every), set(given) - set(every)        # no stale parameter
 
 
 def test_every_parameter_has_a_description_and_a_valid_default():
-    for name, field in PARAMETERS.items():
+    for name, field in {**fields(NodeParameters), **PARAMETERS}.items():
         assert len(field.metadata["description"]) > 20, name
         lo_hi = field.metadata["range"]
         if lo_hi is not None:

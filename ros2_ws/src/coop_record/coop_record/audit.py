@@ -16,13 +16,11 @@ from coop_msgs.msg import ClosedChainDynamics
 
 from .reading import decoded
 
-STREAM_NAMESPACE = names.NAMESPACE
-
-
-def stream_topics(arms, namespace: str = STREAM_NAMESPACE) -> list[str]:
-    """The per-sample stream topics of a plan of these arms."""
-    return ([names.arm_stream(a, kind, namespace) for a in arms for kind in ("joint_states", "grasp_wrench")]
-            + [f"{namespace}/object/wrench"])
+def stream_topics(arms, namespace: str = names.NAMESPACE) -> list[str]:
+    """The per-sample stream topics of a plan of these arms (the dynamics
+    node running in ``namespace``)."""
+    full = [names.arm_stream(a, kind) for a in arms for kind in ("joint_states", "grasp_wrench")]
+    return [names.moved(t, namespace) for t in full + [names.OBJECT_WRENCH]]
 
 
 @dataclasses.dataclass
@@ -46,7 +44,7 @@ def _ns(stamp) -> int:
 
 
 def plan_streams(path, dynamics_topic: str = names.DYNAMICS,
-                 namespace: str = STREAM_NAMESPACE) -> list[PlanStreams]:
+                 namespace: str = names.NAMESPACE) -> list[PlanStreams]:
     """Every successfully computed plan of a recording, in recorded order,
     with the count of its stream messages per topic."""
     plans = [m for _, _, m in decoded(path, {dynamics_topic}) if m.status == ClosedChainDynamics.STATUS_OK]

@@ -11,18 +11,21 @@ full, directory not writable) is logged and the recorder exits with status 1.
 """
 from __future__ import annotations
 
+import dataclasses
 import datetime
-import time
 import importlib
+import time
 import pathlib
 import re
 import sys
 
 import rclpy
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from coop_dynamics import names
+from coop_dynamics.parameters import declare, parameter
 
 from .bag import BagWriter, qos_dict
 from .definitions import DefinitionError
@@ -47,17 +50,25 @@ def utc_stamp() -> str:
     return datetime.datetime.now(datetime.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
 
 
+@dataclasses.dataclass(frozen=True)
+class NodeParameters:
+    """The recorder's parameters."""
+    output_dir: str = parameter("runs", "Directory the bag directory is created in")
+    bag_name: str = parameter("", "Bag directory name (empty: the UTC start time, e.g. 20261213T101500Z)")
+    include: tuple = parameter((".*",), "Regular expressions: topics to record")
+    exclude: tuple = parameter(("",), "Regular expressions: topics not to record ('' = none)")
+    discovery_period: float = parameter(0.5, "s: how often the graph is polled for new topics", (0.01, 60.0))
+    flush_period: float = parameter(1.0, "s: how often the chunk in progress is written out", (0.01, 3600.0))
+    burst: int = parameter(200, "Messages of one topic written per executor round while catching up", (1, 100000))
+
+
 class RecorderNode(Node):
     def __init__(self):
-        super().__init__("coop_recorder")
-        p = self._param
-        out = p("output_dir", "runs", "Directory the bag directory is created in")
-        name = p("bag_name", "", "Bag directory name (empty: the UTC start time, e.g. 20261213T101500Z)")
-        self.include = [re.compile(x) for x in p("include", [".*"], "Regular expressions: topics to record")]
-        self.exclude = [re.compile(x) for x in p("exclude", [""], "Regular expressions: topics not to record ('' = none)") if x]
-        period = p("discovery_period", 0.5, "s: how often the graph is polled for new topics")
-        flush = p("flush_period", 1.0, "s: how often the chunk in progress is written out")
-        self.burst = p("burst", 200, "Messages of one topic written per executor round while catching up")
+        super().__init__(names.RECORDER_NODE, namespace=names.NAMESPACE)
+        n = declare(self, NodeParameters)
+        out, name, period, flush, self.burst = n.output_dir, n.bag_name, n.discovery_period, n.flush_period, n.burst
+        self.include = [re.compile(x) for x in n.include]
+        self.exclude = [re.compile(x) for x in n.exclude if x]
         self.bag_dir = pathlib.Path(out) / (name or utc_stamp())
         self.failed = None
         self.bag = BagWriter(self.bag_dir)
@@ -67,9 +78,6 @@ class RecorderNode(Node):
         self.create_timer(flush, self.flush)
         self.discover()
         self.get_logger().info(f"ready: recording to {self.bag_dir}")
-
-    def _param(self, name, default, description):
-        return self.declare_parameter(name, default, ParameterDescriptor(description=description, read_only=True)).value
 
     def wanted(self, topic: str) -> bool:
         return (any(r.fullmatch(topic) for r in self.include)

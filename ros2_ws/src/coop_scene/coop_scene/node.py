@@ -1,11 +1,12 @@
 """The scene node: the arms and the object in 3D for Foxglove's 3D panel and RViz.
 
-- ``/coop/scene/live`` (MarkerArray): the arms as the latest ``/joint_states``
+- ``scene/live`` (MarkerArray; names relative to the node's namespace,
+  ``/coop``): the arms as the latest ``/joint_states``
   has them (the simulation's, or real arms'), with the object where the
   reference arm's grasp puts it; the system is the one whose joints the
   message names. Published at ``rate`` while the joints move, at 1 Hz while
   they are still.
-- ``/coop/scene/plan`` (MarkerArray, translucent): the latest plan played on
+- ``scene/plan`` (MarkerArray, translucent): the latest plan played on
   its own timeline (a plan's trajectories with the closed-chain dynamics of
   the same stamp): the arms at the sample of now - start, the object's
   planned path, and the grasp forces as arrows (manipulating green, internal
@@ -14,7 +15,7 @@ The live scene carries the joint states' stamp, the plan's the stamp of its
 sample (plan start + t), so each can be matched to the joints it shows;
 both are published as they happen, so a recording played back animates them. Latched:
 ``/robot_description`` (std_msgs/String: the URDF of ``scenario``'s
-workcell, ``coop_scene.urdf``) and ``/coop/system_description`` (YAML: every
+workcell, ``coop_scene.urdf``) and ``system_description`` (YAML: every
 configured system file's text and the URDF text of its URDF arms, so a
 recording says which robots, masses and grasps it came from); where
 ``tf2_msgs`` is installed, ``/tf`` of the description's links from the joint
@@ -23,8 +24,9 @@ draws: geometry from ``coop_scene.markers``.
 """
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Header, String
@@ -43,6 +45,7 @@ from .geometry import object_of
 from .markers import scene
 from .urdf import link_transforms, robot_description
 from coop_dynamics.node_main import run
+from coop_dynamics.parameters import declare, parameter
 
 try:                                    # /tf where tf2_msgs is installed (a Jazzy install from apt)
     from tf2_msgs.msg import TFMessage
@@ -56,14 +59,19 @@ def _wrench(w) -> np.ndarray:
     return np.array([w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z])
 
 
+@dataclasses.dataclass(frozen=True)
+class NodeParameters:
+    """The scene node's parameters."""
+    config_dir: str = parameter("", "Configuration directory (empty: $COOP_CONFIG_DIR or the repository's config/)")
+    rate: float = parameter(15.0, "Hz: scene updates while something moves", (0.1, 1000.0))
+    scenario: str = parameter("demo", "Scenario whose workcell /robot_description describes")
+
+
 class SceneNode(Node):
     def __init__(self):
-        super().__init__("coop_scene")
-        p = lambda n, d, s: self.declare_parameter(n, d, ParameterDescriptor(description=s)).value
-        config_dir = p("config_dir", "", "Configuration directory (empty: $COOP_CONFIG_DIR or the repository's config/)")
-        self.rate = p("rate", 15.0, "Hz: scene updates while something moves")
-        scenario = p("scenario", "demo", "Scenario whose workcell /robot_description describes")
-        traj_topic = p("trajectory_topic", names.TRAJECTORY, "Per-arm trajectories ({arm}: arm name)")
+        super().__init__(names.SCENE_NODE, namespace=names.NAMESPACE)
+        n = declare(self, NodeParameters)
+        config_dir, self.rate, scenario = n.config_dir, n.rate, n.scenario
         self.config = load_config(config_dir or None)
         self.scenario = scenario
         self.chains = {n: build_chain(s) for n, s in self.config.systems.items()}
@@ -73,21 +81,22 @@ class SceneNode(Node):
         self.live_state, self.last_live, self.last_q = None, 0.0, None
         arms = sorted({a.name for s in self.config.systems.values() for a in s.arms})
         for arm in arms:
-            self.create_subscription(JointTrajectory, traj_topic.format(arm=arm),
+            self.create_subscription(JointTrajectory, names.local(names.trajectory(arm)),
                                      lambda m, arm=arm: self.on_trajectory(arm, m), INPUT)
-        self.create_subscription(ClosedChainDynamics, names.DYNAMICS, self.on_dynamics, INPUT)
+        self.create_subscription(ClosedChainDynamics, names.local(names.DYNAMICS), self.on_dynamics, INPUT)
         self.create_subscription(JointState, names.JOINT_STATES, self.on_joint_states, STATE)
-        self.live_pub = self.create_publisher(MarkerArray, names.SCENE_LIVE, STATE)
-        self.plan_pub = self.create_publisher(MarkerArray, names.SCENE_PLAN, STATE)
+        self.live_pub = self.create_publisher(MarkerArray, names.local(names.SCENE_LIVE), STATE)
+        self.plan_pub = self.create_publisher(MarkerArray, names.local(names.SCENE_PLAN), STATE)
         self.create_timer(1.0 / self.rate, self.on_timer)
         if scenario not in self.config.scenarios:
             raise ConfigError(f"scenario {scenario!r} unknown; known: {', '.join(sorted(self.config.scenarios))}")
         self.tf_pub = self.create_publisher(TFMessage, "/tf", STATE) if TFMessage is not None else None
-        self.robot_pub = self.create_publisher(String, "/robot_description", LATCHED)
+        self.robot_pub = self.create_publisher(String, names.ROBOT_DESCRIPTION, LATCHED)
         self.robot_pub.publish(String(data=robot_description(self.chains[self.config.scenarios[scenario].system])))
-        self.system_pub = self.create_publisher(String, names.SYSTEM_DESCRIPTION, LATCHED)
+        self.system_pub = self.create_publisher(String, names.local(names.SYSTEM_DESCRIPTION), LATCHED)
         self.system_pub.publish(String(data=system_description(self.config, config_dir or None)))
-        self.get_logger().info(f"ready: scenes of {list(self.chains)} on /coop/scene/live and /coop/scene/plan")
+        self.get_logger().info(f"ready: scenes of {list(self.chains)} on "
+                               f"{self.live_pub.topic_name} and {self.plan_pub.topic_name}")
 
     # --- input ----------------------------------------------------------------
     def on_trajectory(self, arm: str, msg: JointTrajectory):

@@ -1,17 +1,17 @@
 """The simulation node: the two arms and the object in MuJoCo, driven like two
 joint_trajectory_controllers in effort mode.
 
-Subscribes to each arm's ``JointTrajectory`` (``trajectory_topic``) and starts a
+Subscribes to each arm's ``<arm>/joint_trajectory`` and starts a
 trajectory at its ``header.stamp`` (zero = when it arrives); feed-forward is
 the points' effort, or, where the points have none, the closed-chain torques
 of the arms' pair of trajectories (same stamp) under ``distribution_rule``
 (what the dynamics node publishes for that plan), plus a joint PD.
-``trajectory_topic`` defaults to the planner's ``/coop/{arm}/joint_trajectory``.
-Publishes ``/joint_states`` (positions, velocities, applied efforts) at
-``rate``, the object's pose (``/coop/sim/object_pose``), each grasp's
-constraint wrench (``/coop/sim/<arm>/grasp_wrench``), and per motion a
-``TrackingSummary`` (``/coop/sim/tracking``; also for rejected trajectories,
-with the reason).
+Names are relative to the node's namespace (``/coop``: the planner's
+trajectories; ``coop_dynamics.names``). Publishes ``/joint_states``
+(positions, velocities, applied efforts; the robot's, at the root) at
+``rate``, the object's pose (``sim/object_pose``), each grasp's constraint
+wrench (``sim/<arm>/grasp_wrench``), and per motion a ``TrackingSummary``
+(``sim/tracking``; also for rejected trajectories, with the reason).
 Between motions the arms hold still with the static closed-chain torques.
 
 Time: simulated seconds s map to ROS time epoch + s (epoch = the node's
@@ -24,6 +24,7 @@ the scenario's start.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import threading
 import time
@@ -31,7 +32,7 @@ import time
 import numpy as np
 import rclpy
 from geometry_msgs.msg import PoseStamped, Vector3, Wrench, WrenchStamped
-from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rcl_interfaces.msg import SetParametersResult
 from rclpy._rclpy_pybind11 import RCLError
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -56,39 +57,53 @@ from .follower import Trajectory
 from .mjcf import SolverSettings
 from .workcell import Workcell
 from coop_dynamics.node_main import run
+from coop_dynamics.parameters import declare, parameter
 
 
 class Rejected(ValueError):
     """A trajectory the node does not execute; the message says why."""
 
 
+@dataclasses.dataclass(frozen=True)
+class NodeParameters:
+    """The simulation node's parameters (scenario, feed_forward and
+    pd_frequency can be set at run time: ``SimNode.on_parameters``)."""
+    config_dir: str = parameter("", "Configuration directory (empty: $COOP_CONFIG_DIR or the repository's config/)")
+    scenario: str = parameter("demo", "Scenario whose system is simulated, starting at its start pose",
+                              read_only=False)
+    rate: float = parameter(250.0, "Hz: joint states, object pose and grasp wrenches", (0.1, 10000.0))
+    real_time_factor: float = parameter(1.0, "Simulated s per wall s (0: as fast as possible; publish_clock then)",
+                                        (0.0, 1000.0))
+    publish_clock: bool = parameter(False, "Publish /clock (simulated time) for nodes with use_sim_time")
+    timestep: float = parameter(0.001, "s: physics and control step", (1e-5, 0.1))
+    pd_frequency: float = parameter(10.0, "Hz: the joint PD's natural frequency per joint (gains from the joint's "
+                                    "inertia; 0 = feed-forward only)", read_only=False)
+    pd_damping: float = parameter(1.0, "Damping ratio of the joint PD", (0.0, 100.0))
+    kp: tuple = parameter((0.0,), "N.m/rad per joint (joint_states order); [0.0] = from pd_frequency")
+    kd: tuple = parameter((0.0,), "N.m.s/rad per joint; [0.0] = from pd_frequency and pd_damping")
+    feed_forward: str = parameter("points", "points: the points' effort, where they have none the closed-chain "
+                                  "torques under distribution_rule; a rule name: always the closed-chain torques "
+                                  "under that rule (the points' effort ignored). Settable at run time",
+                                  read_only=False)
+    distribution_rule: str = parameter("torque_qp", "Load distribution of computed feed-forward and of holding: "
+                                       f"{', '.join(RULES)}")
+    start_tolerance: float = parameter(0.05, "rad: largest gap between a trajectory's first point and the arm's "
+                                       "current reference (a farther start would jump the arm)", (0.0, 10.0))
+    max_start_delay: float = parameter(60.0, "s: trajectories stamped further ahead are rejected", (0.0, 3600.0))
+    pair_wait: float = parameter(0.5, "s (simulated): how long a trajectory without effort waits for the other "
+                                 "arm's (their closed-chain torques are its feed-forward) before it runs alone",
+                                 (0.0, 60.0))
+
+
 class SimNode(Node):
     def __init__(self):
-        super().__init__("coop_sim")
-        p = self._param
-        config_dir = p("config_dir", "", "Configuration directory (empty: $COOP_CONFIG_DIR or the repository's config/)")
-        self.scenario = p("scenario", "demo", "Scenario whose system is simulated, starting at its start pose")
-        self.rate = p("rate", 250.0, "Hz: joint states, object pose and grasp wrenches")
-        self.rtf = p("real_time_factor", 1.0, "Simulated s per wall s (0: as fast as possible; publish_clock then)")
-        self.publish_clock = p("publish_clock", False, "Publish /clock (simulated time) for nodes with use_sim_time")
-        self.timestep = p("timestep", 0.001, "s: physics and control step")
-        self.frequency = p("pd_frequency", 10.0, "Hz: the joint PD's natural frequency per joint (gains from the "
-                           "joint's inertia; 0 = feed-forward only)")
-        self.damping = p("pd_damping", 1.0, "Damping ratio of the joint PD")
-        self.kp_param = p("kp", [0.0], "N.m/rad per joint (joint_states order); [0.0] = from pd_frequency")
-        self.kd_param = p("kd", [0.0], "N.m.s/rad per joint; [0.0] = from pd_frequency and pd_damping")
-        self.ff_mode = p("feed_forward", "points", "points: the points' effort, where they have none the "
-                         "closed-chain torques under distribution_rule; a rule name: always the closed-chain "
-                         "torques under that rule (the points' effort ignored). Settable at run time")
-        self.rule = p("distribution_rule", "torque_qp", f"Load distribution of computed feed-forward and of "
-                      f"holding: {', '.join(RULES)}")
-        self.start_tolerance = p("start_tolerance", 0.05, "rad: largest gap between a trajectory's first point "
-                                 "and the arm's current reference (a farther start would jump the arm)")
-        self.max_start_delay = p("max_start_delay", 60.0, "s: trajectories stamped further ahead are rejected")
-        self.pair_wait = p("pair_wait", 0.5, "s (simulated): how long a trajectory without effort waits for the "
-                           "other arm's (their closed-chain torques are its feed-forward) before it runs alone")
-        traj_topic = p("trajectory_topic", names.TRAJECTORY, "Per-arm trajectory input ({arm}: arm name)")
-        ns = p("namespace", names.NAMESPACE, "Outputs go to <ns>/sim/...; plan summaries are read from <ns>/plan_summary")
+        super().__init__(names.SIM_NODE, namespace=names.NAMESPACE)
+        n = declare(self, NodeParameters)
+        config_dir, self.scenario, self.rate, self.rtf = n.config_dir, n.scenario, n.rate, n.real_time_factor
+        self.publish_clock, self.timestep = n.publish_clock, n.timestep
+        self.frequency, self.damping, self.kp_param, self.kd_param = n.pd_frequency, n.pd_damping, n.kp, n.kd
+        self.ff_mode, self.rule = n.feed_forward, n.distribution_rule
+        self.start_tolerance, self.max_start_delay, self.pair_wait = n.start_tolerance, n.max_start_delay, n.pair_wait
         if self.ff_mode != "points" and self.ff_mode not in RULES:
             raise SystemExit(f"feed_forward {self.ff_mode!r} unknown; use points or one of {', '.join(RULES)}")
         if self.rule not in RULES:
@@ -101,23 +116,21 @@ class SimNode(Node):
         self.build(self.scenario)
         arms = sorted({a.name for s in self.config.systems.values() for a in s.arms})
         for arm in arms:
-            self.create_subscription(JointTrajectory, traj_topic.format(arm=arm),
+            self.create_subscription(JointTrajectory, names.local(names.trajectory(arm)),
                                      lambda m, arm=arm: self.on_trajectory(arm, m), COMMAND)
-        self.create_subscription(PlanSummary, f"{ns}/plan_summary", self.on_summary, SUMMARIES)
+        self.create_subscription(PlanSummary, names.local(names.PLAN_SUMMARY), self.on_summary, SUMMARIES)
         self.state_pub = self.create_publisher(JointState, names.JOINT_STATES, STATE)
-        self.pose_pub = self.create_publisher(PoseStamped, f"{ns}/sim/object_pose", STATE)
-        self.wrench_pubs = {arm: self.create_publisher(WrenchStamped, f"{ns}/sim/{arm}/grasp_wrench", STATE) for arm in arms}
-        self.tracking_pub = self.create_publisher(TrackingSummary, f"{ns}/sim/tracking", SUMMARIES)
+        self.pose_pub = self.create_publisher(PoseStamped, names.local(names.SIM_OBJECT_POSE), STATE)
+        self.wrench_pubs = {arm: self.create_publisher(WrenchStamped, names.local(names.sim_grasp_wrench(arm)), STATE)
+                            for arm in arms}
+        self.tracking_pub = self.create_publisher(TrackingSummary, names.local(names.SIM_TRACKING), SUMMARIES)
         self.clock_pub = self.create_publisher(Clock, "/clock", STATE) if self.publish_clock else None
-        self.create_service(Trigger, "~/reset", self.on_reset)
+        self.create_service(Trigger, names.local(names.SIM_RESET), self.on_reset)
         self.add_on_set_parameters_callback(self.on_parameters)
         self.thread = threading.Thread(target=self.run, daemon=True)
         self.thread.start()
         self.get_logger().info(f"ready: simulating {self.cell.chain.system.name} at the start of {self.scenario} "
                                f"(timestep {self.timestep} s, real-time factor {self.rtf or 'max'})")
-
-    def _param(self, name, default, description):
-        return self.declare_parameter(name, default, ParameterDescriptor(description=description)).value
 
     # --- the workcell ---------------------------------------------------------
     def build(self, scenario: str) -> None:

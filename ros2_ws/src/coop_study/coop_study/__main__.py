@@ -10,8 +10,8 @@ import argparse
 import os
 import sys
 
+from coop_dynamics import names
 from coop_dynamics.loading import load_config
-
 from coop_dynamics.system import ConfigError
 
 
@@ -26,7 +26,7 @@ def main(argv=None) -> int:
                    "or a cluster address")
     r.add_argument("--num-cpus", type=int, default=None, help="with --ray local: the CPUs it may use")
     r.add_argument("--node", action="store_true", help="send each request to the running planning node "
-                   "(/coop_planner/plan_transfer) instead of planning in this process")
+                   f"({names.PLAN_SERVICE}) instead of planning in this process")
     r.add_argument("--config-dir", default=None)
     r.add_argument("--no-progress", action="store_true")
     r.add_argument("--flush-every", type=int, default=None, help="write finished rows every N (default 1: each as it finishes)")

@@ -1,6 +1,6 @@
 """The study's variants sent to a running planning node (``--node``): each
 variant becomes one ``PlanTransfer`` service call to
-``/coop_planner/plan_transfer`` (start and goal poses, criterion, mode,
+``/coop/planner/plan_transfer`` (start and goal poses, criterion, mode,
 weights, budget, seed), one at a time, so a study runs on a live system
 with that node's configuration and defaults. Variants that change the
 system (``object.*``, ``arms.*``) cannot go to a node, whose system is its
