@@ -49,7 +49,7 @@ def _two_link(arm: str, px, py, a1: float, a2: float, delta: float, branch: int)
     return q1, th2 - delta
 
 
-def _fit_range(am: ArmModel, Q: np.ndarray, sample_offset: int = 0) -> np.ndarray:
+def fit_range(am: ArmModel, Q: np.ndarray, sample_offset: int = 0) -> np.ndarray:
     """Unwrap each joint along the samples, shift it by a multiple of 2 pi into
     its position range if that is possible, and check the range."""
     Q = np.unwrap(Q, axis=0)
@@ -93,7 +93,7 @@ def ik_arm(am: ArmModel, grasp_type: str, T_W_E: np.ndarray, branch: int = 1) ->
         raise IKError(spec.name, None, "unsupported",
                       f"no IK for a planar {spec.n}-joint arm with a {grasp_type} grasp "
                       "(supported: 2 joints/point, 3 joints/rigid)")
-    return _fit_range(am, Q)
+    return fit_range(am, Q)
 
 
 def branch_of(am: ArmModel, q: np.ndarray) -> int:
@@ -296,4 +296,4 @@ def ik_numeric(am: ArmModel, grasp_type: str, T_W_E: np.ndarray, q0: np.ndarray,
                           f"samples {k - 1} and {k}: the path needs a branch switch (or crosses a "
                           "singularity) that the arm cannot make continuously")
         Q[k] = q
-    return _fit_range(am, Q)
+    return fit_range(am, Q)

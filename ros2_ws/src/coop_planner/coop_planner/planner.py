@@ -22,6 +22,7 @@ import time
 import numpy as np
 import pinocchio as pin
 
+from coop_dynamics import symbolic
 from coop_dynamics.closed_chain import inverse_dynamics
 from coop_dynamics.closure import closure_residual, endpoint_pose, scenario_branches
 from coop_dynamics.collision import collision_model
@@ -42,6 +43,7 @@ LIMITS = {"knots": (1, 12), "max_iterations": (1, 100000), "max_seconds": (0.0, 
 CLEARANCE_ROUNDS = 3      # polishes with a wider padding when the final grid finds a pair closer than asked
 QUATERNION_TOLERANCE = 1e-3  # |q| - 1 accepted (4-digit quaternions typed by hand); q is normalised
 FINAL_DENSITY = 10        # final grid = FINAL_DENSITY x the search grid's samples per segment
+PLANNING_RULE = "torque_optimal"   # the linear rule whose H / T^2 + G split the search limits
 
 
 @dataclasses.dataclass
@@ -211,9 +213,11 @@ def request_endpoint(label: str, pose, planar: bool) -> np.ndarray:
 class Planner:
     """Plans requests on a configuration (``coop_dynamics.system.Config``)."""
 
-    def __init__(self, config: Config, defaults: Defaults | None = None, check_collisions: bool = True):
+    def __init__(self, config: Config, defaults: Defaults | None = None, check_collisions: bool = True,
+                 compiled: bool = True):
         self.config, self.defaults = config, defaults or Defaults()
         self.check_collisions = check_collisions      # False: ignore all geometry (benchmarks' reference)
+        self.use_compiled = compiled                  # False: the numeric path only (tests' and benchmarks' reference)
         self._chains: dict = {}
         self._collisions: dict = {}
 
@@ -221,6 +225,12 @@ class Planner:
         if system not in self._chains:
             self._chains[system] = build_chain(self.config.systems[system])
         return self._chains[system]
+
+    def compiled(self, system: str):
+        """The system's compiled evaluator (``coop_dynamics.symbolic``;
+        built or loaded from the disk cache on first use), None where there
+        is none (spatial arms, no C compiler, ``compiled=False``)."""
+        return symbolic.compiled(self.chain(system), PLANNING_RULE) if self.use_compiled else None
 
     # -- request -> settings ----------------------------------------------------
     def settings(self, req: PlanRequest) -> Settings:
@@ -368,8 +378,9 @@ class Planner:
     def _search(self, s: Settings, progress=None) -> Search:
         sc, d = s.scenario, self.defaults
         chain = self.chain(sc.system)
-        problem = ClosedChainProblem(chain, s.start, s.goal, scenario_branches(chain, sc),
-                                     collision=self.collision(sc), clearance=s.clearance)
+        problem = ClosedChainProblem(chain, s.start, s.goal, scenario_branches(chain, sc), PLANNING_RULE,
+                                     collision=self.collision(sc), clearance=s.clearance,
+                                     compiled=self.compiled(sc.system))
         opts = Options(criterion=s.criterion, mu=s.mu, alpha=s.alpha,
                        torque_limits=s.mode == "dynamic", knots=s.knots, per_segment=d.per_segment,
                        random_candidates=d.random_candidates, starts=d.starts,

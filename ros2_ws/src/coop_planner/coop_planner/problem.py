@@ -25,9 +25,10 @@ import math
 import numpy as np
 
 from coop_dynamics.closed_chain import start_internal_directions, torque_split
-from coop_dynamics.closure import IKError, object_pose, solve_ik
+from coop_dynamics import symbolic
+from coop_dynamics.closure import IKError, fit_range, object_pose, solve_ik
 from coop_dynamics.coordinates import Coordinates
-from coop_dynamics.kinematics import SingularError, joint_rates
+from coop_dynamics.kinematics import SingularError, check_rank, joint_rates
 from coop_dynamics.model import ArmTerms, Chain, tool_pose
 
 
@@ -87,8 +88,9 @@ class ClosedChainProblem:
     samples compute each sample's clearance exactly up to clearance + margin."""
 
     def __init__(self, chain: Chain, start: np.ndarray, goal: np.ndarray, branches: list[int],
-                 rule: str = "torque_optimal", collision=None, clearance: float = 0.0):
+                 rule: str = "torque_optimal", collision=None, clearance: float = 0.0, compiled=None):
         self.chain, self.branches, self.rule = chain, list(branches), rule
+        self.compiled = compiled          # coop_dynamics.symbolic's function of the chain, or None (numeric)
         self.collision, self.clearance = collision, float(clearance)
         self.margin = CLEARANCE_MARGIN
         self.padding = CLEARANCE_PADDING       # m: what the search keeps beyond the clearance
@@ -112,6 +114,8 @@ class ClosedChainProblem:
         self.lower, self.upper = self._knot_box()
         self.N0 = start_internal_directions(chain, np.asarray(start, float))
         self.n_internal = self.N0.shape[1]
+        if compiled is not None:
+            self._inputs = (np.array(self.branches, float), self.N0.ravel(order="F"), symbolic.numbers(chain))
 
     # -- coordinates -> joints ------------------------------------------------
     def poses(self, c: np.ndarray) -> np.ndarray:
@@ -128,6 +132,8 @@ class ClosedChainProblem:
         probe): its joints and arm geometry are reused when c is unchanged,
         else URDF arms take one Newton step from its joints.
         Raises ShapeError."""
+        if self.compiled is not None:
+            return self._compiled_samples(lam, c, cp, cpp, dynamic, near, internal, clearance)
         X, Vp, Ap = self.coordinates.motion(c, cp, cpp)
         geometry = None
         try:
@@ -152,6 +158,70 @@ class ClosedChainProblem:
             out.E = split[2] if internal else None
         return out
 
+    def _compiled_samples(self, lam, c, cp, cpp, dynamic, near, internal, clearance) -> JointSamples:
+        """``samples`` by the compiled function: the same values (to rounding)
+        and, in cache["D"], their exact derivatives in (c, c', c'') per
+        sample, from which ``probe_samples`` builds its probes. Where the
+        function finds no joints (out of reach) the numeric IK says why."""
+        q, qp, qpp, H, G, E, elbow, Jr, D = self.compiled(np.hstack([c, cp, cpp]), *self._inputs)
+        N = len(lam)
+        try:
+            if not np.isfinite(q).all():
+                solve_ik(self.chain, self.poses(c), self.branches)         # raises IKError: why
+                raise IKError(self.chain.arms[0].spec.name, None, "unreachable", "no joints for this pose")
+            Qs = [fit_range(am, q[:, sl]) for am, sl in zip(self.chain.arms, self.arm_slices)]
+            k = 0
+            for am, rows, sl in zip(self.chain.arms, self.chain.grasp_rows, self.arm_slices):
+                n, r = sl.stop - sl.start, len(rows)
+                check_rank(am.spec.name, Jr[:, k:k + r * n].reshape(N, n, r).transpose(0, 2, 1))
+                k += r * n
+        except IKError as e:
+            raise ShapeError(e.kind, str(e)) from None
+        except SingularError as e:
+            raise ShapeError("singular", str(e)) from None
+        X = self.poses(c)
+        out = JointSamples(lam, c, X, np.hstack(Qs), qp, qpp, elbow=elbow)
+        if dynamic:
+            out.H, out.G = H, G
+            out.E = E if internal else None
+        out.cache["D"] = D                      # (N, outputs, 3 d)
+        out.cache["HG"] = (out.H, out.G)        # without a squeeze the search may add (its probes add their own)
+        if self.collision is not None and clearance:
+            out.clearance, out.pair = self._clearance(Qs, X, c, near)
+        return out
+
+    def _linear_probes(self, base: JointSamples, probes: list, dynamic: bool, internal: bool) -> list[JointSamples]:
+        """Probes of a compiled shape, to first order from its exact
+        derivatives (each probe moves one column of c, c' or c'')."""
+        D = base.cache["D"]
+        n, N = base.Q.shape[1], len(base.lam)
+        n_arms = base.elbow.shape[1]
+        base_z = np.hstack(base.coords)
+        out = []
+        for pr in probes:
+            dz = np.hstack(pr) - base_z
+            d = np.einsum("nok,nk->no", D, dz)
+            cut = np.cumsum([0, n, n, n, n, n * self.n_internal, n_arms, n])
+            part = [d[:, cut[i]:cut[i + 1]] for i in range(7)]
+            c = pr[0]
+            same_c = np.array_equal(c, base.c)
+            moved = JointSamples(base.lam, c, base.X if same_c else self.poses(c), base.Q + part[6],
+                                 base.Qp + part[0], base.Qpp + part[1], elbow=base.elbow + part[5])
+            H, G = base.cache["HG"]
+            if dynamic and H is not None:
+                moved.H, moved.G = H + part[2], G + part[3]
+                if internal and base.E is not None:
+                    moved.E = base.E + part[4].reshape(N, self.n_internal, n).transpose(0, 2, 1)
+            if base.clearance is not None:
+                if same_c:
+                    moved.clearance, moved.pair = base.clearance, base.pair
+                else:
+                    moved.clearance = self.collision.pair_distances(self.arm_joints(moved.Q), moved.X, base.pair,
+                                                                    base.clearance)
+                    moved.pair = base.pair
+            out.append(moved)
+        return out
+
     def _clearance(self, Qs, X, c, near):
         """Each sample's clearance and closest pair: a shape's own exactly (up
         to clearance + margin); a probe of a nearby shape (``near``) reuses
@@ -169,7 +239,10 @@ class ClosedChainProblem:
         (the per-sample work is the same, the per-call overhead is paid
         once): probes are (c, c', c'') on base's grid, all moving c or none
         of them (then base's joints and geometry are reused). Raises
-        ShapeError if any probe fails."""
+        ShapeError if any probe fails. Compiled shapes: to first order from
+        their exact derivatives (no new evaluation)."""
+        if "D" in base.cache:
+            return self._linear_probes(base, probes, dynamic, internal)
         P, N = len(probes), len(base.lam)
         coords = [np.concatenate([pr[i] for pr in probes]) for i in range(3)]
         near = JointSamples(np.tile(base.lam, P), *(np.tile(a, (P,) + (1,) * (a.ndim - 1))

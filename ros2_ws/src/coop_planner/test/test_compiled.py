@@ -1,0 +1,147 @@
+"""The compiled evaluator (coop_dynamics.symbolic) against the numeric path
+(pinocchio, closed-form IK, numpy load distribution): values on every
+planar preset at random shapes to 1e-9, exact derivatives against central
+differences of the numeric path, the same plans, and its disk cache."""
+import dataclasses
+import pathlib
+
+import numpy as np
+import pytest
+
+from coop_dynamics import symbolic
+from coop_dynamics.closure import scenario_branches
+from coop_dynamics.loading import load_config
+from coop_dynamics.system import Config
+from coop_planner.planner import PLANNING_RULE, Planner, PlanRequest
+from coop_planner.problem import ClosedChainProblem, ShapeError
+
+CONFIG = load_config(pathlib.Path(__file__).resolve().parents[4] / "config")
+PLANAR = [n for n, sc in CONFIG.scenarios.items() if CONFIG.systems[sc.system].planar]
+
+
+def _problems(planner, name: str):
+    """The scenario's problem evaluated by the compiled function and numerically."""
+    s = planner.settings(PlanRequest(scenario=name))
+    chain = planner.chain(s.scenario.system)
+    args = (chain, s.start, s.goal, scenario_branches(chain, s.scenario), PLANNING_RULE)
+    return (ClosedChainProblem(*args, compiled=planner.compiled(s.scenario.system)),
+            ClosedChainProblem(*args), s)
+
+
+def _random_paths(planner, settings, problem, count: int = 8):
+    """Object paths of the search's initial shapes (the straight path, each
+    arm's joint interpolation, seeded random perturbations): (lambda, c,
+    c', c'') on its grid."""
+    search = planner._search(settings)
+    for x in search.candidates()[:count]:
+        y = np.vstack([problem.start, search.knots_of(x), problem.goal])
+        yield (search.lam, *(B @ y for B in search.basis))
+
+
+@pytest.fixture(scope="module")
+def planner():
+    return Planner(CONFIG)
+
+
+@pytest.mark.parametrize("name", PLANAR)
+def test_values_equal_the_numeric_path(planner, name):
+    fast, ref, s = _problems(planner, name)
+    assert fast.compiled is not None
+    checked = 0
+    for lam, c, cp, cpp in _random_paths(planner, s, ref):
+        try:
+            want = ref.samples(lam, c, cp, cpp, dynamic=True, internal=True)
+        except ShapeError as e:
+            with pytest.raises(ShapeError) as got:
+                fast.samples(lam, c, cp, cpp, dynamic=True, internal=True)
+            assert got.value.kind == e.kind
+            continue
+        got = fast.samples(lam, c, cp, cpp, dynamic=True, internal=True)
+        for field in ("Q", "Qp", "Qpp", "H", "G", "E", "elbow"):
+            a, b = getattr(got, field), getattr(want, field)
+            assert np.abs(a - b).max() <= 1e-9 * max(1.0, np.abs(b).max()), (name, field)
+        checked += 1
+    assert checked >= 3, name
+
+
+@pytest.mark.parametrize("name", PLANAR)
+def test_derivatives_equal_central_differences(planner, name):
+    """D (the derivatives of q', q'', H, G, E, elbow and q in c, c', c'')
+    against central differences of the numeric path, column by column."""
+    fast, ref, s = _problems(planner, name)
+    for lam, c, cp, cpp in _random_paths(planner, s, ref):
+        try:
+            ref.samples(lam, c, cp, cpp)
+        except ShapeError:
+            continue
+        got = fast.samples(lam, c, cp, cpp, internal=True)
+        D = got.cache["D"]
+        z = [c, cp, cpp]
+        col = 0
+        for o in range(3):
+            for j in range(ref.dim):
+                h = 1e-6 * max(1.0, float(np.abs(z[o][:, j]).max()))
+                vals = []
+                for sign in (1.0, -1.0):
+                    moved = [a.copy() for a in z]
+                    moved[o][:, j] += sign * h
+                    s = ref.samples(lam, *moved, internal=True)
+                    vals.append(np.hstack([s.Qp, s.Qpp, s.H, s.G, s.E.transpose(0, 2, 1).reshape(len(lam), -1),
+                                           s.elbow, s.Q]))
+                fd = (vals[0] - vals[1]) / (2 * h)
+                scale = max(1.0, float(np.abs(fd).max()))
+                assert np.abs(D[:, :, col] - fd).max() <= 1e-5 * scale, (name, o, j)
+                col += 1
+        return
+    pytest.fail(f"{name}: no evaluable random path")
+
+
+@pytest.mark.parametrize("name", ["demo", "seed_example1_dynamic", "seed_example2"])
+def test_the_same_plans(planner, name):
+    """Plans with the compiled evaluator and without it: the same T (the
+    search takes the same steps: exact derivatives differ from the numeric
+    path's finite differences only in the last digits)."""
+    a = planner.plan(PlanRequest(scenario=name))
+    b = Planner(CONFIG, compiled=False).plan(PlanRequest(scenario=name))
+    assert a.T == pytest.approx(b.T, rel=1e-6)
+
+
+def test_physical_numbers_are_inputs(planner):
+    """A heavier object changes the torques, not the compiled function: the
+    same function gives the numeric path's torques for the changed system."""
+    name = "demo"
+    system = CONFIG.systems[CONFIG.scenarios[name].system]
+    heavy = dataclasses.replace(system, object=dataclasses.replace(system.object, mass=5.0))
+    changed = Planner(Config({**CONFIG.systems, system.name: heavy}, CONFIG.scenarios))
+    assert changed.compiled(system.name) is planner.compiled(system.name)
+    fast, ref, s = _problems(changed, name)
+    lam, c, cp, cpp = next(_random_paths(changed, s, ref))
+    got, want = fast.samples(lam, c, cp, cpp), ref.samples(lam, c, cp, cpp)
+    base = _problems(planner, name)[1].samples(lam, c, cp, cpp)
+    assert np.abs(want.G - base.G).max() > 1e-3                       # the mass shows
+    assert np.abs(got.G - want.G).max() <= 1e-9 * np.abs(want.G).max()
+
+
+def test_the_cache_is_keyed_and_never_stale(tmp_path, monkeypatch):
+    """Built once into the cache directory, loaded from it after; its name
+    carries a digest of the structure, this module's source and casadi's
+    version, so a changed module (or casadi) never loads an old file."""
+    monkeypatch.setenv("COOP_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(symbolic, "_LOADED", {})
+    chain = Planner(CONFIG).chain(CONFIG.scenarios["seed_example2"].system)
+    ev = symbolic.compiled(chain, PLANNING_RULE)
+    files = list(tmp_path.glob("*.so"))
+    assert ev is not None and len(files) == 1
+    monkeypatch.setattr(symbolic, "_LOADED", {})
+    mtime = files[0].stat().st_mtime_ns
+    assert symbolic.compiled(chain, PLANNING_RULE) is not None
+    assert files[0].stat().st_mtime_ns == mtime                        # loaded, not rebuilt
+    key = symbolic.structure(chain, PLANNING_RULE)
+    before = symbolic._name(key)
+    real = pathlib.Path.read_bytes
+    monkeypatch.setattr(pathlib.Path, "read_bytes",
+                        lambda self: real(self) + (b"# changed" if self.name == "symbolic.py" else b""))
+    assert symbolic._name(key) != before                               # a changed module: another file
+    monkeypatch.setattr(symbolic.ca, "__version__", "0.0.0")
+    monkeypatch.setattr(pathlib.Path, "read_bytes", real)
+    assert symbolic._name(key) != before                               # another casadi: another file
