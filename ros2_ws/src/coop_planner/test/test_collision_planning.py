@@ -11,7 +11,7 @@ import pytest
 
 from coop_dynamics.closure import endpoint_pose, scenario_branches, solve_ik
 from coop_dynamics.collision import CollisionModel
-from coop_dynamics.system import Config, Obstacle, planar_pose
+from coop_dynamics.system import Config, Obstacle, PlanDefaults, planar_pose
 from coop_planner.planner import Planner, PlanningError, PlanRequest
 
 from test_planner import dense_times
@@ -102,7 +102,9 @@ def test_the_obstacle_is_passed_not_hit(planner, plan_of, config, scenario, obst
 
 
 def _with(config, name, base, **changes):
-    sc = dataclasses.replace(config.scenarios[base], name=name, **changes)
+    sc = config.scenarios[base]
+    plan = {k: changes.pop(k) for k in [f.name for f in dataclasses.fields(PlanDefaults)] if k in changes}
+    sc = dataclasses.replace(sc, name=name, plan=dataclasses.replace(sc.plan, **plan), **changes)
     return Planner(Config(config.systems, {**config.scenarios, name: sc}))
 
 
