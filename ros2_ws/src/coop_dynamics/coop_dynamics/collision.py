@@ -162,6 +162,28 @@ def arm_bodies(chain: Chain, a: int) -> list[Body]:
     return _urdf_bodies(chain, a)
 
 
+def planar_joint_poses(spec, Q: np.ndarray) -> np.ndarray:
+    """World poses (N, n + 1, 4, 4) of a planar arm's joint frames (index 0:
+    the universe, as pinocchio's oMi) for joints Q (N, n), rad: joint j turns
+    about z by q_j at the end of link j - 1, so its frame is the base moved
+    along the links by the cumulative angles (vectorised; pinocchio's FK per
+    sample costs ~10 us)."""
+    N, n = Q.shape
+    th = np.cumsum(Q, axis=1)
+    lengths = np.array([0.0] + [link.length for link in spec.links[:-1]])
+    prev = np.hstack([np.zeros((N, 1)), th[:, :-1]])               # the angle of link j - 1
+    x = np.cumsum(lengths[None, :] * np.cos(prev), axis=1)
+    y = np.cumsum(lengths[None, :] * np.sin(prev), axis=1)
+    M = np.zeros((N, n + 1, 4, 4))
+    M[:, 0] = np.eye(4)
+    c, s_ = np.cos(th), np.sin(th)
+    M[:, 1:, 0, 0], M[:, 1:, 0, 1], M[:, 1:, 1, 0], M[:, 1:, 1, 1] = c, -s_, s_, c
+    M[:, 1:, 2, 2] = M[:, 1:, 3, 3] = 1.0
+    M[:, 1:, 0, 3], M[:, 1:, 1, 3] = x, y
+    M[:, 1:] = spec.base @ M[:, 1:]
+    return M
+
+
 class CollisionModel:
     """Every collision body of a chain in its environment and the pairs
     that are checked. ``pairs``: (P, 2) body indices."""
@@ -226,8 +248,11 @@ class CollisionModel:
         N = len(X)
         joint_pose = []
         for a, am in enumerate(self.chain.arms):
-            J = np.empty((N, am.model.njoints, 4, 4))
             Q = np.ascontiguousarray(Qs[a], dtype=float)
+            if am.spec.urdf is None:
+                joint_pose.append(planar_joint_poses(am.spec, Q))
+                continue
+            J = np.empty((N, am.model.njoints, 4, 4))
             for k in range(N):
                 pin.forwardKinematics(am.model, am.data, Q[k])
                 for j in self._joints[a]:

@@ -268,3 +268,21 @@ def _broken(tmp_path, edit):
 def test_broken_geometry_is_rejected_naming_file_and_key(tmp_path, edit, key, words):
     msg = _broken(tmp_path, edit)
     assert "broken.yaml" in msg and key in msg and words in msg, msg
+
+
+def test_planar_joint_poses_are_pinocchios(config):
+    """The vectorised planar forward kinematics of the collision bodies is
+    pinocchio's joint placements (oMi) at random joints, every planar arm."""
+    from coop_dynamics.collision import planar_joint_poses
+    import pinocchio as pin
+    rng = np.random.default_rng(2)
+    for system in config.systems.values():
+        if not system.planar:
+            continue
+        for am in build_chain(system).arms:
+            Q = rng.uniform(-3.0, 3.0, (20, am.n))
+            M = planar_joint_poses(am.spec, Q)
+            for k in range(len(Q)):
+                pin.forwardKinematics(am.model, am.data, Q[k])
+                for j in range(1, am.model.njoints):
+                    assert np.abs(M[k, j] - am.data.oMi[j].homogeneous).max() < 1e-12
