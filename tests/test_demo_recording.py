@@ -160,9 +160,13 @@ def test_plans_rebuild_from_the_recording_alone(demo_run, tmp_path, monkeypatch)
         planar = config.system_of(s.scenario).planar
         for arm, Q, Qd, Qdd in zip(s.arm_names, Qs, Qds, Qdds):
             pts = tr[arm].points
-            np.testing.assert_allclose(Q, [p.positions for p in pts], atol=1e-9 if planar else 1e-8, rtol=0)
+            # time_from_start holds whole ns: the points' times are rounded by up to 0.5 ns, which moves
+            # positions by speed x 0.5 ns, velocities by acceleration x 0.5 ns, accelerations by jerk x 0.5 ns
+            np.testing.assert_allclose(Q, [p.positions for p in pts],
+                                       atol=(1e-9 if planar else 1e-8) + 1e-9 * np.abs(Qd).max(), rtol=0)
             np.testing.assert_allclose(Qd, [p.velocities for p in pts], atol=1e-9 * (1 + np.abs(Qdd).max()), rtol=0)
-            np.testing.assert_allclose(Qdd, [p.accelerations for p in pts], atol=1e-6, rtol=0)
+            jerk = np.abs(np.diff(Qdd, axis=0) / np.diff(t)[:, None]).max()
+            np.testing.assert_allclose(Qdd, [p.accelerations for p in pts], atol=1e-6 + 1e-9 * jerk, rtol=0)
         d = dyns[s.plan_id]
         dyn = inverse_dynamics(planner.chain(config.scenarios[s.scenario].system), Qs, Qds, Qdds,
                                rule=d.distribution_rule)
@@ -266,7 +270,11 @@ def test_mcap_readers_see_chunks_summary_and_decode(demo_run):
         schemas = {s.name: s for s in summary.schemas.values()}
         assert schemas["coop_msgs/msg/ClosedChainDynamics"].encoding == "ros2msg"
         decoded = 0
-        topics = [c.topic for c in summary.channels.values() if c.topic.startswith("/coop/")]
+        # the service's and action's generated types (/coop/planner/plan_transfer/...) are the ones
+        # mcap-ros2-support refuses by name (the README's reader note; test_recording_readers pins it)
+        generated = ("_Event", "_FeedbackMessage")
+        topics = [c.topic for c in summary.channels.values() if c.topic.startswith("/coop/")
+                  and not summary.schemas[c.schema_id].name.endswith(generated)]
         for _, channel, _, msg in reader.iter_decoded_messages(topics=topics):
             decoded += 1
             if channel.topic == "/coop/closed_chain_dynamics":
