@@ -3,6 +3,7 @@ the figures in the README are those of the last run, not typed by hand).
 
     python bench/readme_tables.py planner
     python bench/readme_tables.py sim
+    python bench/readme_tables.py compiled
 """
 import json
 import pathlib
@@ -51,10 +52,21 @@ def sim(data):
     return "\n".join(out)
 
 
+def compiled(data):
+    out = ["| scenario | mode | K | T | T numeric path | plan s | numeric s | x | one evaluation ms | numeric ms | x |",
+           "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for r in data["rows"]:
+        out.append(f"| {r['scenario']} | {r['mode']} | {r['knots']} | {_f(r['T'])} | {_f(r['T_numeric'])} | "
+                   f"{r['plan_time_s']:.3f} | {r['plan_time_numeric_s']:.3f} | {r['speedup']:.2f} | "
+                   f"{1e3 * r['evaluation_s']:.2f} | {1e3 * r['evaluation_numeric_s']:.2f} | "
+                   f"{r['evaluation_speedup']:.1f} |")
+    return "\n".join(out)
+
+
 def main(argv):
     name = argv[1] if len(argv) > 1 else "planner"
     rows = json.loads((ROOT / "bench" / "results" / f"{name}.json").read_text())
-    print({"planner": planner, "sim": sim}[name](rows))
+    print({"planner": planner, "sim": sim, "compiled": compiled}[name](rows))
 
 
 if __name__ == "__main__":
