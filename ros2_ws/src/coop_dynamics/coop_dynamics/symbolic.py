@@ -88,6 +88,11 @@ def numbers(chain) -> np.ndarray:
     return np.array(out, dtype=float)
 
 
+def _arm_size(n: int) -> int:
+    """How many numbers ``_arm_numbers`` gives an n-joint arm."""
+    return 3 + 5 * n + 3 + n + 3
+
+
 class _Reader:
     """Reads consecutive symbols of the numbers vector."""
 
@@ -173,6 +178,54 @@ def _two_link(px, py, a1, a2, delta, branch):
     return q1, th2 - delta, ca.cos(th2)
 
 
+def _grasp_terms(arm: _Arm, grasp_type: str, k: int, c, cp, cpp, rotates: bool, branch) -> dict:
+    """One arm holding the object moving along (c, c', c''): its joints and
+    elbow cosine, rates q' and q'' (the grasp rows of its Jacobian Jr, k of
+    them), normalised free-arm torques split into the parts that scale with
+    1 / T^2 (tau_h) and that do not (tau_g, gravity), its block of A (the
+    normalised Jr^T) and of the grasp matrix (world frame, about C)."""
+    th = c[2] if rotates else 0.0
+    w, wp = (cp[2], cpp[2]) if rotates else (0.0, 0.0)
+    gx, gy, gyaw = arm.grasp
+    r = ca.mtimes(_rot(th), ca.vertcat(gx, gy))                       # p_E - p_C, world
+    q, elbow = arm.ik(grasp_type, c[0] + r[0], c[1] + r[1], th + gyaw, branch)
+    perp = ca.vertcat(-r[1], r[0])
+    VE = ca.vertcat(cp[:2] + w * perp, w)                              # tool twist (x, y, yaw rate)
+    AE = ca.vertcat(cpp[:2] + wp * perp - w * w * r, wp)               # classical acceleration
+    sel = [0, 1, 2][:k]
+    Jr = arm.at("J", q)[sel, :]
+    qp = ca.solve(Jr, VE[sel])
+    qpp = ca.solve(Jr, AE[sel] - arm.at("drift", q, qp)[sel])
+    g = arm.at("g", q)
+    Ga = ca.SX.eye(3)
+    Ga[2, 0], Ga[2, 1] = -r[1], r[0]
+    return {"q": q, "qp": qp, "qpp": qpp, "elbow": elbow, "Jr": ca.vec(Jr),
+            "tau_h": (ca.mtimes(arm.at("M", q), qpp) + arm.at("h", q, qp) - g) / arm.limits,
+            "tau_g": g / arm.limits, "A": Jr.T / ca.repmat(arm.limits, 1, k), "G": Ga[:3 if rotates else 2, sel]}
+
+
+def _distribute(rule: str, A, b, W, G_blocks, sizes, weights):
+    """Normalised torques psi = A w + b (n_total, 2: the 1 / T^2 part and
+    the rest) of the rule's wrenches w with G w = W (``load_distribution``)."""
+    G = ca.horzcat(*G_blocks)
+    if rule == "torque_optimal":                # min ||A w + b|| on G w = W: w = w_p + N z
+        w_p, N = _particular_and_null(G_blocks, sizes, G.shape[0], W)
+        AN = ca.mtimes(A, N)
+        wrench = w_p + ca.mtimes(N, ca.solve(ca.mtimes(AN.T, AN), -ca.mtimes(AN.T, ca.mtimes(A, w_p) + b)))
+    else:                                       # min_norm: w = Q^-1 G^T (G Q^-1 G^T)^-1 W
+        Gi = G / ca.repmat(weights.T, G.shape[0], 1)
+        wrench = ca.mtimes(Gi.T, ca.solve(ca.mtimes(Gi, G.T), W))
+    return ca.mtimes(A, wrench) + b
+
+
+def _internal_torques(A, G, weights, N0m):
+    """E: the torques of N0's internal directions projected on null(G)
+    (``load_distribution.internal_basis``), column-major."""
+    Gi = G / ca.repmat(weights.T, G.shape[0], 1)
+    Nk = N0m - ca.mtimes(Gi.T, ca.solve(ca.mtimes(Gi, G.T), ca.mtimes(G, N0m)))
+    return ca.vec(ca.mtimes(A, Nk))
+
+
 def chain_function(key: tuple) -> ca.Function:
     """The per-sample function of a chain structure (``structure``): inputs
     z = (c, c', c''), branches (arms,), N0 (m x n_int, column-major), the
@@ -189,64 +242,23 @@ def chain_function(key: tuple) -> ca.Function:
     branches = ca.SX.sym("branch", len(arms))
     sizes = [3 if g == "rigid" else 2 for _, g in arms]
     m = sum(sizes)
-    r_obj = dim
-    n_int = m - r_obj
-    N0 = ca.SX.sym("N0", m * n_int)
-    count = sum(3 + 5 * n + 3 + n + 3 for n, _ in arms) + 4 + m
-    p = ca.SX.sym("p", count)
+    N0 = ca.SX.sym("N0", m * (m - dim))
+    arm_count = sum(_arm_size(n) for n, _ in arms)
+    p = ca.SX.sym("p", arm_count + 4 + m)                              # ``numbers``' layout
+    mass, izz, gravity, weights = p[arm_count], p[arm_count + 1], p[arm_count + 2:arm_count + 4], p[arm_count + 4:]
     rd = _Reader(p)
-    th = c[2] if rotates else 0.0
-    w, wp = (cp[2], cpp[2]) if rotates else (0.0, 0.0)
-    R = _rot(th)
-    models = []
-    for n, _ in arms:
-        models.append(_Arm(n, rd, [p[count - 4 - m + 2], p[count - 4 - m + 3]]))
-    mass, izz = p[count - 4 - m], p[count - 4 - m + 1]
-    gravity = ca.vertcat(p[count - 4 - m + 2], p[count - 4 - m + 3])
-    weights = p[count - m:]
-    qs, qps, qpps, elbows, Jrs, Ablocks, tau_h, tau_g, Gcols = ([] for _ in range(9))
-    for a, ((n, grasp_type), arm, k) in enumerate(zip(arms, models, sizes)):
-        gx, gy, gyaw = arm.grasp
-        r = ca.mtimes(R, ca.vertcat(gx, gy))                            # p_E - p_C, world
-        q, elbow = arm.ik(grasp_type, c[0] + r[0], c[1] + r[1], th + gyaw, branches[a])
-        perp = ca.vertcat(-r[1], r[0])
-        VE = ca.vertcat(cp[:2] + w * perp, w)                           # tool twist (x, y, yaw rate)
-        AE = ca.vertcat(cpp[:2] + wp * perp - w * w * r, wp)            # classical acceleration
-        sel = [0, 1, 2][:k]
-        Jr = arm.at("J", q)[sel, :]
-        qp = ca.solve(Jr, VE[sel])
-        qpp = ca.solve(Jr, AE[sel] - arm.at("drift", q, qp)[sel])
-        g = arm.at("g", q)
-        tau_h.append((ca.mtimes(arm.at("M", q), qpp) + arm.at("h", q, qp) - g) / arm.limits)
-        tau_g.append(g / arm.limits)
-        Ablocks.append(Jr.T / ca.repmat(arm.limits, 1, k))
-        Ga = ca.SX.eye(3)
-        Ga[2, 0], Ga[2, 1] = -r[1], r[0]
-        Gcols.append(Ga[:dim, sel])
-        qs += [q]
-        qps += [qp]
-        qpps += [qpp]
-        elbows += [elbow]
-        Jrs += [ca.vec(Jr)]
-    A, G = ca.diagcat(*Ablocks), ca.horzcat(*Gcols)                     # (n_total, m), (r, m)
-    W_h = ca.vertcat(mass * cpp[0], mass * cpp[1], *([izz * wp] if rotates else []))
-    W_g = ca.vertcat(-mass * gravity[0], -mass * gravity[1], *([0.0] if rotates else []))
-    b = ca.horzcat(ca.vertcat(*tau_h), ca.vertcat(*tau_g))
-    W = ca.horzcat(W_h, W_g)
-    Gi = G / ca.repmat(weights.T, r_obj, 1)
-    if rule == "torque_optimal":                # min ||A w + b|| on G w = W: w = w_p + N z
-        w_p, N = _particular_and_null(Gcols, sizes, dim, W)
-        AN = ca.mtimes(A, N)
-        wrench = w_p + ca.mtimes(N, ca.solve(ca.mtimes(AN.T, AN), -ca.mtimes(AN.T, ca.mtimes(A, w_p) + b)))
-    else:
-        wrench = ca.mtimes(Gi.T, ca.solve(ca.mtimes(Gi, G.T), W))
-    psi = ca.mtimes(A, wrench) + b
-    N0m = ca.reshape(N0, m, n_int)
-    Nk = N0m - ca.mtimes(Gi.T, ca.solve(ca.mtimes(Gi, G.T), ca.mtimes(G, N0m)))
-    out = [ca.vertcat(*qs), ca.vertcat(*qps), ca.vertcat(*qpps), psi[:, 0], psi[:, 1],
-           ca.vec(ca.mtimes(A, Nk)), ca.vertcat(*elbows), ca.vertcat(*Jrs)]
-    q, qp, qpp, H, Gt, E, elbow, _ = out
-    out.append(ca.jacobian(ca.vertcat(qp, qpp, H, Gt, E, elbow, q), z))
+    models = [_Arm(n, rd, gravity) for n, _ in arms]
+    t = [_grasp_terms(arm, g, k, c, cp, cpp, rotates, branches[a])
+         for a, ((_, g), arm, k) in enumerate(zip(arms, models, sizes))]
+    cat = {name: ca.vertcat(*[x[name] for x in t]) for name in ("q", "qp", "qpp", "elbow", "Jr", "tau_h", "tau_g")}
+    A, G_blocks = ca.diagcat(*[x["A"] for x in t]), [x["G"] for x in t]              # (n_total, m), (r, m_a)
+    wp = cpp[2] if rotates else 0.0
+    W = ca.horzcat(ca.vertcat(mass * cpp[0], mass * cpp[1], *([izz * wp] if rotates else [])),
+                   ca.vertcat(-mass * gravity[0], -mass * gravity[1], *([0.0] if rotates else [])))
+    psi = _distribute(rule, A, ca.horzcat(cat["tau_h"], cat["tau_g"]), W, G_blocks, sizes, weights)
+    E = _internal_torques(A, ca.horzcat(*G_blocks), weights, ca.reshape(N0, m, m - dim))
+    out = [cat["q"], cat["qp"], cat["qpp"], psi[:, 0], psi[:, 1], E, cat["elbow"], cat["Jr"]]
+    out.append(ca.jacobian(ca.vertcat(cat["qp"], cat["qpp"], psi[:, 0], psi[:, 1], E, cat["elbow"], cat["q"]), z))
     out = [ca.densify(o) for o in out]            # dense: buffers hold every entry (``Evaluator``)
     return ca.Function(_name(key), [z, branches, N0, p], out, ["z", "branches", "N0", "p"], list(OUTPUTS))
 
