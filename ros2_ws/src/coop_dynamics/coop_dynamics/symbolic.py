@@ -45,6 +45,7 @@ from . import load_distribution as ld
 _LOCK = threading.Lock()
 _LOADED: dict[str, "Evaluator"] = {}
 OUTPUTS = ("q", "qp", "qpp", "H", "G", "E", "elbow", "Jr", "D")
+PAD = 16              # sample counts are padded to a multiple of this (few maps to build)
 
 
 def _rot(a):
@@ -276,6 +277,7 @@ class Evaluator:
         self._maps: dict[int, tuple] = {}
 
     def _map(self, N: int):
+        """The map over N samples and its buffers (built once per N: ~10 ms)."""
         if N not in self._maps:
             fm = self.f.map(f"{self.f.name()}_{N}", "serial", N, [1, 2, 3], [])
             buf, run = fm.buffer()
@@ -283,18 +285,22 @@ class Evaluator:
             for i, o in enumerate(outs):
                 buf.set_res(i, memoryview(o))
             self._maps[N] = (buf, run, outs)
-            while len(self._maps) > 8:
+            while len(self._maps) > 16:
                 self._maps.pop(next(iter(self._maps)))
         return self._maps[N]
 
     def __call__(self, z: np.ndarray, branches: np.ndarray, N0: np.ndarray, p: np.ndarray):
         N = len(z)
-        buf, run, outs = self._map(N)
+        size = -(-N // PAD) * PAD                      # maps for a few sizes: pad with the last sample
+        buf, run, outs = self._map(size)
+        if size > N:
+            z = np.vstack([z, np.repeat(z[-1:], size - N, axis=0)])
         args = [np.ascontiguousarray(a, dtype=float) for a in (z, branches, N0, p)]
         for i, a in enumerate(args):
             buf.set_arg(i, memoryview(a))
         run()
-        q, qp, qpp, H, G, E, elbow, Jr, D = (o.copy() for o in outs)
+        q, qp, qpp, H, G, E, elbow, Jr, D = (o[:N * len(o) // size].copy() for o in outs)
+        z = z[:N]
         n_int = E.shape[1] // q.shape[1]
         return (q, qp, qpp, H, G, E.reshape(N, n_int, -1).transpose(0, 2, 1), elbow, Jr,
                 D.reshape(N, z.shape[1], -1).transpose(0, 2, 1))
