@@ -36,6 +36,7 @@ import shutil
 import subprocess
 import tempfile
 import threading
+import warnings
 
 import casadi as ca
 import numpy as np
@@ -350,11 +351,13 @@ def cache_dir() -> pathlib.Path:
 
 def compiled(chain, rule: str) -> Evaluator | None:
     """The chain's compiled function (``chain_function``) as an
-    ``Evaluator``, built and cached
-    on first use (~15 s), loaded from the cache after (milliseconds); None
-    where the chain is not planar with closed-form IK (planar 2-joint arms
-    with point grasps, 3-joint arms with rigid grasps), the rule is not
-    linear, or no C compiler is found."""
+    ``Evaluator``: built and compiled on first use (1-3 s), loaded from the
+    cache after (under a millisecond). Where the cache directory cannot be
+    written the function is built into a temporary directory for this
+    process (and built again by the next). None where the chain is not
+    planar with closed-form IK (2-joint arms with point grasps, 3-joint arms
+    with rigid grasps) or the rule is not linear, and, with a warning,
+    where no C compiler is found or compiling fails: the numeric path."""
     if not chain.system.planar or rule not in ld.LINEAR_RULES:
         return None
     key = structure(chain, rule)
@@ -362,16 +365,34 @@ def compiled(chain, rule: str) -> Evaluator | None:
         return None
     name = _name(key)
     with _LOCK:
-        if name in _LOADED:
-            return _LOADED[name]
-        lib = cache_dir() / f"{name}.so"
-        if not lib.is_file():
-            compiler = shutil.which(os.environ.get("CC", "gcc")) or shutil.which("cc")
-            if compiler is None:
+        if name not in _LOADED:
+            lib = _library(key, name)
+            if lib is None:
                 return None
-            _build(chain_function(key), lib, compiler)
-        _LOADED[name] = Evaluator(ca.external(name, str(lib)))
+            _LOADED[name] = Evaluator(ca.external(name, str(lib)))
         return _LOADED[name]
+
+
+def _library(key: tuple, name: str) -> pathlib.Path | None:
+    """The compiled library of a structure: the cached file, or a new build."""
+    lib = cache_dir() / f"{name}.so"
+    if lib.is_file():
+        return lib
+    compiler = shutil.which(os.environ.get("CC", "gcc")) or shutil.which("cc")
+    if compiler is None:
+        warnings.warn("coop: no C compiler (gcc or cc) found: planar chains are evaluated numerically (slower)")
+        return None
+    f = chain_function(key)
+    try:
+        _build(f, lib, compiler)
+    except OSError:                                     # an unwritable cache: this process's own copy
+        lib = pathlib.Path(tempfile.mkdtemp(prefix="coop_")) / lib.name
+        _build(f, lib, compiler)
+    except subprocess.CalledProcessError as e:
+        warnings.warn(f"coop: compiling {name} failed ({e.stderr.decode(errors='replace')[:200]}): "
+                      "planar chains are evaluated numerically (slower)")
+        return None
+    return lib
 
 
 def _build(f: ca.Function, lib: pathlib.Path, compiler: str) -> None:

@@ -145,3 +145,27 @@ def test_the_cache_is_keyed_and_never_stale(tmp_path, monkeypatch):
     monkeypatch.setattr(symbolic.ca, "__version__", "0.0.0")
     monkeypatch.setattr(pathlib.Path, "read_bytes", real)
     assert symbolic._name(key) != before                               # another casadi: another file
+
+
+def test_an_unwritable_cache_builds_for_this_process(tmp_path, monkeypatch):
+    """A cache directory that cannot be created (a file stands in its way):
+    the function is built into a temporary directory and works."""
+    blocker = tmp_path / "file"
+    blocker.write_text("not a directory")
+    monkeypatch.setenv("COOP_CACHE_DIR", str(blocker / "cache"))
+    monkeypatch.setattr(symbolic, "_LOADED", {})
+    chain = Planner(CONFIG).chain(CONFIG.scenarios["seed_example2"].system)
+    assert symbolic.compiled(chain, PLANNING_RULE) is not None
+    assert not (blocker / "cache").exists()
+
+
+def test_without_a_compiler_the_numeric_path_is_used_and_said(monkeypatch, tmp_path):
+    monkeypatch.setenv("COOP_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(symbolic, "_LOADED", {})
+    monkeypatch.setattr(symbolic.shutil, "which", lambda name: None)
+    chain = Planner(CONFIG).chain(CONFIG.scenarios["seed_example2"].system)
+    with pytest.warns(UserWarning, match="no C compiler"):
+        assert symbolic.compiled(chain, PLANNING_RULE) is None
+    with pytest.warns(UserWarning, match="no C compiler"):
+        plan = Planner(CONFIG).plan(PlanRequest(scenario="seed_example2"))   # planned numerically
+    assert plan.T == pytest.approx(Planner(CONFIG, compiled=False).plan(PlanRequest(scenario="seed_example2")).T)
