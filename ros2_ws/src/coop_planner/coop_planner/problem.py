@@ -185,7 +185,8 @@ class ClosedChainProblem:
             out.H, out.G = H, G
             out.E = E if internal else None
         out.cache["D"] = D                      # (N, outputs, 3 d)
-        out.cache["HG"] = (out.H, out.G)        # without a squeeze the search may add (its probes add their own)
+        out.cache["HG"] = (out.H, out.G)        # unsqueezed: the search's squeeze replaces H and G, and the
+                                                # probes start from these (the search squeezes them itself)
         if self.collision is not None and clearance:
             out.clearance, out.pair = self._clearance(Qs, X, c, near)
         return out
