@@ -44,7 +44,8 @@ import numpy as np
 from . import load_distribution as ld
 
 _LOCK = threading.Lock()
-_LOADED: dict[str, "Evaluator"] = {}
+_LOADED: dict[tuple, "Evaluator"] = {}           # structure -> its loaded function
+_SOURCE = pathlib.Path(__file__).read_bytes()    # what the cache key's digest covers, with casadi's version
 OUTPUTS = ("q", "qp", "qpp", "H", "G", "E", "elbow", "Jr", "D")
 PAD = 16              # sample counts are padded to a multiple of this (few maps to build)
 
@@ -336,8 +337,7 @@ def _name(key: tuple) -> str:
 
 
 def _digest(key: tuple) -> str:
-    src = pathlib.Path(__file__).read_bytes()
-    return hashlib.sha256(repr((key, ca.__version__)).encode() + src).hexdigest()
+    return hashlib.sha256(repr((key, ca.__version__)).encode() + _SOURCE).hexdigest()
 
 
 def cache_dir() -> pathlib.Path:
@@ -363,14 +363,14 @@ def compiled(chain, rule: str) -> Evaluator | None:
     key = structure(chain, rule)
     if any(not ((n == 2 and g == "point") or (n == 3 and g == "rigid")) for n, g in key[0]):
         return None
-    name = _name(key)
     with _LOCK:
-        if name not in _LOADED:
+        if key not in _LOADED:
+            name = _name(key)
             lib = _library(key, name)
             if lib is None:
                 return None
-            _LOADED[name] = Evaluator(ca.external(name, str(lib)))
-        return _LOADED[name]
+            _LOADED[key] = Evaluator(ca.external(name, str(lib)))
+        return _LOADED[key]
 
 
 def _library(key: tuple, name: str) -> pathlib.Path | None:

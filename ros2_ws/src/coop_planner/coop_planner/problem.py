@@ -198,11 +198,11 @@ class ClosedChainProblem:
         n, N = base.Q.shape[1], len(base.lam)
         n_arms = base.elbow.shape[1]
         base_z = np.hstack(base.coords)
+        cut = np.cumsum([0, n, n, n, n, n * self.n_internal, n_arms, n])     # D's rows: q', q'', H, G, E, elbow, q
         out = []
         for pr in probes:
             dz = np.hstack(pr) - base_z
             d = np.einsum("nok,nk->no", D, dz)
-            cut = np.cumsum([0, n, n, n, n, n * self.n_internal, n_arms, n])
             part = [d[:, cut[i]:cut[i + 1]] for i in range(7)]
             c = pr[0]
             same_c = np.array_equal(c, base.c)

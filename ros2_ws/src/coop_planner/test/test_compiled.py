@@ -138,12 +138,12 @@ def test_the_cache_is_keyed_and_never_stale(tmp_path, monkeypatch):
     assert files[0].stat().st_mtime_ns == mtime                        # loaded, not rebuilt
     key = symbolic.structure(chain, PLANNING_RULE)
     before = symbolic._name(key)
-    real = pathlib.Path.read_bytes
-    monkeypatch.setattr(pathlib.Path, "read_bytes",
-                        lambda self: real(self) + (b"# changed" if self.name == "symbolic.py" else b""))
+    source = symbolic._SOURCE
+    assert source == pathlib.Path(symbolic.__file__).read_bytes()     # the digest covers the module itself
+    monkeypatch.setattr(symbolic, "_SOURCE", source + b"# changed")
     assert symbolic._name(key) != before                               # a changed module: another file
+    monkeypatch.setattr(symbolic, "_SOURCE", source)
     monkeypatch.setattr(symbolic.ca, "__version__", "0.0.0")
-    monkeypatch.setattr(pathlib.Path, "read_bytes", real)
     assert symbolic._name(key) != before                               # another casadi: another file
 
 
