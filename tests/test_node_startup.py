@@ -20,3 +20,23 @@ def test_a_bad_configuration_ends_a_node_with_status_2_and_the_reason(module, tm
     assert r.returncode == 2, out
     assert module.split(".")[0] in out and "x.yaml: system: 'planar' is required but missing" in out
     assert "Traceback" not in out
+
+
+def test_a_node_asked_with_sigusr1_prints_every_threads_stack_and_serves_on(tmp_path):
+    """What a hung node was doing: SIGUSR1 dumps its threads' stacks into its
+    log (the process helpers send it before they kill a node that does not
+    stop); the node goes on and stops normally after."""
+    import signal
+    import time
+    from conftest import NodeProcess
+    node = NodeProcess("coop_sim.node", tmp_path)
+    try:
+        node.wait_for("ready:", 60)
+        node.proc.send_signal(signal.SIGUSR1)
+        node.wait_for("Thread 0x", 20)
+        assert "coop_sim/node.py" in node.output() and node.proc.poll() is None
+        time.sleep(0.5)
+        assert node.proc.poll() is None
+    finally:
+        node.stop()
+    assert node.proc.returncode == 0, node.output()[-2000:]

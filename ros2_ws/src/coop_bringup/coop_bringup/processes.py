@@ -48,14 +48,17 @@ class NodeProcess:
 
     def stop(self, timeout: float = 15.0) -> int:
         """SIGINT (SIGTERM when this process ignores SIGINT, as a background
-        job does: the node inherited that), then SIGKILL if it does not exit;
-        returns the exit status."""
+        job does: the node inherited that), then, if it does not exit, SIGUSR1
+        (every node dumps its threads' stacks into its log: ``node_main``)
+        and SIGKILL; returns the exit status."""
         if self.proc.poll() is None:
             ignored = signal.getsignal(signal.SIGINT) is signal.SIG_IGN
             self.proc.send_signal(signal.SIGTERM if ignored else signal.SIGINT)
             try:
                 self.proc.wait(timeout)
-            except subprocess.TimeoutExpired:
+            except subprocess.TimeoutExpired:       # hung: its threads' stacks into its log, then kill it
+                self.proc.send_signal(signal.SIGUSR1)
+                time.sleep(1.0)
                 self.proc.kill()
                 self.proc.wait()
         self.log.close()

@@ -4,8 +4,13 @@ A node that cannot start (an invalid configuration or parameter: its
 constructor raises ``ConfigError``, ``ValueError`` or ``SystemExit``) prints
 one line naming the node and the reason and exits with status 2; Ctrl-C,
 SIGTERM and an external shutdown end it with status 0, also when a take or a
-publish races the shutdown (rclpy raises a RuntimeError there)."""
+publish races the shutdown (rclpy raises a RuntimeError there). SIGUSR1
+prints every thread's stack to stderr (the node's log) and goes on: what a
+hung node was doing (the process helpers send it before they kill one)."""
 from __future__ import annotations
+
+import faulthandler
+import signal
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
@@ -17,6 +22,7 @@ def run(factory, label: str, args=None, executor_factory=None, on_stop=None) -> 
     """Run the node ``factory()`` makes until shutdown; ``executor_factory()``:
     the executor to spin it in (default: rclpy.spin); ``on_stop(node)``:
     called before it is destroyed."""
+    faulthandler.register(signal.SIGUSR1, all_threads=True)
     rclpy.init(args=args)
     try:
         node = factory()
