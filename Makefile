@@ -35,7 +35,7 @@ bench: setup
 	@scripts/bench.sh
 
 soak: setup
-	@source env.sh && export ROS_DOMAIN_ID=$${ROS_DOMAIN_ID:-$$(( (RANDOM % 100) + 100 ))} && python bench/soak.py
+	@source env.sh && export ROS_DOMAIN_ID=$${ROS_DOMAIN_ID:-$$(( (RANDOM % 100) + 1 ))} && python bench/soak.py
 
 study: setup
 	@source env.sh && python -m coop_study run config/studies/$(STUDY).yaml --out runs/studies/$(STUDY) \

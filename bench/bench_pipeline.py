@@ -40,7 +40,7 @@ def run(scenarios, requests, progress_every=20, extra_nodes=()):
     "scene"), send ``requests`` calls round robin over ``scenarios``; returns
     latencies per scenario, failures, RSS (MB) of each node after the warm-up
     and at the end."""
-    os.environ.setdefault("ROS_DOMAIN_ID", str(random.randint(100, 199)))
+    os.environ.setdefault("ROS_DOMAIN_ID", str(random.randint(1, 100)))
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     import rclpy
     from rclpy.executors import SingleThreadedExecutor

@@ -75,7 +75,7 @@ def throughput(rate: int, tmp: pathlib.Path):
 
 
 def main():
-    os.environ.setdefault("ROS_DOMAIN_ID", str(random.randint(100, 199)))
+    os.environ.setdefault("ROS_DOMAIN_ID", str(random.randint(1, 100)))
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     tmp = pathlib.Path(tempfile.mkdtemp(prefix="coop_bench_rec_"))
     rows = [throughput(r, tmp) for r in RATES]

@@ -6,8 +6,11 @@ set -o pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 # shellcheck source=/dev/null
 source "$ROOT/env.sh"
-# a private ROS domain per run, so that parallel runs on one machine do not meet
-export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-$(( (RANDOM % 100) + 100 ))}"
+# a private ROS domain per run, so that parallel runs on one machine do not meet; within
+# 1-100: DDS derives its UDP ports from the domain, and above 101 they fall in Linux's
+# ephemeral range (32768-60999), where any outgoing socket can take one (ROS 2 docs,
+# "About Domain ID": choose 0-101)
+export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-$(( (RANDOM % 100) + 1 ))}"
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 status=0
 

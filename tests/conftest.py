@@ -18,7 +18,7 @@ REPO = pathlib.Path(__file__).resolve().parents[1]
 
 def node_env():
     env = dict(os.environ)
-    env.setdefault("ROS_DOMAIN_ID", "142")
+    env.setdefault("ROS_DOMAIN_ID", "42")   # 0-101: DDS ports below Linux's ephemeral range
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     env["COOP_CONFIG_DIR"] = str(REPO / "config")
     env["PYTHONUNBUFFERED"] = "1"
