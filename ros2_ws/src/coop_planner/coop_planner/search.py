@@ -67,6 +67,11 @@ class Options:
     improved by less than stall_rtol (relative) over its last
     stall_iterations iterations (SLSQP can crawl on for a hundred iterations
     in the sixth digit where many limits are active at once);
+    squeeze_stall_iterations: the window of the squeeze polish
+    (``refine_internal``), longer: its first iterations gain little while
+    SLSQP's quasi-Newton model learns the new variables (with 4, measured,
+    it stopped seed_example3's dynamic plan at 1.47 % above the optimum, with
+    12 at 1.08 %; 20 gained nothing more and lost elsewhere);
     internal_forces: (dynamic mode) after the shape search, polish the best
     shape together with a planned internal wrench (``Search.refine_internal``)."""
     criterion: str = "min_time"
@@ -84,6 +89,7 @@ class Options:
     knot_spacing: str = "uniform"
     stall_iterations: int = 4
     stall_rtol: float = 1e-4
+    squeeze_stall_iterations: int = 12
     internal_forces: bool = True
 
 
@@ -459,8 +465,9 @@ class Search:
                        * self.nu_scale[part])
         return np.stack(out, axis=1)
 
-    def polish(self, x0: np.ndarray, T0: float, max_iter: int) -> bool:
-        """SLSQP on the epigraph from (x0, T0); True if it converged."""
+    def polish(self, x0: np.ndarray, T0: float, max_iter: int, stall: int | None = None) -> bool:
+        """SLSQP on the epigraph from (x0, T0); True if it converged. stall:
+        the stall window (iterations; ``Options.stall_iterations`` by default)."""
         n = len(x0)
         scale = T0
 
@@ -503,7 +510,7 @@ class Search:
             if self.iterations >= self.o.max_iterations:
                 raise _Stop("max_iterations")
             history.append(self._start_best[0] if self._start_best is not None else math.inf)
-            w = self.o.stall_iterations
+            w = stall or self.o.stall_iterations
             if len(history) > w and history[-1 - w] - history[-1] <= self.o.stall_rtol * abs(history[-1]):
                 raise _Stalled()
 
@@ -634,7 +641,7 @@ class Search:
         sigma = 1.0 / max(float(np.abs(s.E).max()), 1e-12)       # a unit moves psi by <= 1
         self.nu_scale = np.array([t0.T ** 2 * sigma, sigma])
         self._start_best = None
-        return self.polish(x, t0.T, self.o.max_iterations - self.iterations)
+        return self.polish(x, t0.T, self.o.max_iterations - self.iterations, self.o.squeeze_stall_iterations)
 
 
 def _xyz(X: np.ndarray) -> str:
