@@ -17,6 +17,12 @@ limits:
   (collocation_starts: converged / tried). collocation_time_s: the solve from
   the straight path on the finest grid (the collocation as a method of its own).
 
+``--reuse-references``: take each row's collocation fields (T per N, statuses,
+reference, its time and peak ratio) from the previous bench/results/planner.json
+row of the same problem and knots instead of solving again (the reference is
+the problem's, not the planner's: a rerun after a change to the planner then
+takes minutes, not half an hour); such rows say ``collocation_reused: true``.
+
 plan_time_s: median over 5 seeds; seeds_spread: (max - min) / min of their T.
 Writes bench/results/planner.json. Targets (issue 4): T within 2 % of
 T_collocation (minimum time), planning median <= 1 s and <= a tenth of the
@@ -32,6 +38,7 @@ accelerations): a plan that squeezes can be faster than it. Spatial presets (iss
 median under 10 s; the collocation reference is planar only (their rows
 have toppra as the reference).
 """
+import json
 import pathlib
 import statistics
 import sys
@@ -159,7 +166,23 @@ def _f(v, digits: int) -> str:
     return "-" if v is None else f"{v:.{digits}f}"
 
 
-def main():
+COLLOCATION_FIELDS = ("T_collocation", "collocation_reference", "T_collocation_by_N", "T_collocation_extrapolated",
+                      "collocation_starts", "collocation_converged_starts", "collocation_time_s",
+                      "collocation_peak_ratio_torque_optimal")
+
+
+def _key(r) -> tuple:
+    return (r["scenario"], r["criterion"], r["mode"], r["knots"], r["knot_spacing"], r.get("acceleration_limit"))
+
+
+def previous_references() -> dict:
+    """The last run's collocation fields per row key (``_key``)."""
+    rows = json.loads((ROOT / "bench" / "results" / "planner.json").read_text())
+    return {_key(r): {k: r.get(k) for k in COLLOCATION_FIELDS} for r in rows if r.get("T_collocation") is not None}
+
+
+def main(argv):
+    reuse = previous_references() if "--reuse-references" in argv else None
     base_config = load_config(ROOT / "config")
     rows = []
     for scenario, kw in CASES:
@@ -182,7 +205,10 @@ def main():
             PlanRequest(scenario=scenario, criterion="min_time", **{k: v for k, v in kw.items() if k != "criterion"}))
         colloc = None
         # (time + torque rows: their minimum-time problem is another row's)
-        if planner.config.systems[plan.system].planar and plan.criterion == "min_time":
+        key = (scenario, plan.criterion, plan.mode, plan.knots, plan.knot_spacing, accel)
+        if reuse is not None and key in reuse:            # filled from the last run below
+            T_col = col_time = colloc_peak = None
+        elif planner.config.systems[plan.system].planar and plan.criterion == "min_time":
             guesses = {"plan": minimum, "straight": straight_guess(planner, minimum)}
             colloc = collocation.converged(planner, minimum, guesses, torque_limits=dynamic)
             T_col = colloc["T_reference"]
@@ -218,6 +244,11 @@ def main():
                      "vs_collocation": plan.T / T_col - 1 if plan.criterion == "min_time" and T_col else None,
                      "linear_rule_vs_collocation": T_lin / T_col - 1 if T_lin and T_col else None,
                      "vs_toppra": plan.T / T_top - 1 if plan.criterion == "min_time" else None})
+        if reuse is not None and key in reuse:
+            rows[-1].update(reuse[key], collocation_reused=True)
+            T_c = rows[-1]["T_collocation"]
+            rows[-1]["vs_collocation"] = plan.T / T_c - 1
+            rows[-1]["linear_rule_vs_collocation"] = T_lin / T_c - 1 if T_lin else None
         r = rows[-1]
         write_results("planner", rows)           # row by row: a long run keeps what it measured
         print(f"{scenario:<24}{r['criterion']:<12}{r['mode']:<10}{r['knots']:>3}  T {r['T']:.4f}  "
@@ -241,4 +272,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    main(sys.argv)
