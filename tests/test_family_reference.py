@@ -54,3 +54,13 @@ def test_kinematic_search_reaches_its_familys_optimum(planner):
     assert r["status"] == "Solve_Succeeded"
     assert max(family.check(planner, plan, r).values()) <= 1 + 1e-6
     assert plan.T * (1 - 1e-9) >= r["T"] >= plan.T / 1.001
+
+
+def test_dynamic_search_ends_near_its_familys_optimum(planner, squeezing_plan):
+    """Torque limits and a squeeze: the search grid alone left the plan 0.9 %
+    above its family's optimum here (the optimum leaned on limits peaking
+    between the search's samples); with the exchange step (the final grid's
+    active samples added, ``Search.refine_on``) 0.17 %."""
+    r = family.optimum(planner, squeezing_plan, squeeze="spline")
+    assert r["status"] == "Solve_Succeeded"
+    assert r["T"] <= squeezing_plan.T <= r["T"] * 1.003

@@ -69,7 +69,7 @@ scenarios:
     goal: {arm: arm1, q: [0.4484, 0.7853]}
     criterion: min_time
     mode: dynamic
-    knots: 8
+    knots: 12                     # its family's optimum with 8 knots is 1.24 % above the converged collocation, with 12: 0.91 %
     knot_spacing: cosine          # no acceleration limits: the optimum ramps at once (see coop_planner.spline)
     branches: {arm1: 1, arm2: -1}
   - name: seed_example1_around_post

@@ -54,7 +54,7 @@ scenarios:
     goal: {arm: arm1, q: [-0.94746, 2.51059], yaw: 1.5708}
     criterion: min_time
     mode: kinematic
-    knots: 12                     # with the torque limits, 8 knots stay 2.4 % above the collocation optimum, 12: 1.1 %
+    knots: 12                     # with the torque limits its family's optimum with 12 knots is 0.88 % above the converged collocation
     knot_spacing: cosine          # no acceleration limits: the optimum ramps at once (see coop_planner.spline)
     branches: {arm1: 1, arm2: -1}
     reference:

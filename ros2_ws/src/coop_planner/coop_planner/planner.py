@@ -41,6 +41,17 @@ MODES = ("dynamic", "kinematic")
 LIMITS = {"knots": (1, 12), "max_iterations": (1, 100000), "max_seconds": (0.0, 600.0),
           "sample_period": (1e-4, 1.0), "clearance": (0.0, 1.0)}     # what a request may ask
 CLEARANCE_ROUNDS = 3      # polishes with a wider padding when the final grid finds a pair closer than asked
+# The exchange step: where the final grid's cost exceeds the search grid's by more than EXCHANGE_GAP
+# (relative), the search's optimum leans on limits that peak between its samples; the best shape is
+# polished again (``Search.refine_on``) with the final grid's samples where a limit ratio exceeds ACTIVE
+# added (every THIN-th of them, and each joint's peak), EXCHANGE_ROUNDS times. Measured: seed_example2
+# dynamic 1.47 % -> 0.93 % above the converged optimum (its family's own optimum: 0.91 %), seed_example3
+# kinematic 2.4 % -> 1.0 %, at 1.3-1.8x the planning time where it runs (a second round or every active
+# sample: T within 0.01 % of this, up to 4x the time).
+EXCHANGE_ROUNDS = 1
+EXCHANGE_GAP = 5e-4
+ACTIVE = 0.98
+THIN = 4
 QUATERNION_TOLERANCE = 1e-3  # |q| - 1 accepted (4-digit quaternions typed by hand); q is normalised
 FINAL_DENSITY = 10        # final grid = FINAL_DENSITY x the search grid's samples per segment
 PLANNING_RULE = "torque_optimal"   # the linear rule whose H / T^2 + G split the search limits
@@ -303,7 +314,7 @@ class Planner:
             if res.timing is None:
                 raise _no_shape(search, res)
             try:
-                (knots, internal), final, close = _final_choice(
+                (knots, internal), final, close, peaks = _final_choice(
                     search, [(res.knots, res.internal)] + res.alternatives, compare=1 + res.n_start_bests)
                 break
             except _Closer as e:           # a pair dips below the clearance between search samples
@@ -311,6 +322,18 @@ class Planner:
                     raise PlanningError("COLLISION", str(e)) from None
                 problem.padding += e.short + 1e-3          # keep more, polishing the best shape again
                 search, warm = Search(problem, search.o, progress), res.knots
+        for _ in range(EXCHANGE_ROUNDS):       # the search grid missed peaks its optimum leans on
+            if not (res.stop_reason == "converged" and knots is res.knots and len(peaks)
+                    and final.cost > res.timing.cost * (1 + EXCHANGE_GAP)):
+                break
+            res = search.refine_on(peaks)
+            try:
+                better = _final_choice(search, [(res.knots, res.internal)]) if res.timing else None
+            except PlanningError:
+                better = None
+            if better is None or not better[1].cost < final.cost:
+                break
+            (knots, internal), final, close, peaks = better
         T = final.T
         if "closest_time" in close:
             close = dict(close, closest_time=close["closest_time"] * T)
@@ -424,9 +447,9 @@ def _no_shape(search: Search, res) -> PlanningError:
                          f"({res.evaluations} shapes tried): {search.first_reason or 'unknown'}")
 
 
-def _final_choice(search: Search, candidates: list, compare: int = 1) -> tuple[tuple, Timing, dict]:
-    """The shape to plan with, (knots, internal), its final timing and its
-    closest approach (``Plan`` fields): of the first ``compare`` candidates
+def _final_choice(search: Search, candidates: list, compare: int = 1) -> tuple[tuple, Timing, dict, np.ndarray]:
+    """The shape to plan with, (knots, internal), its final timing, its
+    closest approach (``Plan`` fields) and its limits' peaks (``_final_timing``): of the first ``compare`` candidates
     (the best shape of each start), the one with the best cost on the final
     grid (the search grid can rank two optima the other way round); if none
     of them holds on the final grid (a shape can touch the edge of the
@@ -468,16 +491,17 @@ def _closest(search: Search, s) -> dict:
 
 
 def _final_timing(search: Search, knots: np.ndarray, internal: np.ndarray | None = None, rounds: int = 3,
-                  near: float = 0.98) -> tuple[Timing, dict]:
+                  near: float = 0.98) -> tuple[Timing, dict, np.ndarray]:
     """T of the chosen shape on the final grid (FINAL_DENSITY x denser than
     the search grid), refined where the limits are nearly active: around the
     sample where each joint's velocity, acceleration or torque ratio peaks at
     the current T (ratios above ``near``), 20 more samples between its
     neighbours, ``rounds`` times. The peaks between samples are then found to
     about (h / 400)^2 of the grid step h, so the limits hold on any grid.
-    Also the closest approach (``_closest``; closest_time as lambda)."""
+    Also the closest approach (``_closest``; closest_time as lambda) and the
+    lambdas where the limits are active (``ACTIVE``; every THIN-th of them
+    and each peak: the exchange step's samples, ``Search.refine_on``)."""
     lam = dense_grid(search.o.knots, search.o.per_segment * FINAL_DENSITY, search.o.knot_spacing)
-    p = search.p
     for r in range(rounds + 1):
         try:
             s = search.shape(knots, lam, internal)
@@ -487,21 +511,32 @@ def _final_timing(search: Search, knots: np.ndarray, internal: np.ndarray | None
         if not t.feasible:
             raise PlanningError("INFEASIBLE", f"the best shape fails on the final grid: {t.reason}")
         close = _closest(search, s)
-        if r == rounds:
-            return t, close
-        T = t.T
-        ratios = [np.abs(s.Qp) / (p.qd_max * T), np.abs(s.Qpp) / (p.qdd_max * T * T)]
-        if search.o.torque_limits:
-            ratios.append(np.abs(s.H / (T * T) + s.G))
-        extra = []
-        for R in ratios:
-            for j in np.flatnonzero(R.max(axis=0) > near):
-                k = int(np.argmax(R[:, j]))
-                extra.append(np.linspace(lam[max(k - 1, 0)], lam[min(k + 1, len(lam) - 1)], 22)[1:-1])
-        if not extra:
-            return t, close
+        peaks = _peaks(search, s, t.T, near)
+        if r == rounds or not len(peaks):
+            act = _active(search, s, t.T, ACTIVE)
+            return t, close, np.union1d(lam[act[::THIN]], lam[peaks])
+        extra = [np.linspace(lam[max(k - 1, 0)], lam[min(k + 1, len(lam) - 1)], 22)[1:-1] for k in peaks]
         lam = np.unique(np.concatenate([lam] + extra))
-    return t, close
+
+
+def _active(search: Search, s, T: float, near: float) -> np.ndarray:
+    """Grid indices where any limit ratio exceeds ``near``."""
+    p = search.p
+    R = np.maximum(np.abs(s.Qp) / (p.qd_max * T), np.abs(s.Qpp) / (p.qdd_max * T * T))
+    if search.o.torque_limits:
+        R = np.maximum(R, np.abs(s.H / (T * T) + s.G))
+    return np.flatnonzero(R.max(axis=1) > near)
+
+
+def _peaks(search: Search, s, T: float, near: float) -> np.ndarray:
+    """Grid indices where a joint's velocity, acceleration or torque ratio
+    (to its limit, at T) peaks above ``near``: one per limit and joint."""
+    p = search.p
+    ratios = [np.abs(s.Qp) / (p.qd_max * T), np.abs(s.Qpp) / (p.qdd_max * T * T)]
+    if search.o.torque_limits:
+        ratios.append(np.abs(s.H / (T * T) + s.G))
+    return np.unique([int(np.argmax(R[:, j])) for R in ratios for j in np.flatnonzero(R.max(axis=0) > near)]
+                     ).astype(int)
 
 
 def sample_times(T: float, period: float) -> np.ndarray:

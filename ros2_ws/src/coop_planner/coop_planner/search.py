@@ -134,10 +134,7 @@ class Search:
 
     def __init__(self, problem, options: Options, progress: Callable[[Progress], bool] | None = None):
         self.p, self.o, self.progress = problem, options, progress
-        self.lam = dense_grid(options.knots, options.per_segment, options.knot_spacing)
-        self.basis = basis(options.knots, self.lam, options.zero_end_acceleration, options.knot_spacing)
-        self.Bi = np.stack([B[:, 1:-1] for B in self.basis])    # (3, N, K): d(c, c', c'')/d knots
-        self.w = criteria.trapezoid_weights(self.lam)
+        self._grid(dense_grid(options.knots, options.per_segment, options.knot_spacing))
         self.need_dynamics = options.torque_limits or options.criterion != "min_time"
         self.span = np.where(np.isfinite(problem.upper - problem.lower), problem.upper - problem.lower, 1.0)
         self.acc_cols = np.flatnonzero(np.isfinite(problem.qdd_max))
@@ -153,6 +150,15 @@ class Search:
         self.n_knot = options.knots * problem.dim
         self.nu_parts = 0           # internal-wrench splines in x: 0, 1 (H) or 2 (H and G)
         self.nu_scale = np.ones(2)
+        self.starts_run = 0
+
+    def _grid(self, lam: np.ndarray) -> None:
+        """Search on the lambda grid lam: its spline basis and weights."""
+        o = self.o
+        self.lam = lam
+        self.basis = basis(o.knots, lam, o.zero_end_acceleration, o.knot_spacing)
+        self.Bi = np.stack([B[:, 1:-1] for B in self.basis])    # (3, N, K): d(c, c', c'')/d knots
+        self.w = criteria.trapezoid_weights(lam)
 
     # -- one shape ------------------------------------------------------------
     def knots_of(self, x: np.ndarray) -> np.ndarray:
@@ -602,6 +608,34 @@ class Search:
             stop = e.reason
         if stop == "converged" and not converged and self.best is not None:
             stop = "max_iterations" if self.iterations >= self.o.max_iterations else "converged"
+        return self._result(stop, starts)
+
+    def refine_on(self, lam_extra: np.ndarray) -> Result:
+        """Polish the best shape again (its squeeze included) on the search
+        grid with the samples lam_extra added: where the final grid found a
+        limit peaking between the search's samples, which the search's
+        optimum leans on (an exchange step: a grid's optimum is the problem's
+        only where its samples hold the binding peaks). A warm continuation
+        of this search: its budgets, counters and starts carry on."""
+        _, x, t = self.best
+        self._grid(np.union1d(self.lam, lam_extra))
+        self._cache.clear()
+        self.best, self.top, self.start_bests, self._start_best = None, [], [], None
+        stop = "converged"
+        try:
+            _, t = self.evaluate(x)
+            if t is None or not t.feasible:
+                return self._result("converged", self.starts_run)
+            left = max(1, self.o.max_iterations - self.iterations)
+            if not self.polish(x, t.T, left):
+                stop = "max_iterations" if self.iterations >= self.o.max_iterations else "converged"
+        except _Stop as e:
+            stop = e.reason
+        return self._result(stop, self.starts_run)
+
+    def _result(self, stop: str, starts: int) -> Result:
+        """The search's Result from its best shape."""
+        self.starts_run = starts
         if self.best is None:
             return Result(np.empty((0, self.p.dim)), None, None, [], 0, self.iterations, self.evaluations,
                           self.feasible, starts, time.monotonic() - self.t0, stop)

@@ -123,6 +123,22 @@ def test_search_converges_across_seeds(config):
     assert (max(Ts) - min(Ts)) / min(Ts) < 5e-3
 
 
+def test_exchange_step_adds_the_final_grids_active_samples_and_never_loses(config, monkeypatch):
+    """seed_example2 with torque limits: its search-grid optimum leans on
+    torque peaks between the search's samples (final grid T 0.6 % above the
+    search's); polished again with the final grid's active samples added,
+    the plan is faster (measured 0.2986 -> 0.2970 s) and its limits hold on
+    the final grid (its T is that grid's closed form)."""
+    import coop_planner.planner as planner_module
+    req = PlanRequest(scenario="seed_example2", mode="dynamic")
+    with_step = Planner(config).plan(req)
+    monkeypatch.setattr(planner_module, "EXCHANGE_ROUNDS", 0)
+    without = Planner(config).plan(req)
+    assert with_step.T < without.T * (1 - 2e-3)
+    assert with_step.timing.binding in ("velocity", "acceleration", "torque")
+    assert not with_step.partial
+
+
 def test_planned_internal_wrench_shortens_a_torque_bound_transfer(config, plan_of):
     """Seed example 1 with torque limits: the torque-optimal rule's best
     shape is torque bound; planning the squeeze too makes the transfer
@@ -132,7 +148,7 @@ def test_planned_internal_wrench_shortens_a_torque_bound_transfer(config, plan_o
     squeezed = plan_of("seed_example1_dynamic")
     assert linear.distribution == "torque_optimal" and linear.internal is None
     assert squeezed.distribution == "torque_qp" and squeezed.internal is not None
-    assert squeezed.T < 0.97 * linear.T                      # measured 0.5066 vs 0.5315 s
+    assert squeezed.T < 0.97 * linear.T                      # measured 0.5044 vs 0.5315 s
     chain = Planner(config).chain(squeezed.system)
     Q, Qd, Qdd, _ = Planner(config).resample(squeezed, np.linspace(0.0, squeezed.T, 801))
     assert inverse_dynamics(chain, Q, Qd, Qdd, rule="torque_optimal").peak_ratio > 1.05
