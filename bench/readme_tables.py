@@ -4,6 +4,7 @@ the figures in the README are those of the last run, not typed by hand).
     python bench/readme_tables.py planner
     python bench/readme_tables.py sim
     python bench/readme_tables.py compiled
+    python bench/readme_tables.py family
 """
 import json
 import pathlib
@@ -16,8 +17,8 @@ def _f(v, digits=4):
     return "-" if v is None else f"{v:.{digits}f}"
 
 
-def _pct(v):
-    return "-" if v is None else f"{100 * v:.1f} %"
+def _pct(v, digits=1):
+    return "-" if v is None else f"{100 * v:.{digits}f} %"
 
 
 def planner(rows):
@@ -63,10 +64,23 @@ def compiled(data):
     return "\n".join(out)
 
 
+def family(rows):
+    out = ["| scenario | mode | K | T | T_family (free squeeze) | T_family (planner's squeeze) | T_ref "
+           "| T/T_ref - 1 | family/T_ref - 1 | T/T_family - 1 | plan s |",
+           "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for r in rows:
+        f, s = r["free"], r["spline"]
+        out.append(f"| {r['scenario']} | {r['mode']} | {r['knots']} {r['knot_spacing']} | {_f(r['T'])} | "
+                   f"{_f(f['T_family'])} | {_f(s['T_family'])} | {_f(r['T_reference'])} | "
+                   f"{_pct(r['vs_reference'], 2)} | {_pct(f['family_vs_reference'], 2)} | {_pct(s['plan_vs_family'], 2)} | "
+                   f"{r['plan_time_s']:.2f} |")
+    return "\n".join(out)
+
+
 def main(argv):
     name = argv[1] if len(argv) > 1 else "planner"
     rows = json.loads((ROOT / "bench" / "results" / f"{name}.json").read_text())
-    print({"planner": planner, "sim": sim, "compiled": compiled}[name](rows))
+    print({"planner": planner, "sim": sim, "compiled": compiled, "family": family}[name](rows))
 
 
 if __name__ == "__main__":

@@ -47,7 +47,9 @@ CLEARANCE_ROUNDS = 3      # polishes with a wider padding when the final grid fi
 # added (every THIN-th of them, and each joint's peak), EXCHANGE_ROUNDS times. Measured: seed_example2
 # dynamic 1.47 % -> 0.93 % above the converged optimum (its family's own optimum: 0.91 %), seed_example3
 # kinematic 2.4 % -> 1.0 %, at 1.3-1.8x the planning time where it runs (a second round or every active
-# sample: T within 0.01 % of this, up to 4x the time).
+# sample: T within 0.01 % of this, up to 4x the time). Planar chains only (closed-form IK): with URDF
+# arms' numeric IK the added samples made planning 3-7x slower for T within 0.1 % (ur5_box_lift_turn
+# 1.7 -> 11 s).
 EXCHANGE_ROUNDS = 1
 EXCHANGE_GAP = 5e-4
 ACTIVE = 0.98
@@ -323,10 +325,10 @@ class Planner:
                 problem.padding += e.short + 1e-3          # keep more, polishing the best shape again
                 search, warm = Search(problem, search.o, progress), res.knots
         for _ in range(EXCHANGE_ROUNDS):       # the search grid missed peaks its optimum leans on
-            if not (res.stop_reason == "converged" and knots is res.knots and len(peaks)
+            if not (problem.planar and res.stop_reason == "converged" and len(peaks)
                     and final.cost > res.timing.cost * (1 + EXCHANGE_GAP)):
                 break
-            res = search.refine_on(peaks)
+            res = search.refine_on(peaks, knots, internal)
             try:
                 better = _final_choice(search, [(res.knots, res.internal)]) if res.timing else None
             except PlanningError:

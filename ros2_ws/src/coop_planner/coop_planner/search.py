@@ -610,14 +610,22 @@ class Search:
             stop = "max_iterations" if self.iterations >= self.o.max_iterations else "converged"
         return self._result(stop, starts)
 
-    def refine_on(self, lam_extra: np.ndarray) -> Result:
-        """Polish the best shape again (its squeeze included) on the search
-        grid with the samples lam_extra added: where the final grid found a
-        limit peaking between the search's samples, which the search's
-        optimum leans on (an exchange step: a grid's optimum is the problem's
-        only where its samples hold the binding peaks). A warm continuation
-        of this search: its budgets, counters and starts carry on."""
-        _, x, t = self.best
+    def decision(self, knots: np.ndarray, internal: np.ndarray | None) -> np.ndarray:
+        """The scaled decision vector of knot values (K, d) and a planned
+        internal wrench (``nu_of``'s form, None: none): nu_of's inverse."""
+        x = self.scaled(knots)
+        if internal is None or not self.nu_parts:
+            return x
+        return np.concatenate([x, (internal / self.nu_scale[:, None, None])[:self.nu_parts].ravel()])
+
+    def refine_on(self, lam_extra: np.ndarray, knots: np.ndarray, internal: np.ndarray | None) -> Result:
+        """Polish the shape (knots, internal) again on the search grid with
+        the samples lam_extra added: where the final grid found limits
+        peaking between the search's samples, which the search's optimum
+        leans on (an exchange step: a grid's optimum is the problem's only
+        where its samples hold the binding peaks). A warm continuation of
+        this search: its budgets, counters and starts carry on."""
+        x = self.decision(knots, internal)
         self._grid(np.union1d(self.lam, lam_extra))
         self._cache.clear()
         self.best, self.top, self.start_bests, self._start_best = None, [], [], None

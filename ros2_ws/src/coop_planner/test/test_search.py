@@ -90,3 +90,40 @@ def test_sample_local_jacobians_match_finite_differences_in_the_knots(config, sc
         assert abs(grad[i] - (s._cost(si, T) - F0) / h) <= 1e-3 * max(1.0, abs(grad[i]))
     dT = 1e-6
     np.testing.assert_allclose(J[:, -1], (s._g(s.evaluate(x)[0], T + dT) - g0) / dT, rtol=1e-4, atol=1e-6)
+
+
+@pytest.mark.parametrize("parts", [0, 1, 2])
+def test_decision_is_the_inverse_of_knots_of_and_nu_of(config, parts):
+    """The exchange step restarts from a plan's (knots, internal): the
+    decision vector they come from, exactly."""
+    from coop_dynamics.closure import endpoint_pose, scenario_branches
+    from coop_dynamics.model import build_chain
+    from coop_planner.problem import ClosedChainProblem
+    sc = config.scenarios["demo"]
+    chain = build_chain(config.system_of("demo"))
+    p = ClosedChainProblem(chain, endpoint_pose(chain, sc.start), endpoint_pose(chain, sc.goal),
+                           scenario_branches(chain, sc))
+    s = Search(p, Options(knots=3))
+    rng = np.random.default_rng(1)
+    x = rng.uniform(0.2, 0.8, 3 * p.dim)
+    if parts:
+        s.nu_parts, s.nu_scale = parts, np.array([0.3, 2.0])
+        x = np.concatenate([x, rng.normal(0, 0.5, parts * 5 * p.n_internal)])
+    np.testing.assert_allclose(s.decision(s.knots_of(x), s.nu_of(x)), x, rtol=0, atol=1e-14)
+
+
+def test_refine_on_adds_the_samples_and_never_returns_worse(config):
+    """seed_example2 (dynamic): the exchange step's search grid holds the
+    added samples, and its best shape is no worse on that grid than the
+    shape it started from."""
+    from coop_planner.planner import Planner, PlanRequest
+    planner = Planner(config)
+    search = planner._search(planner.settings(PlanRequest(scenario="seed_example2", mode="dynamic")))
+    res = search.run()
+    extra = np.linspace(0.05, 0.95, 37)
+    x0 = search.decision(res.knots, res.internal)
+    out = search.refine_on(extra, res.knots, res.internal)
+    assert np.isin(extra, search.lam).all()
+    start_cost = search.timing(search.shape(res.knots, internal=res.internal)).cost
+    assert out.timing.cost <= start_cost * (1 + 1e-12)
+    assert len(x0) == search.n_knot + search.nu_parts * (search.o.knots + 2) * search.p.n_internal
