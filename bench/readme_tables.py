@@ -21,10 +21,17 @@ def _pct(v, digits=1):
     return "-" if v is None else f"{100 * v:.{digits}f} %"
 
 
+def _table(columns: list[str], lines: list[list]) -> str:
+    """A Markdown table of column names and rows of cells."""
+    out = ["| " + " | ".join(columns) + " |", "| " + " | ".join("---" for _ in columns) + " |"]
+    return "\n".join(out + ["| " + " | ".join(str(c) for c in line) + " |" for line in lines])
+
+
 def planner(rows):
-    out = ["| scenario | mode | K, spacing | T | T_linear_rule | T_seed | T_toppra | T_colloc (N = 60 / 120 / 240) "
-           "| reference | T/T_ref - 1 | plan s | colloc s | starts converged | spread |",
-           "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    columns = ["scenario", "mode", "K, spacing", "T", "T_linear_rule", "T_seed", "T_toppra",
+               "T_colloc (N = 60 / 120 / 240)", "reference", "T/T_ref - 1", "plan s", "colloc s", "starts converged",
+               "spread"]
+    lines = []
     for r in rows:
         if r["criterion"] != "min_time" or r.get("T_collocation") is None:
             continue
@@ -32,49 +39,42 @@ def planner(rows):
         byn = " / ".join(_f(v) for v in r["T_collocation_by_N"].values())
         ref = _f(r["T_collocation"]) + (" extrapolated" if r["collocation_reference"] == "extrapolated"
                                         else f" at {r['collocation_reference']}")
-        out.append(f"| {name} | {r['mode']} | {r['knots']} {r['knot_spacing']} | {_f(r['T'])} | "
-                   f"{_f(r['T_linear_rule'])} | {_f(r['T_seed'], 2)} | {_f(r['T_toppra'])} | {byn} | {ref} | "
-                   f"{_pct(r['vs_collocation'])} | {r['plan_time_s']:.2f} | {_f(r['collocation_time_s'], 2)} | "
-                   f"{r['collocation_converged_starts']} | {100 * r['seeds_spread']:.2f} % |")
-    return "\n".join(out)
+        lines.append([name, r["mode"], f"{r['knots']} {r['knot_spacing']}", _f(r["T"]), _f(r["T_linear_rule"]),
+                      _f(r["T_seed"], 2), _f(r["T_toppra"]), byn, ref, _pct(r["vs_collocation"]),
+                      f"{r['plan_time_s']:.2f}", _f(r["collocation_time_s"], 2), r["collocation_converged_starts"],
+                      f"{100 * r['seeds_spread']:.2f} %"])
+    return _table(columns, lines)
 
 
 def sim(data):
-    rows = data["rows"]
-    out = ["| scenario | mode | feed-forward | peak torque/limit | closed loop: object mm | joints mrad | saturated steps "
-           "| feed-forward only: object mm | saturated steps | real-time factor |",
-           "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
-    for r in rows:
+    columns = ["scenario", "mode", "feed-forward", "peak torque/limit", "closed loop: object mm", "joints mrad",
+               "saturated steps", "feed-forward only: object mm", "saturated steps", "real-time factor"]
+    lines = []
+    for r in data["rows"]:
         c, f = r["closed_loop"], r["feed_forward_only"]
-        out.append(f"| {r['scenario']} | {r['mode']} | {r['feed_forward']} | {r['peak_torque_ratio']:.3f} | "
-                   f"{1e3 * c['object_position_m']:.3f} | {1e3 * c['joint_rad']:.2f} | {c['saturated_steps']}/{c['steps']} | "
-                   f"{1e3 * f['object_position_m']:.3f} | {f['saturated_steps']}/{f['steps']} | "
-                   f"{c['real_time_factor']:.1f} |")
-    return "\n".join(out)
+        lines.append([r["scenario"], r["mode"], r["feed_forward"], f"{r['peak_torque_ratio']:.3f}",
+                      f"{1e3 * c['object_position_m']:.3f}", f"{1e3 * c['joint_rad']:.2f}",
+                      f"{c['saturated_steps']}/{c['steps']}", f"{1e3 * f['object_position_m']:.3f}",
+                      f"{f['saturated_steps']}/{f['steps']}", f"{c['real_time_factor']:.1f}"])
+    return _table(columns, lines)
 
 
 def compiled(data):
-    out = ["| scenario | mode | K | T | T numeric path | plan s | numeric s | x | one evaluation ms | numeric ms | x |",
-           "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
-    for r in data["rows"]:
-        out.append(f"| {r['scenario']} | {r['mode']} | {r['knots']} | {_f(r['T'])} | {_f(r['T_numeric'])} | "
-                   f"{r['plan_time_s']:.3f} | {r['plan_time_numeric_s']:.3f} | {r['speedup']:.2f} | "
-                   f"{1e3 * r['evaluation_s']:.2f} | {1e3 * r['evaluation_numeric_s']:.2f} | "
-                   f"{r['evaluation_speedup']:.1f} |")
-    return "\n".join(out)
+    columns = ["scenario", "mode", "K", "T", "T numeric path", "plan s", "numeric s", "x", "one evaluation ms",
+               "numeric ms", "x"]
+    return _table(columns, [[r["scenario"], r["mode"], r["knots"], _f(r["T"]), _f(r["T_numeric"]),
+                             f"{r['plan_time_s']:.3f}", f"{r['plan_time_numeric_s']:.3f}", f"{r['speedup']:.2f}",
+                             f"{1e3 * r['evaluation_s']:.2f}", f"{1e3 * r['evaluation_numeric_s']:.2f}",
+                             f"{r['evaluation_speedup']:.1f}"] for r in data["rows"]])
 
 
 def family(rows):
-    out = ["| scenario | mode | K | T | T_family (free squeeze) | T_family (planner's squeeze) | T_ref "
-           "| T/T_ref - 1 | family/T_ref - 1 | T/T_family - 1 | plan s |",
-           "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
-    for r in rows:
-        f, s = r["free"], r["spline"]
-        out.append(f"| {r['scenario']} | {r['mode']} | {r['knots']} {r['knot_spacing']} | {_f(r['T'])} | "
-                   f"{_f(f['T_family'])} | {_f(s['T_family'])} | {_f(r['T_reference'])} | "
-                   f"{_pct(r['vs_reference'], 2)} | {_pct(f['family_vs_reference'], 2)} | {_pct(s['plan_vs_family'], 2)} | "
-                   f"{r['plan_time_s']:.2f} |")
-    return "\n".join(out)
+    columns = ["scenario", "mode", "K", "T", "T_family (free squeeze)", "T_family (planner's squeeze)", "T_ref",
+               "T/T_ref - 1", "family/T_ref - 1", "T/T_family - 1", "plan s"]
+    return _table(columns, [[r["scenario"], r["mode"], f"{r['knots']} {r['knot_spacing']}", _f(r["T"]),
+                             _f(r["free"]["T_family"]), _f(r["spline"]["T_family"]), _f(r["T_reference"]),
+                             _pct(r["vs_reference"], 2), _pct(r["free"]["family_vs_reference"], 2),
+                             _pct(r["spline"]["plan_vs_family"], 2), f"{r['plan_time_s']:.2f}"] for r in rows])
 
 
 def main(argv):
