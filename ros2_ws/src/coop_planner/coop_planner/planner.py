@@ -42,11 +42,11 @@ LIMITS = {"knots": (1, 12), "max_iterations": (1, 100000), "max_seconds": (0.0, 
           "sample_period": (1e-4, 1.0), "clearance": (0.0, 1.0)}     # what a request may ask
 CLEARANCE_ROUNDS = 3      # polishes with a wider padding when the final grid finds a pair closer than asked
 # The exchange step: where the final grid's cost exceeds the search grid's by more than EXCHANGE_GAP
-# (relative), the search's optimum leans on limits that peak between its samples; the best shape is
+# (relative), the search's optimum leans on limits that peak between its samples; the chosen shape is
 # polished again (``Search.refine_on``) with the final grid's samples where a limit ratio exceeds ACTIVE
 # added (every THIN-th of them, and each joint's peak), EXCHANGE_ROUNDS times. Measured: seed_example2
 # dynamic 1.47 % -> 0.93 % above the converged optimum (its family's own optimum: 0.91 %), seed_example3
-# kinematic 2.4 % -> 1.0 %, at 1.3-1.8x the planning time where it runs (a second round or every active
+# kinematic 2.4 % -> 1.0 %, at up to 2x the planning time where it runs (a second round or every active
 # sample: T within 0.01 % of this, up to 4x the time). Planar chains only (closed-form IK): with URDF
 # arms' numeric IK the added samples made planning 3-7x slower for T within 0.1 % (ur5_box_lift_turn
 # 1.7 -> 11 s).
@@ -451,8 +451,9 @@ def _no_shape(search: Search, res) -> PlanningError:
 
 def _final_choice(search: Search, candidates: list, compare: int = 1) -> tuple[tuple, Timing, dict, np.ndarray]:
     """The shape to plan with, (knots, internal), its final timing, its
-    closest approach (``Plan`` fields) and its limits' peaks (``_final_timing``): of the first ``compare`` candidates
-    (the best shape of each start), the one with the best cost on the final
+    closest approach (``Plan`` fields) and its active samples
+    (``_final_timing``): of the first ``compare`` candidates (the best
+    shape of each start), the one with the best cost on the final
     grid (the search grid can rank two optima the other way round); if none
     of them holds on the final grid (a shape can touch the edge of the
     workspace, or come closer than the clearance, between search samples),
@@ -521,24 +522,26 @@ def _final_timing(search: Search, knots: np.ndarray, internal: np.ndarray | None
         lam = np.unique(np.concatenate([lam] + extra))
 
 
+def _ratios(search: Search, s, T: float) -> list[np.ndarray]:
+    """Each limit's (N, n) ratio to its limit at T: velocity, acceleration
+    and (torque limits) the normalised torques."""
+    p = search.p
+    ratios = [np.abs(s.Qp) / (p.qd_max * T), np.abs(s.Qpp) / (p.qdd_max * T * T)]
+    if search.o.torque_limits:
+        ratios.append(np.abs(s.H / (T * T) + s.G))
+    return ratios
+
+
 def _active(search: Search, s, T: float, near: float) -> np.ndarray:
     """Grid indices where any limit ratio exceeds ``near``."""
-    p = search.p
-    R = np.maximum(np.abs(s.Qp) / (p.qd_max * T), np.abs(s.Qpp) / (p.qdd_max * T * T))
-    if search.o.torque_limits:
-        R = np.maximum(R, np.abs(s.H / (T * T) + s.G))
-    return np.flatnonzero(R.max(axis=1) > near)
+    return np.flatnonzero(np.max([R.max(axis=1) for R in _ratios(search, s, T)], axis=0) > near)
 
 
 def _peaks(search: Search, s, T: float, near: float) -> np.ndarray:
     """Grid indices where a joint's velocity, acceleration or torque ratio
     (to its limit, at T) peaks above ``near``: one per limit and joint."""
-    p = search.p
-    ratios = [np.abs(s.Qp) / (p.qd_max * T), np.abs(s.Qpp) / (p.qdd_max * T * T)]
-    if search.o.torque_limits:
-        ratios.append(np.abs(s.H / (T * T) + s.G))
-    return np.unique([int(np.argmax(R[:, j])) for R in ratios for j in np.flatnonzero(R.max(axis=0) > near)]
-                     ).astype(int)
+    return np.unique([int(np.argmax(R[:, j])) for R in _ratios(search, s, T)
+                      for j in np.flatnonzero(R.max(axis=0) > near)]).astype(int)
 
 
 def sample_times(T: float, period: float) -> np.ndarray:
