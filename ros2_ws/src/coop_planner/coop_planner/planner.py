@@ -54,6 +54,8 @@ EXCHANGE_ROUNDS = 1
 EXCHANGE_GAP = 5e-4
 ACTIVE = 0.98
 THIN = 4
+MAX_TRANSFER_S = 600.0    # s: the longest transfer planned (60,000 points at the default 10 ms; a fuzzed mu of
+                          # 6.7e-239 gave T = 1e79 s, whose points no array could hold)
 QUATERNION_TOLERANCE = 1e-3  # |q| - 1 accepted (4-digit quaternions typed by hand); q is normalised
 FINAL_DENSITY = 10        # final grid = FINAL_DENSITY x the search grid's samples per segment
 PLANNING_RULE = "torque_optimal"   # the linear rule whose H / T^2 + G split the search limits
@@ -339,6 +341,10 @@ class Planner:
         T = final.T
         if "closest_time" in close:
             close = dict(close, closest_time=close["closest_time"] * T)
+        if T > MAX_TRANSFER_S:         # a criterion that weighs time too little: its optimum runs for ages
+            raise PlanningError("BAD_CRITERION", f"the {s.criterion} optimum is T = {T:.4g} s, longer than the "
+                                f"{MAX_TRANSFER_S:g} s a transfer may take: mu = {s.mu:g} weighs time too little "
+                                "for this transfer; accepted: a larger mu (or min_time)")
         if s.sample_period > T:
             raise PlanningError("SAMPLE_PERIOD_TOO_LONG",
                                 f"sample_period = {s.sample_period:g} s is longer than the planned "
