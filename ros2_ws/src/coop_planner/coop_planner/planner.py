@@ -55,7 +55,7 @@ EXCHANGE_GAP = 5e-4
 ACTIVE = 0.98
 THIN = 4
 MAX_TRANSFER_S = 600.0    # s: the longest transfer planned (60,000 points at the default 10 ms; a fuzzed mu of
-                          # 6.7e-239 gave T = 1e79 s, whose points no array could hold)
+                          # 6.7e-239 gave T = 7e59 s, whose points no array could hold)
 QUATERNION_TOLERANCE = 1e-3  # |q| - 1 accepted (4-digit quaternions typed by hand); q is normalised
 FINAL_DENSITY = 10        # final grid = FINAL_DENSITY x the search grid's samples per segment
 PLANNING_RULE = "torque_optimal"   # the linear rule whose H / T^2 + G split the search limits

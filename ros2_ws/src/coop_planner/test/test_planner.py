@@ -216,7 +216,7 @@ def test_static_overload_is_rejected(config):
     ({"sample_period": 2.0}, "BAD_SAMPLE_PERIOD"),
     ({"sample_period": 0.9}, "SAMPLE_PERIOD_TOO_LONG"),
     ({"scenario": "seed_example1", "criterion": "time_torque_power", "mu": 6.7e-239, "max_iterations": 1},
-     "BAD_CRITERION"),                 # found by the service fuzzer: T = 1e79 s, no array holds its points
+     "BAD_CRITERION"),                 # found by the service fuzzer: T = 7e59 s, no array holds its points
     ({"start": ((0, 0.4, 0), (0, 0, 0, 2)), "goal": ((0.1, 0.5, 0), (0, 0, 0, 1))}, "BAD_QUATERNION"),
     ({"start": ((0, 0.4, 0), (0, 0, 0, 0)), "goal": ((0.1, 0.5, 0), (0, 0, 0, 1))}, "BAD_QUATERNION"),
     ({"start": ((0, 0.4, 0.1), (0, 0, 0, 1)), "goal": ((0.1, 0.5, 0), (0, 0, 0, 1))}, "NOT_PLANAR"),
