@@ -96,7 +96,8 @@ def optimum(planner, plan, per_segment: int = Defaults.per_segment * FINAL_DENSI
     lo, hi = (np.concatenate([am.spec.limits(k) for am in chain.arms]) for k in ("lower", "upper"))
     knots0 = plan.knot_values if K == plan.knots else _resampled(planner, plan, K, p)
     z0 = _coords(B, p, knots0)
-    q_atan = np.array(g(z0, branches, N0, numbers)[0])                            # (n, N), in (-pi, pi]
+    at_start = g(z0, branches, N0, numbers)
+    q_atan = np.array(at_start[0])                                                # (n, N), in (-pi, pi]
     q_fit = np.hstack([fit_range(am, q_atan[sl].T) for am, sl in zip(chain.arms, p.arm_slices)]).T
     shift = q_fit - q_atan             # the start's turns per sample (closure.fit_range), kept through the solve
     ranged = np.flatnonzero(np.isfinite(lo) & np.isfinite(hi)).tolist()
@@ -107,15 +108,14 @@ def optimum(planner, plan, per_segment: int = Defaults.per_segment * FINAL_DENSI
     ubx = [np.tile(p.upper, (K, 1)).ravel(order="F"), [1e6]]
     sigma = 1.0
     if dynamic:
-        E0 = np.array(g(z0, branches, N0, numbers)[5])
+        E0 = np.array(at_start[5])
         sigma = 1.0 / max(float(np.abs(E0).max()), 1e-12)     # nu = sigma nu_s: a unit moves psi by <= 1
         if squeeze == "free":                                  # nu_s: (n_int, N), one per sample
             nu_s = ca.SX.sym("nu", n_int, N)
             free, start = ca.vec(nu_s), _planned_squeeze(plan, lam, u0, n_int).T.ravel(order="F") / sigma
         else:                           # the planner's: nu = nu_H u + nu_G, clamped splines on the knots
             parts = ca.SX.sym("nu_parts", K + 2, 2 * n_int)
-            bn = ca.DM(basis(K, lam, spacing=plan.knot_spacing)[0])
-            nu_s = (ca.mtimes(bn, parts[:, :n_int]) * u + ca.mtimes(bn, parts[:, n_int:])).T
+            nu_s = (ca.mtimes(B[0], parts[:, :n_int]) * u + ca.mtimes(B[0], parts[:, n_int:])).T
             free, start = ca.vec(parts), np.zeros((K + 2) * 2 * n_int)
         psi = H * u + G                                        # E per sample: n x n_int, column-major
         for j in range(n_int):
