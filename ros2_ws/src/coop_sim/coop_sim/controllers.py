@@ -142,19 +142,35 @@ class Controllers:
         q, qd, _, e = sample(tr, time)
         return q, qd, (self.last_effort[a] if e is None else e)
 
+    def _effort(self, a: int, time: float, h: float) -> np.ndarray:
+        """Feed-forward effort (N.m) of arm a over the step [time, time + h]:
+        the reference effort at the step's midpoint, or, where a pending
+        trajectory starts inside the step, each side's effort at its own
+        midpoint weighted by its share of the step (the step carries the
+        new trajectory's impulse from its start on: a start between two
+        steps moved by up to a step otherwise, and on the feed-forward
+        alone the object's error grew 5x with that phase)."""
+        p, end = self.pending[a], time + h
+        if p is None or p.start >= end:
+            return self._reference_of(a, time + 0.5 * h)[2]
+        w = (p.start - time) / h
+        before = self._reference_of(a, 0.5 * (time + p.start))[2]
+        after = sample(p.from_state(*self._reference_of(a, p.start)), 0.5 * (p.start + end))[3]
+        return w * before + (1 - w) * (before if after is None else after)
+
     def step(self) -> None:
         """One control step: references, PD + feed-forward torques, one physics
         step, tracking. The PD acts on the state at the step's start; the
-        feed-forward effort is the trajectory's at the step's midpoint (a
-        torque held over a step acts, to second order, as the continuous one
-        at its midpoint: sampled at the start it lags by half a step, which
-        alone made the object drift by 3 mm over the demo's transfer)."""
+        feed-forward effort is the trajectory's at the step's midpoint
+        (``_effort``; a torque held over a step acts, to second order, as the
+        continuous one at its midpoint: sampled at the start it lags by half
+        a step, which alone made the object drift by 3 mm over the demo's
+        transfer)."""
         cell = self.cell
         time = cell.time
         Q, Qd = cell.joints()
         refs = [self._reference(a, time) for a in range(len(Q))]
-        half = 0.5 * cell.model.opt.timestep
-        efforts = [self._reference_of(a, time + half)[2] for a in range(len(Q))]
+        efforts = [self._effort(a, time, cell.model.opt.timestep) for a in range(len(Q))]
         torques = [e + kp * (q_r - q) + kd * (qd_r - qd)
                    for (q_r, qd_r, _), e, q, qd, kp, kd in zip(refs, efforts, Q, Qd, self.gains.kp, self.gains.kd)]
         active = any(tr is not None and time <= tr.end for tr in self.trajectories)

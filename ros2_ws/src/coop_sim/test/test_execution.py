@@ -64,6 +64,20 @@ def test_feed_forward_alone_carries_the_object_and_a_2_percent_error_shows(plann
     assert wrong.object_position > 5 * exact.object_position
 
 
+def test_a_start_between_two_steps_changes_nothing(planner, plan_of):
+    """A trajectory's start (its header.stamp) falls anywhere within a 1 ms
+    step: the step that holds it carries the new feed-forward for its part
+    of the step only. On the feed-forward alone, where nothing corrects a
+    shifted impulse, the object's error is the same for every phase
+    (measured: 0.766-0.768 mm over seven phases; with the effort sampled at
+    one instant it was 0.77-4.2 mm)."""
+    plan = plan_of("seed_example1_dynamic")
+    chain = planner.chain(plan.system)
+    E = _torques(planner, plan)
+    errors = [run_plan(chain, plan, 0.0, E, lead=0.05 + phase)[0].object_position for phase in (0.0, 0.17e-3, 0.5e-3)]
+    assert max(errors) - min(errors) < 0.02 * min(errors)
+
+
 def test_the_plans_load_distribution_tracks_where_the_torque_optimal_rule_saturates(planner, plan_of):
     """Seed example 1 (dynamic) squeezes the object to keep its torque limits
     (torque_qp); the torque-optimal rule's torques of the same motion exceed
