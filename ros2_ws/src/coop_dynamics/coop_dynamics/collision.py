@@ -203,6 +203,7 @@ class CollisionModel:
         self.bodies = bodies
         self.obstacles = obstacles
         self.pairs = self._checked_pairs(obstacles)
+        self._box_pairs = self._boxes_in_pairs()
         self._request = coal.DistanceRequest()
         self._request.gjk_tolerance = GJK_TOLERANCE
         self._result = coal.DistanceResult()
@@ -280,27 +281,59 @@ class CollisionModel:
         return d
 
     def lower_bounds(self, W: np.ndarray) -> np.ndarray:
-        """(N, P) lower bounds of every pair's distance from the bodies'
-        bounding spheres (W: ``placements``)."""
+        """(N, P) lower bounds of every pair's signed distance (m) from the
+        bodies' bounding spheres (W: ``placements``); where one body of a
+        pair is a box, also from the other's sphere against the box itself
+        (the signed distance of the sphere's centre to the box less its
+        radius: a table's bounding sphere alone says little)."""
         c = np.array([b.center for b in self.bodies])
         r = np.array([b.radius for b in self.bodies])
         centers = np.einsum("nbij,bj->nbi", W[..., :3, :3], c) + W[..., :3, 3]
         i, k = self.pairs[:, 0], self.pairs[:, 1]
-        return np.linalg.norm(centers[:, i] - centers[:, k], axis=2) - r[i] - r[k]
+        lb = np.linalg.norm(centers[:, i] - centers[:, k], axis=2) - r[i] - r[k]
+        for b, half, cols, other in self._box_pairs:
+            local = np.einsum("nji,nmj->nmi", W[:, b, :3, :3], centers[:, other] - W[:, b, None, :3, 3])
+            excess = np.abs(local) - half
+            outside = np.linalg.norm(np.maximum(excess, 0.0), axis=2)
+            signed = outside + np.minimum(excess.max(axis=2), 0.0)
+            lb[:, cols] = np.maximum(lb[:, cols], signed - r[other])
+        return lb
+
+    def _boxes_in_pairs(self) -> list[tuple[int, np.ndarray, np.ndarray, np.ndarray]]:
+        """Per box body: its index, half sides (m), the pairs it is in and
+        the other body of each."""
+        out = []
+        for b, body in enumerate(self.bodies):
+            if isinstance(body.geometry, coal.Box):
+                cols = np.flatnonzero((self.pairs == b).any(axis=1))
+                if len(cols):
+                    other = np.where(self.pairs[cols, 0] == b, self.pairs[cols, 1], self.pairs[cols, 0])
+                    out.append((b, np.asarray(body.geometry.halfSide, float), cols, other))
+        return out
 
     def clearance(self, Qs: list[np.ndarray], X: np.ndarray, up_to: float) -> tuple[np.ndarray, np.ndarray]:
         """Per sample the smallest signed distance (m) over the checked pairs
         and that pair's index, exact where below ``up_to`` (m); where no pair
-        comes that close the value is ``up_to`` and the pair -1."""
+        comes that close the value is ``up_to`` and the pair -1 (ties: the
+        lower pair index). Pairs are measured in the order of their bounding
+        spheres' lower bounds, and a sample stops at the first bound above
+        its closest distance so far."""
         W = self.placements(Qs, X)
         lb = self.lower_bounds(W)
         N = len(X)
         value, pair = np.full(N, float(up_to)), np.full(N, -1)
-        for n, p in zip(*np.nonzero(lb < up_to)):
-            i, k = self.pairs[p]
-            d = self._distance(i, k, W[n, i], W[n, k])
-            if d < value[n]:
-                value[n], pair[n] = d, p
+        lb = np.where(lb < up_to, lb, np.inf)
+        order = np.argsort(lb, axis=1, kind="stable")
+        for n in np.flatnonzero(np.isfinite(lb).any(axis=1)):
+            best, arg = value[n], -1
+            for p in order[n]:
+                if not lb[n, p] <= best:          # sorted: no later pair can come closer
+                    break
+                i, k = self.pairs[p]
+                d = self._distance(i, k, W[n, i], W[n, k])
+                if d < best or (d == best and arg >= 0 and p < arg):
+                    best, arg = d, p
+            value[n], pair[n] = best, arg
         return value, pair
 
     def pair_distances(self, Qs: list[np.ndarray], X: np.ndarray, pair: np.ndarray,

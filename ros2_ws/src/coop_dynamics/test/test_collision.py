@@ -208,6 +208,32 @@ def test_clearance_prunes_without_changing_the_minimum(config):
             assert (pair[0] >= 0) == (full[0] < up_to)
 
 
+@pytest.mark.parametrize("scenario", ["ur5_over_barrier", "baxter_box_transfer", "seed_example1_around_post"])
+def test_lower_bounds_hold_and_pruning_keeps_every_minimum(config, scenario):
+    """At random joints within the ranges and object poses up to 0.3 m off
+    the start (arms through the table, the barrier and each other): every
+    pair's bound (spheres, and a sphere against a box) is at most its signed
+    distance, and the pruned clearance is, sample by sample, the minimum
+    over every pair measured, with the same pair."""
+    sc = config.scenarios[scenario]
+    chain = build_chain(config.systems[sc.system])
+    cm = CollisionModel(chain, sc.environment)
+    rng = np.random.default_rng(11)
+    N = 150
+    Qs = [rng.uniform(am.spec.limits("lower"), am.spec.limits("upper"), (N, am.n)) for am in chain.arms]
+    X = np.repeat(endpoint_pose(chain, sc.start)[None], N, axis=0)
+    X[:, :3, 3] += rng.uniform(-0.3, 0.3, (N, 3)) * (1.0 if chain.arms[0].spec.spatial else [1.0, 1.0, 0.0])
+    D = cm.all_distances(Qs, X)
+    lb = cm.lower_bounds(cm.placements(Qs, X))
+    assert (lb <= D + 1e-9).all()
+    assert (D < 0).any()
+    for up_to in (0.05, 0.2, math.inf):
+        d, pair = cm.clearance(Qs, X, up_to)
+        closest = D.min(axis=1)
+        assert np.array_equal(d, np.minimum(closest, up_to))
+        assert np.array_equal(pair, np.where(closest < up_to, D.argmin(axis=1), -1))
+
+
 def test_unchecked_pairs(config):
     """Adjacent links, one link's own bodies, each grasping link with the
     object and the allowed contacts are not checked; the rest are."""
