@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 import pinocchio as pin
+from scipy.linalg.lapack import dgesv as _gesv
 
 from .model import ROWS, ArmModel, Chain, tool_pose
 
@@ -227,6 +228,13 @@ def scenario_branches(chain: Chain, scenario) -> list[int]:
     return out
 
 
+def _newton_step(J: np.ndarray, e: np.ndarray) -> np.ndarray | None:
+    """J^-1 e for a square Jacobian by LAPACK's gesv (numpy's solve costs
+    5x more per call on these 6x6 systems); None where J is singular."""
+    _, _, x, info = _gesv(J, e)
+    return x if info == 0 else None
+
+
 def ik_numeric(am: ArmModel, grasp_type: str, T_W_E: np.ndarray, q0: np.ndarray, planar: bool = True,
                tol: float = 1e-12, max_iter: int = 100, max_step: float = 0.5) -> np.ndarray:
     """Joint angles (N, n) putting the tool at T_W_E (N, 4, 4) for any arm, by
@@ -257,6 +265,9 @@ def ik_numeric(am: ArmModel, grasp_type: str, T_W_E: np.ndarray, q0: np.ndarray,
         k = int(bad[0])
         raise IKError(am.spec.name, k, "unreachable", f"tool point at distance {dist[k]:.4g} m from the "
                       f"arm's base, beyond its reach (at most {reach:.4f} m)")
+    frame = pin.ReferenceFrame.LOCAL if grasp_type == "rigid" else pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    block = np.ix_(rows, free)
+    square = len(rows) == len(free)
     for k, T in enumerate(T_W_E):
         if k == 0:
             q = q0.copy()
@@ -273,18 +284,16 @@ def ik_numeric(am: ArmModel, grasp_type: str, T_W_E: np.ndarray, q0: np.ndarray,
                 e = pin.log6(M.actInv(target)).vector[rows]
             else:
                 e = (target.translation - M.translation)[rows]
-            err = float(np.sqrt(e @ e))
+            err = math.sqrt(e @ e)
             if err < tol:
                 break
-            pin.computeJointJacobians(m, d, q)
-            J = pin.getFrameJacobian(m, d, fid, pin.ReferenceFrame.LOCAL if grasp_type == "rigid"
-                                     else pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[rows][:, free]
-            if err < 1e-3 and J.shape[0] == J.shape[1]:
-                q[free] += np.linalg.solve(J, e)             # close: plain Newton
-            else:
-                lam2 = 1e-12 + min(err, 1.0) * 1e-4          # far: damped least squares
-                q[free] += J.T @ np.linalg.solve(J @ J.T + lam2 * eye, e)
-            np.clip(q, lo, hi, out=q)                # projected steps: stay within the ranges
+            J = pin.computeFrameJacobian(m, d, q, fid, frame)[block]
+            step = _newton_step(J, e) if err < 1e-3 and square else None     # close: plain Newton
+            if step is None:
+                lam2 = 1e-12 + min(err, 1.0) * 1e-4          # far (or singular): damped least squares
+                step = J.T @ np.linalg.solve(J @ J.T + lam2 * eye, e)
+            q[free] += step
+            np.minimum(np.maximum(q, lo, out=q), hi, out=q)  # projected steps: stay within the ranges
         if not err < tol:
             raise IKError(am.spec.name, k, "unreachable",
                           f"numeric IK did not converge (residual {err:.3g} after {max_iter} iterations): "
