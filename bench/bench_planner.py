@@ -24,6 +24,8 @@ the problem's, not the planner's: a rerun after a change to the planner then
 takes minutes, not half an hour); such rows say ``collocation_reused: true``.
 
 plan_time_s: median over 5 seeds; seeds_spread: (max - min) / min of their T.
+Rows of a scenario's defaults also: first_plan_s, one_off_s,
+first_plan_empty_cache_s (``first_plan``: the first plan after start-up).
 Writes bench/results/planner.json. Targets (issue 4): T within 2 % of
 T_collocation (minimum time), planning median <= 1 s and <= a tenth of the
 collocation time, seeds_spread <= 0.5 %. collocation_peak_ratio_torque_optimal:
@@ -41,7 +43,9 @@ have toppra as the reference).
 import json
 import pathlib
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -162,6 +166,25 @@ def share_references(rows):
     return rows
 
 
+def first_plan(scenario: str) -> dict:
+    """first_plan_s: the first plan in a fresh process, the compiled
+    functions in the disk cache (a node restart; this run has filled it),
+    one_off_s its excess over the same plan again in that process (loading
+    the chain and its function); first_plan_empty_cache_s: the same with an
+    empty cache (the functions built: a new system or library version).
+    ``first_plan.py`` in a subprocess each."""
+    out = {}
+    with tempfile.TemporaryDirectory() as empty:
+        for suffix, extra in (("", []), ("_empty_cache", ["--cache", empty])):
+            run = subprocess.run([sys.executable, str(ROOT / "bench" / "first_plan.py"), scenario, *extra],
+                                 capture_output=True, text=True, check=True)
+            r = json.loads(run.stdout.strip().splitlines()[-1])
+            out[f"first_plan{suffix}_s"] = r["first_plan_s"]
+            if not suffix:
+                out["one_off_s"] = r["one_off_s"]
+    return out
+
+
 def _f(v, digits: int) -> str:
     return "-" if v is None else f"{v:.{digits}f}"
 
@@ -249,6 +272,8 @@ def main(argv):
             T_c = rows[-1]["T_collocation"]
             rows[-1]["vs_collocation"] = plan.T / T_c - 1
             rows[-1]["linear_rule_vs_collocation"] = T_lin / T_c - 1 if T_lin else None
+        if not kw and accel is None:                # each scenario's defaults: the first plan after start-up
+            rows[-1].update(first_plan(scenario))
         r = rows[-1]
         write_results("planner", rows)           # row by row: a long run keeps what it measured
         print(f"{scenario:<24}{r['criterion']:<12}{r['mode']:<10}{r['knots']:>3}  T {r['T']:.4f}  "

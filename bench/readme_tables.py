@@ -2,6 +2,7 @@
 the figures in the README are those of the last run, not typed by hand).
 
     python bench/readme_tables.py planner
+    python bench/readme_tables.py first_plan
     python bench/readme_tables.py sim
     python bench/readme_tables.py compiled
     python bench/readme_tables.py family
@@ -11,6 +12,7 @@ import pathlib
 import sys
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
+FILES = {"first_plan": "planner"}         # tables whose results file is another's
 
 
 def _f(v, digits=4):
@@ -46,6 +48,14 @@ def planner(rows):
     return _table(columns, lines)
 
 
+def first_plan(rows):
+    columns = ["scenario", "criterion", "mode", "first plan s (cache on disk)", "of it one-off s",
+               "first plan s (empty cache)", "plan s (median of 5)"]
+    return _table(columns, [[r["scenario"], r["criterion"], r["mode"], f"{r['first_plan_s']:.2f}",
+                             f"{r['one_off_s']:.2f}", f"{r['first_plan_empty_cache_s']:.2f}",
+                             f"{r['plan_time_s']:.2f}"] for r in rows if "first_plan_s" in r])
+
+
 def sim(data):
     columns = ["scenario", "mode", "feed-forward", "peak torque/limit", "closed loop: object mm", "joints mrad",
                "saturated steps", "feed-forward only: object mm", "saturated steps", "real-time factor"]
@@ -79,8 +89,8 @@ def family(rows):
 
 def main(argv):
     name = argv[1] if len(argv) > 1 else "planner"
-    rows = json.loads((ROOT / "bench" / "results" / f"{name}.json").read_text())
-    print({"planner": planner, "sim": sim, "compiled": compiled, "family": family}[name](rows))
+    table = {"planner": planner, "first_plan": first_plan, "sim": sim, "compiled": compiled, "family": family}[name]
+    print(table(json.loads((ROOT / "bench" / "results" / f"{FILES.get(name, name)}.json").read_text())))
 
 
 if __name__ == "__main__":
