@@ -1,7 +1,8 @@
 """coop_planner: optimal transfer planning (library, no rclpy; the node is ``node``).
 
 ``spline`` (clamped cubic splines over normalised time with moving knots),
-``constraints`` (bounds on the transfer time T from each kind of limit),
+``limits`` (one class per kind of limit: its rows of the search's epigraph,
+its ratios at T, its closed-form bound on the transfer time T),
 ``criteria`` (the criteria and their optimal T in closed form),
 ``timescale`` (the admissible set and best T of one shape),
 ``problem`` (object-pose coordinates -> both arms' joints and torque split),

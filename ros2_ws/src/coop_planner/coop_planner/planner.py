@@ -529,13 +529,9 @@ def _final_timing(search: Search, knots: np.ndarray, internal: np.ndarray | None
 
 
 def _ratios(search: Search, s, T: float) -> list[np.ndarray]:
-    """Each limit's (N, n) ratio to its limit at T: velocity, acceleration
-    and (torque limits) the normalised torques."""
-    p = search.p
-    ratios = [np.abs(s.Qp) / (p.qd_max * T), np.abs(s.Qpp) / (p.qdd_max * T * T)]
-    if search.o.torque_limits:
-        ratios.append(np.abs(s.H / (T * T) + s.G))
-    return ratios
+    """Each limit's (N, n) ratio to its limit at T (those that scale with T:
+    velocity, acceleration and, with torque limits, the normalised torques)."""
+    return [r for r in (lim.ratios(s, T) for lim in search.limits) if r is not None]
 
 
 def _active(search: Search, s, T: float, near: float) -> np.ndarray:

@@ -36,7 +36,7 @@ from scipy.optimize import minimize
 
 from coop_dynamics.closure import IKError
 
-from . import criteria
+from . import criteria, limits
 from .problem import ShapeError
 from .spline import basis, dense_grid
 from .timescale import Timing, time_scale
@@ -137,7 +137,9 @@ class Search:
         self._grid(dense_grid(options.knots, options.per_segment, options.knot_spacing))
         self.need_dynamics = options.torque_limits or options.criterion != "min_time"
         self.span = np.where(np.isfinite(problem.upper - problem.lower), problem.upper - problem.lower, 1.0)
-        self.acc_cols = np.flatnonzero(np.isfinite(problem.qdd_max))
+        self.limits = limits.of(problem, options.torque_limits, ELBOW_MARGIN)
+        self.elbow = next(lim for lim in self.limits if lim.name == "elbow")
+        self.torque = next((lim for lim in self.limits if lim.name == "torque"), None)
         self.t0 = time.monotonic()
         self.iterations = self.evaluations = self.feasible = 0
         self.best: tuple[float, np.ndarray, Timing] | None = None
@@ -236,10 +238,8 @@ class Search:
             t = self.timing(s)
             if t.S is not None:
                 s.cache["S"] = t.S            # the closed-form T already integrated them
-            if t.feasible and s.elbow is not None and np.abs(s.elbow).max() > math.cos(ELBOW_MARGIN):
-                t = dataclasses.replace(t, feasible=False, reason="an arm comes within "
-                                        f"{math.degrees(ELBOW_MARGIN):.0f} degrees of its stretched or folded "
-                                        "configuration (the edge of its workspace)")
+            if t.feasible and not self.elbow.holds(s):
+                t = dataclasses.replace(t, feasible=False, reason=self.elbow.reason)
             t = self._clear(s, x, t)
             if not t.feasible:
                 self.first_reason = self.first_reason or t.reason
@@ -290,24 +290,20 @@ class Search:
 
     # -- epigraph -------------------------------------------------------------
     def _ab(self, s) -> tuple[np.ndarray, np.ndarray]:
-        """Every limit of a shape as A / T^2 + B <= 1, two (N, M) arrays:
-        squared velocity ratios, +- acceleration ratios, +- normalised torques."""
+        """Every limit of a shape as A / T^2 + B <= 1: two (N, M) arrays, the
+        rows of ``self.limits`` side by side (each limit's columns in
+        s.cache["columns"] by its name)."""
         if "ab" not in s.cache:
-            p = self.p
-            a = s.Qpp[:, self.acc_cols] / p.qdd_max[self.acc_cols]
-            A = [(s.Qp / p.qd_max) ** 2, a, -a]
-            B = [np.zeros_like(s.Qp), np.zeros_like(a), np.zeros_like(a)]
-            if self.o.torque_limits:
-                A += [s.H, -s.H]
-                B += [s.G, -s.G]
-            if s.elbow is not None:        # stay ELBOW_MARGIN away from the workspace's edge
-                A.append(np.zeros_like(s.elbow))
-                B.append((s.elbow / math.cos(ELBOW_MARGIN)) ** 2)
-            if s.clearance is not None:    # (d - target) / margin >= 0, flat beyond target + margin
-                d = np.minimum(s.clearance, p.target + p.margin)[:, None]
-                A.append(np.zeros_like(d))
-                B.append(1.0 - (d - p.target) / p.margin)
+            A, B, columns = [], [], {}
+            for limit in self.limits:
+                rows = limit.rows(s)
+                if rows is not None:
+                    at = sum(a.shape[1] for a in A)
+                    columns[limit.name] = slice(at, at + rows[0].shape[1])
+                    A.append(rows[0])
+                    B.append(rows[1])
             s.cache["ab"] = (np.hstack(A), np.hstack(B))
+            s.cache["columns"] = columns
         return s.cache["ab"]
 
     def _g(self, s, T: float) -> np.ndarray:
@@ -425,7 +421,7 @@ class Search:
         N, M = A.shape
         n = s.H.shape[1]
         D = np.einsum("nji,nk->njki", s.E, self._nu_basis(s.lam))          # (N, n, K + 2, n_int)
-        col = s.Qp.shape[1] + 2 * len(self.acc_cols)                     # where +H starts in _ab
+        col = s.cache["columns"]["torque"].start                         # +H, then -H (``limits.Torque``)
         out = np.zeros((N, M, self.nu_parts) + D.shape[2:])
         for part, factor in ((0, 1.0 / (T * T)), (1, 1.0)):
             if part < self.nu_parts:
@@ -659,7 +655,7 @@ class Search:
         """Whether a torque limit is nearly active (|psi| >= near) at T: only
         then can internal wrenches shorten T."""
         s, _ = self.evaluate(x)
-        return bool(np.abs(s.H / (T * T) + s.G).max() >= near)
+        return bool(self.torque.ratios(s, T).max() >= near)
 
     def refine_internal(self) -> bool:
         """Polish the best shape together with a planned internal wrench

@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from . import criteria
-from .constraints import Bound, acceleration_bound, torque_interval, velocity_bound
+from .limits import Bound, acceleration_bound, torque_interval, velocity_bound
 
 BINDINGS = ("none", "velocity", "acceleration", "torque", "criterion", "torque_upper")
 
