@@ -52,7 +52,7 @@ def first_plan(rows):
     columns = ["scenario", "criterion", "mode", "first plan s (cache on disk)", "of it one-off s",
                "first plan s (empty cache)", "plan s (median of 5)"]
     return _table(columns, [[r["scenario"], r["criterion"], r["mode"], f"{r['first_plan_s']:.2f}",
-                             f"{r['one_off_s']:.2f}", f"{r['first_plan_empty_cache_s']:.2f}",
+                             f"{r['one_off_s']:.2f}".replace("-0.00", "0.00"), f"{r['first_plan_empty_cache_s']:.2f}",
                              f"{r['plan_time_s']:.2f}"] for r in rows if "first_plan_s" in r])
 
 
