@@ -157,6 +157,34 @@ def test_after_the_fuzzing_a_valid_request_still_succeeds(client, planner):
     assert call(client, PlanTransfer.Request()).success
 
 
+def test_a_plan_nobody_subscribes_to_says_so(ros_client, tmp_path):
+    """A planner in a namespace where nothing subscribes to its arms'
+    trajectory topics: the answer and the log say that no controller
+    executes the plan and which topics (trajectories are taken volatile, so
+    it is lost to a controller that matches later); once a subscriber has
+    matched them, plans say nothing of it."""
+    from coop_dynamics.qos import COMMAND
+    from coop_planner.messages import NO_SUBSCRIBER
+    proc = NodeProcess("coop_planner.node", tmp_path, "-r", "__ns:=/lonely")
+    c = ros_client.create_client(PlanTransfer, names.moved(names.PLAN_SERVICE, "/lonely"))
+    subs = []
+    try:
+        proc.wait_for("ready:")
+        assert c.wait_for_service(timeout_sec=20)
+        resp = call(c, PlanTransfer.Request(scenario="seed_example2"))
+        topics = [names.moved(names.trajectory(a), "/lonely") for a in resp.arm_names]
+        assert resp.success and f"{NO_SUBSCRIBER} {', '.join(topics)} when published" in resp.message
+        assert wait_until(lambda: "[WARN]" in proc.output() and NO_SUBSCRIBER in proc.output(), 10)
+        subs = [ros_client.create_subscription(JointTrajectory, t, lambda m: None, COMMAND) for t in topics]
+        heard = lambda: NO_SUBSCRIBER not in call(c, PlanTransfer.Request(scenario="seed_example2")).message
+        assert wait_until(heard, 30, period=0.5)
+    finally:
+        for sub in subs:
+            ros_client.destroy_subscription(sub)
+        ros_client.destroy_client(c)
+        proc.stop()
+
+
 def test_eight_concurrent_clients_get_their_own_answers(ros_client, client):
     """8 clients at once: each gets its own plan or BUSY (the documented
     policy), never another client's plan; the latched outputs are those of

@@ -59,28 +59,7 @@ def _client(domain_ready_timeout=30.0):
     threading.Thread(target=ex.spin, daemon=True).start()
     if not action.wait_for_server(timeout_sec=domain_ready_timeout):
         raise DemoError(f"the planning action {names.PLAN_SERVICE} did not appear")
-    _wait_for_sim_subscriptions(node, domain_ready_timeout)
     return ctx, node, action, dyn, ex
-
-
-def _wait_for_sim_subscriptions(node, timeout: float) -> None:
-    """Wait until the simulation's subscriptions to every arm's trajectory
-    topic are discovered. The trajectories are published once (volatile, as
-    joint_trajectory_controller takes them): on a loaded machine discovery
-    took seconds (the recorder found the simulation's topics 2.8 s after it
-    was ready), and a plan published before the simulation's subscription
-    matched was never tracked (seen twice in clean-clone runs)."""
-    from coop_dynamics import names
-    from coop_dynamics.loading import load_config
-    arms = sorted({a.name for s in load_config().systems.values() for a in s.arms})
-    topics = [names.trajectory(a) for a in arms]
-
-    def matched():
-        return all(any(e.node_name == names.SIM_NODE for e in node.get_subscriptions_info_by_topic(t))
-                   for t in topics)
-    if not _wait(matched, timeout):
-        raise DemoError(f"the simulation's trajectory subscriptions ({', '.join(topics)}) did not appear "
-                        f"within {timeout:g} s")
 
 
 def _wait(pred, timeout):
@@ -151,6 +130,7 @@ def run(scenario=None, criterion=None, max_iterations=0, runs_dir="runs", out=pr
     """Run the whole pipeline; returns paths and rows. Raises DemoError.
     ``before_stop(procs)``: called with the node processes before they stop
     (benchmarks read their CPU time there)."""
+    from coop_sim.node import PUBLISHERS_MATCHED
     from .processes import NodeProcess, wait_recorded
     stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
     runs = pathlib.Path(runs_dir).resolve()
@@ -169,6 +149,10 @@ def run(scenario=None, criterion=None, max_iterations=0, runs_dir="runs", out=pr
         procs["scene"] = NodeProcess("scene", logs)
         for name in ("dynamics", "planner", "sim", "scene"):
             procs[name].wait_for("ready:")
+        # the plans' trajectories are published once and taken volatile: the first one must not
+        # go out before the planner and the simulation have matched (on a loaded machine discovery
+        # took seconds, and a plan published 1.5 s after the simulation was ready was never tracked)
+        procs["sim"].wait_for(PUBLISHERS_MATCHED)
         wait_recorded(procs["recorder"])
         client = _client()
         _, node, action, dyn, _ = client

@@ -163,6 +163,17 @@ def summary(stamp: Time, plan_id: str, req: PlanRequest, plan: Plan | None, code
     return msg
 
 
+NO_SUBSCRIBER = "no subscriber matched"     # the phrase ``unheard`` adds to a plan's message
+
+
+def unheard(topics: list[str]) -> str:
+    """What a plan's message adds when an arm's trajectory topic had no
+    matched subscriber as it was published."""
+    return (f"; {NO_SUBSCRIBER} {', '.join(topics)} when published: no controller executes it there "
+            "(controllers take trajectories volatile, as joint_trajectory_controller does: one that matches "
+            "later does not get this plan)")
+
+
 def one_line(plan: Plan) -> str:
     """The log line / response message of a successful plan."""
     tm = plan.timing

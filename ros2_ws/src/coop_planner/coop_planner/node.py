@@ -171,12 +171,16 @@ class PlannerNode(Node):
         trajs = messages.trajectories(plan, stamp, self.frame_id)
         path = messages.object_path(plan, stamp, self.frame_id)
         line = messages.one_line(plan)
+        unheard = [self.traj_pubs[arm].topic_name for arm in plan.arm_names
+                   if self.traj_pubs[arm].get_subscription_count() == 0]
+        if unheard:
+            line += messages.unheard(unheard)
         self.summary_pub.publish(messages.summary(stamp, plan_id, preq, plan, "OK", line, self.frame_id))
         for arm, traj in zip(plan.arm_names, trajs):
             self.traj_pubs[arm].publish(traj)
         self.both_pub.publish(messages.combined(trajs))
         self.path_pub.publish(path)
-        if plan.partial:            # (rclpy fixes each call site's severity)
+        if plan.partial or unheard:            # (rclpy fixes each call site's severity)
             log.warning(f"{plan_id}: {line}")
         else:
             log.info(f"{plan_id}: {line}")

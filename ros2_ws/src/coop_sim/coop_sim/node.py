@@ -64,6 +64,9 @@ class Rejected(ValueError):
     """A trajectory the node does not execute; the message says why."""
 
 
+PUBLISHERS_MATCHED = "trajectory publishers matched"      # the log line ``SimNode.watch_publishers`` writes
+
+
 @dataclasses.dataclass(frozen=True)
 class NodeParameters:
     """The simulation node's parameters (scenario, feed_forward and
@@ -115,9 +118,11 @@ class SimNode(Node):
         self.stop = threading.Event()
         self.build(self.scenario)
         arms = sorted({a.name for s in self.config.systems.values() for a in s.arms})
-        for arm in arms:
-            self.create_subscription(JointTrajectory, names.local(names.trajectory(arm)),
-                                     lambda m, arm=arm: self.on_trajectory(arm, m), COMMAND)
+        self.trajectory_subs = {arm: self.create_subscription(JointTrajectory, names.local(names.trajectory(arm)),
+                                                              lambda m, arm=arm: self.on_trajectory(arm, m), COMMAND)
+                                for arm in arms}
+        self.publishers_matched = False
+        self.create_timer(0.2, self.watch_publishers)
         self.create_subscription(PlanSummary, names.local(names.PLAN_SUMMARY), self.on_summary, SUMMARIES)
         self.state_pub = self.create_publisher(JointState, names.JOINT_STATES, STATE)
         self.pose_pub = self.create_publisher(PoseStamped, names.local(names.SIM_OBJECT_POSE), STATE)
@@ -209,6 +214,24 @@ class SimNode(Node):
         self.summaries[convert.stamp_key(msg.header.stamp)] = msg.plan_id
         while len(self.summaries) > 64:
             self.summaries.pop(next(iter(self.summaries)))
+
+    def watch_publishers(self) -> None:
+        """Say when every arm's trajectory topic has a matched publisher
+        (``PUBLISHERS_MATCHED``) and when one has none again: trajectories
+        are taken volatile, as joint_trajectory_controller takes them, so one
+        published before its publisher matched this node is never received
+        (a client that plans right after start-up waits for this line)."""
+        counts = {arm: sub.get_publisher_count() for arm, sub in self.trajectory_subs.items()}
+        matched = all(c > 0 for c in counts.values())
+        if matched != self.publishers_matched:
+            self.publishers_matched = matched
+            if matched:
+                self.get_logger().info(f"{PUBLISHERS_MATCHED} on every arm's trajectory topic "
+                                       f"({', '.join(f'{a}: {c}' for a, c in counts.items())})")
+            else:
+                self.get_logger().warning("no trajectory publisher matched on "
+                                          f"{', '.join(a for a, c in counts.items() if c == 0)} any more: "
+                                          "trajectories published there now are not received")
 
     def on_trajectory(self, arm: str, msg: JointTrajectory):
         try:
