@@ -3,7 +3,7 @@
 ``spline`` (clamped cubic splines over normalised time with moving knots),
 ``limits`` (one class per kind of limit: its rows of the search's epigraph,
 its ratios at T, its closed-form bound on the transfer time T),
-``criteria`` (the criteria and their optimal T in closed form),
+``criteria`` (one class per criterion: its S coefficients and optimal T in closed form),
 ``timescale`` (the admissible set and best T of one shape),
 ``problem`` (object-pose coordinates -> both arms' joints and torque split),
 ``search`` (SLSQP on the epigraph, multi-start), ``planner`` (requests in,

@@ -1,5 +1,5 @@
 """The criteria and their optimal transfer time in closed form (method.md sec. 4;
-thesis 1.54-1.62, 5.24-5.42).
+thesis 1.54-1.62, 5.24-5.42), one class per criterion.
 
 With psi = H / T^2 + G (normalised torques) and p = q' / qd_max, over the
 admissible interval I_ad = [T_lo, T_hi]:
@@ -11,36 +11,16 @@ admissible interval I_ad = [T_lo, T_hi]:
   F = mu T + (1-mu)/2 int_0^T sum [alpha psi^2 + (1-alpha) (psi qd/qd_max)^2] dt
   = S1 T + S2 / T^5 + S3 / T^3 + S4 / T.
 
-Integrals over lambda use the trapezoidal rule on the evaluation grid.
+Every criterion is F(T) = sum_i S_i T^(e_i) (``exponents``) with S from a
+shape's H, G (and P = q' / qd_max): constants plus integrals over lambda,
+by the trapezoidal rule on the evaluation grid. ``of(name, mu, alpha)``
+gives a criterion by its name on the wire.
 """
 from __future__ import annotations
 
 import math
 
 import numpy as np
-
-NAMES = ("min_time", "time_torque", "time_torque_power")
-
-
-def integrands(name: str, H, G, P=None, mu: float = 0.5, alpha: float = 0.5):
-    """The S coefficients as constants plus integrals over lambda:
-    S = const + int_0^1 dens(lambda) d lambda, dens (N, len(S)) summed over
-    joints (the search differentiates them sample by sample)."""
-    if name == "min_time":
-        return np.array([1.0]), np.zeros((len(H) if H is not None else 0, 1))
-    if name == "time_torque":
-        dens = np.stack([(1 - mu) / 2 * np.sum(G * G, axis=1), (1 - mu) / 2 * np.sum(H * H, axis=1),
-                         (1 - mu) * np.sum(H * G, axis=1)], axis=1)
-        return np.array([mu, 0.0, 0.0]), dens
-    if name == "time_torque_power":
-        P2 = P * P
-        dens = np.stack([alpha * (1 - mu) / 2 * np.sum(G * G, axis=1),
-                         (1 - mu) * (1 - alpha) / 2 * np.sum(P2 * H * H, axis=1),
-                         (1 - mu) * (alpha / 2 * np.sum(H * H, axis=1) + (1 - alpha) * np.sum(P2 * H * G, axis=1)),
-                         (1 - mu) * (alpha * np.sum(H * G, axis=1) + (1 - alpha) / 2 * np.sum(P2 * G * G, axis=1))],
-                        axis=1)
-        return np.array([mu, 0.0, 0.0, 0.0]), dens
-    raise ValueError(f"unknown criterion {name!r}; criteria: {', '.join(NAMES)}")
 
 
 def trapezoid_weights(lam: np.ndarray) -> np.ndarray:
@@ -52,44 +32,112 @@ def trapezoid_weights(lam: np.ndarray) -> np.ndarray:
     return w
 
 
-def coefficients(name: str, lam, H, G, P=None, mu: float = 0.5, alpha: float = 0.5) -> np.ndarray:
-    """The S coefficients of a criterion: F(T) = sum_i S_i T^(e_i) with
-    exponents EXPONENTS[name]. H, G, P: (N, n) arrays on the grid lam;
-    integrals over lambda by the trapezoidal rule."""
-    const, dens = integrands(name, H, G, P, mu, alpha)
-    if name == "min_time":
-        return const
-    return const + trapezoid_weights(lam) @ dens
+class Criterion:
+    """F(T) = sum_i S_i T^(e_i). mu, alpha: the weights (unused where a
+    criterion has none). uses_torques: F depends on the shape (through H,
+    G; minimum time does not); uses_rates: it also weighs P = q' / qd_max."""
+    name = ""
+    exponents: tuple[int, ...] = ()
+    uses_torques = True
+    uses_rates = False
+
+    def __init__(self, mu: float = 0.5, alpha: float = 0.5):
+        self.mu, self.alpha = mu, alpha
+
+    def integrands(self, H, G, P=None) -> tuple[np.ndarray, np.ndarray]:
+        """The S coefficients as constants plus integrals over lambda:
+        S = const + int_0^1 dens(lambda) d lambda, dens (N, len(S)) summed over
+        joints (the search differentiates them sample by sample)."""
+        raise NotImplementedError
+
+    def coefficients(self, lam, H, G, P=None) -> np.ndarray:
+        """The S coefficients of a shape: H, G, P (N, n) arrays on the grid
+        lam; integrals over lambda by the trapezoidal rule."""
+        const, dens = self.integrands(H, G, P)
+        return const + trapezoid_weights(lam) @ dens
+
+    def value(self, S: np.ndarray, T: float) -> float:
+        """F(T) with coefficients S."""
+        return float(sum(s * T**e for s, e in zip(S, self.exponents)))
+
+    def stationary(self, S: np.ndarray) -> list[float]:
+        """Positive stationary points of F(T)."""
+        return []
+
+    def optimal_T(self, S: np.ndarray, T_lo: float, T_hi: float = math.inf) -> float:
+        """The T in [T_lo, T_hi] that minimises F: compare F at the admissible
+        stationary points and at the finite ends of the interval."""
+        if not T_hi >= T_lo:
+            raise ValueError(f"empty admissible interval [{T_lo}, {T_hi}]")
+        cands = [T for T in self.stationary(S) if T_lo <= T <= T_hi]
+        cands += [T for T in (T_lo, T_hi) if math.isfinite(T) and T > 0]
+        return min(cands, key=lambda T: self.value(S, T))
 
 
-EXPONENTS = {"min_time": (1,), "time_torque": (1, -3, -1), "time_torque_power": (1, -5, -3, -1)}
+class MinTime(Criterion):
+    """F = T."""
+    name = "min_time"
+    exponents = (1,)
+    uses_torques = False
+
+    def integrands(self, H, G, P=None):
+        return np.array([1.0]), np.zeros((len(H) if H is not None else 0, 1))
+
+    def coefficients(self, lam, H, G, P=None) -> np.ndarray:
+        return np.array([1.0])
+
+    def optimal_T(self, S: np.ndarray, T_lo: float, T_hi: float = math.inf) -> float:
+        if not T_hi >= T_lo:
+            raise ValueError(f"empty admissible interval [{T_lo}, {T_hi}]")
+        return T_lo
 
 
-def value(name: str, S: np.ndarray, T: float) -> float:
-    """F(T) of a criterion with coefficients S."""
-    return float(sum(s * T**e for s, e in zip(S, EXPONENTS[name])))
+class TimeTorque(Criterion):
+    """F = mu T + (1-mu)/2 int_0^T sum psi^2 dt = S1 T + S2 / T^3 + S3 / T."""
+    name = "time_torque"
+    exponents = (1, -3, -1)
 
+    def integrands(self, H, G, P=None):
+        mu = self.mu
+        dens = np.stack([(1 - mu) / 2 * np.sum(G * G, axis=1), (1 - mu) / 2 * np.sum(H * H, axis=1),
+                         (1 - mu) * np.sum(H * G, axis=1)], axis=1)
+        return np.array([mu, 0.0, 0.0]), dens
 
-def _stationary(name: str, S: np.ndarray) -> list[float]:
-    """Positive stationary points of F(T)."""
-    if name == "time_torque":
+    def stationary(self, S: np.ndarray) -> list[float]:
         S1, S2, S3 = S
         return [math.sqrt((S3 + math.sqrt(S3 * S3 + 12 * S1 * S2)) / (2 * S1))] if S2 > 0 else []
-    if name == "time_torque_power":
+
+
+class TimeTorquePower(Criterion):
+    """F = mu T + (1-mu)/2 int_0^T sum [alpha psi^2 + (1-alpha) (psi p / T)^2] dt
+    = S1 T + S2 / T^5 + S3 / T^3 + S4 / T."""
+    name = "time_torque_power"
+    exponents = (1, -5, -3, -1)
+    uses_rates = True
+
+    def integrands(self, H, G, P=None):
+        mu, alpha = self.mu, self.alpha
+        P2 = P * P
+        dens = np.stack([alpha * (1 - mu) / 2 * np.sum(G * G, axis=1),
+                         (1 - mu) * (1 - alpha) / 2 * np.sum(P2 * H * H, axis=1),
+                         (1 - mu) * (alpha / 2 * np.sum(H * H, axis=1) + (1 - alpha) * np.sum(P2 * H * G, axis=1)),
+                         (1 - mu) * (alpha * np.sum(H * G, axis=1) + (1 - alpha) / 2 * np.sum(P2 * G * G, axis=1))],
+                        axis=1)
+        return np.array([mu, 0.0, 0.0, 0.0]), dens
+
+    def stationary(self, S: np.ndarray) -> list[float]:
         S1, S2, S3, S4 = S
         # dF/dT = 0  <=>  S1 u^3 - S4 u^2 - 3 S3 u - 5 S2 = 0, u = T^2
         roots = np.roots([S1, -S4, -3 * S3, -5 * S2])
         return [math.sqrt(r.real) for r in roots if abs(r.imag) < 1e-12 * max(1.0, abs(r)) and r.real > 0]
-    return []
 
 
-def optimal_T(name: str, S: np.ndarray, T_lo: float, T_hi: float = math.inf) -> float:
-    """The T in [T_lo, T_hi] that minimises F: compare F at the admissible
-    stationary points and at the finite ends of the interval."""
-    if not T_hi >= T_lo:
-        raise ValueError(f"empty admissible interval [{T_lo}, {T_hi}]")
-    if name == "min_time":
-        return T_lo
-    cands = [T for T in _stationary(name, S) if T_lo <= T <= T_hi]
-    cands += [T for T in (T_lo, T_hi) if math.isfinite(T) and T > 0]
-    return min(cands, key=lambda T: value(name, S, T))
+CRITERIA = {c.name: c for c in (MinTime, TimeTorque, TimeTorquePower)}
+NAMES = tuple(CRITERIA)
+
+
+def of(name: str, mu: float = 0.5, alpha: float = 0.5) -> Criterion:
+    """The criterion called ``name`` (``NAMES``) with weights mu, alpha."""
+    if name not in CRITERIA:
+        raise ValueError(f"unknown criterion {name!r}; criteria: {', '.join(NAMES)}")
+    return CRITERIA[name](mu, alpha)

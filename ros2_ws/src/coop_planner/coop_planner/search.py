@@ -135,7 +135,8 @@ class Search:
     def __init__(self, problem, options: Options, progress: Callable[[Progress], bool] | None = None):
         self.p, self.o, self.progress = problem, options, progress
         self._grid(dense_grid(options.knots, options.per_segment, options.knot_spacing))
-        self.need_dynamics = options.torque_limits or options.criterion != "min_time"
+        self.criterion = criteria.of(options.criterion, options.mu, options.alpha)
+        self.need_dynamics = options.torque_limits or self.criterion.uses_torques
         self.span = np.where(np.isfinite(problem.upper - problem.lower), problem.upper - problem.lower, 1.0)
         self.limits = limits.of(problem, options.torque_limits, ELBOW_MARGIN)
         self.elbow = next(lim for lim in self.limits if lim.name == "elbow")
@@ -217,9 +218,8 @@ class Search:
         return s
 
     def timing(self, s) -> Timing:
-        o = self.o
-        return time_scale(s, self.p.qd_max, self.p.qdd_max, o.criterion, o.mu, o.alpha,
-                          o.torque_limits, self.p.joint_names)
+        return time_scale(s, self.p.qd_max, self.p.qdd_max, self.criterion, self.o.torque_limits,
+                          self.p.joint_names)
 
     def evaluate(self, x: np.ndarray):
         """(samples or None, timing or None) of a scaled decision vector; the
@@ -316,24 +316,22 @@ class Search:
 
     def _P(self, s):
         """Normalised joint rates q' / qd_max (the power criterion's weights), else None."""
-        return s.Qp / self.p.qd_max if self.o.criterion == "time_torque_power" else None
+        return s.Qp / self.p.qd_max if self.criterion.uses_rates else None
 
     def _dens(self, s) -> np.ndarray:
         """Per-sample integrands (N, len(S)) of the criterion's S coefficients."""
-        o = self.o
-        return criteria.integrands(o.criterion, s.H, s.G, self._P(s), o.mu, o.alpha)[1]
+        return self.criterion.integrands(s.H, s.G, self._P(s))[1]
 
     def _S(self, s) -> np.ndarray:
         """The criterion's S coefficients of a shape (cached on it)."""
         if "S" not in s.cache:
-            o = self.o
-            s.cache["S"] = criteria.coefficients(o.criterion, s.lam, s.H, s.G, self._P(s), o.mu, o.alpha)
+            s.cache["S"] = self.criterion.coefficients(s.lam, s.H, s.G, self._P(s))
         return s.cache["S"]
 
     def _cost(self, s, T: float) -> float:
-        if self.o.criterion == "min_time":
-            return T
-        return criteria.value(self.o.criterion, self._S(s), T)
+        if not self.criterion.uses_torques:
+            return T                                   # F = T
+        return self.criterion.value(self._S(s), T)
 
     # -- derivatives: every sample depends only on its own (c, c', c'') ---------
     def _perturbations(self, s) -> list:
@@ -436,12 +434,12 @@ class Search:
         if s is None:
             return None
         n = len(x)
-        if self.o.criterion == "min_time":
+        if not self.criterion.uses_torques:                               # F = T
             return np.concatenate([np.zeros(n), [1.0]])
         D = self._local(s, self._dens)                                    # (3, d, N, nS)
         dS = np.einsum("ockt,k,oki->tic", D, self.w, self.Bi) * self.span   # (nS, K, d)
         S = self._S(s)
-        e = np.array(criteria.EXPONENTS[self.o.criterion], dtype=float)
+        e = np.array(self.criterion.exponents, dtype=float)
         grads = [np.tensordot(T ** e, dS, axes=1).ravel()]
         if n > self.n_knot:
             grads.append(np.tensordot(T ** e, self._dS_dnu(s), axes=1).ravel())
@@ -451,7 +449,7 @@ class Search:
         """d S / d (scaled internal-wrench values): (nS, parts, K + 2, n_int).
         The integrands are quadratic in (H, G): central differences per joint
         column are exact to rounding."""
-        o, P = self.o, self._P(s)
+        P = self._P(s)
         out = []
         for part in range(self.nu_parts):
             dD = []
@@ -460,7 +458,7 @@ class Search:
                 for h in (1e-4, -1e-4):
                     H, G = s.H.copy(), s.G.copy()
                     (H if part == 0 else G)[:, j] += h
-                    val.append(criteria.integrands(o.criterion, H, G, P, o.mu, o.alpha)[1])
+                    val.append(self.criterion.integrands(H, G, P)[1])
                 dD.append((val[0] - val[1]) / 2e-4)                      # (N, nS)
             dD = np.stack(dD, axis=1)                                    # (N, n, nS)
             out.append(np.einsum("njt,nji,nk,n->tki", dD, s.E, self._nu_basis(s.lam), self.w)

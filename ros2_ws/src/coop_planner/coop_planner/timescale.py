@@ -2,7 +2,7 @@
 
 A shape on a lambda grid (``problem.JointSamples``) runs in any T; its limits
 make an admissible interval I_ad = [max(T_v, T_a, T_l), T_r] and the criterion
-picks the best T in it analytically (``criteria.optimal_T``). Kinematic mode
+picks the best T in it analytically (``criteria.Criterion.optimal_T``). Kinematic mode
 ignores the torque limits (the thesis's examples); the torque-based criteria
 still use H and G.
 """
@@ -46,12 +46,12 @@ def _where(b: Bound, names, lam) -> str:
     return f"joint {names[b.joint]} at lambda {lam[b.sample]:.3f}"
 
 
-def time_scale(s, qd_max, qdd_max, criterion: str, mu: float = 0.5, alpha: float = 0.5,
-               torque_limits: bool = True, joint_names=None) -> Timing:
+def time_scale(s, qd_max, qdd_max, criterion: criteria.Criterion, torque_limits: bool = True,
+               joint_names=None) -> Timing:
     """Bounds, admissible set and optimal T of the shape ``s`` (JointSamples)
     under joint velocity limits qd_max (rad/s) and acceleration limits
     qdd_max (rad/s^2, inf = none), both (n_total,); torque limits (through
-    s.H, s.G) when ``torque_limits``."""
+    s.H, s.G) when ``torque_limits``; the best T in I_ad by ``criterion``."""
     names = joint_names or [f"column {j}" for j in range(s.Qp.shape[1])]
     t_v, t_a = velocity_bound(s.Qp, qd_max), acceleration_bound(s.Qpp, qdd_max)
     t_l, t_r = Bound(0.0), Bound(math.inf)
@@ -74,15 +74,15 @@ def time_scale(s, qd_max, qdd_max, criterion: str, mu: float = 0.5, alpha: float
     if not T_lo > 0.0:
         return Timing(False, "no limit bounds T from below (the shape does not move the joints)",
                       math.nan, math.inf, T_lo, T_hi, t_v, t_a, t_l, t_r, "none", "")
-    P = s.Qp / qd_max if criterion == "time_torque_power" else None
-    S = criteria.coefficients(criterion, s.lam, s.H, s.G, P, mu, alpha) if criterion != "min_time" else np.ones(1)
-    T = criteria.optimal_T(criterion, S, T_lo, T_hi)
+    P = s.Qp / qd_max if criterion.uses_rates else None
+    S = criterion.coefficients(s.lam, s.H, s.G, P)
+    T = criterion.optimal_T(S, T_lo, T_hi)
     if T == T_lo:
         binding = ("velocity", "acceleration", "torque")[[t_v, t_a, t_l].index(lower)]
         detail = _where(lower, names, s.lam)
     elif T == T_hi:
         binding, detail = "torque_upper", _where(t_r, names, s.lam)
     else:
-        binding, detail = "criterion", f"stationary point of {criterion} inside [{T_lo:.4g}, {T_hi:.4g}] s"
-    return Timing(True, "", T, criteria.value(criterion, S, T), T_lo, T_hi, t_v, t_a, t_l, t_r,
+        binding, detail = "criterion", f"stationary point of {criterion.name} inside [{T_lo:.4g}, {T_hi:.4g}] s"
+    return Timing(True, "", T, criterion.value(S, T), T_lo, T_hi, t_v, t_a, t_l, t_r,
                   binding, detail, S)

@@ -31,25 +31,38 @@ def test_closed_form_T_matches_brute_force(name, seed):
     rng = np.random.default_rng(seed)
     lam, H, G, P = random_shape(rng)
     mu, alpha = rng.uniform(0.05, 0.95), rng.uniform(0, 1)
-    S = criteria.coefficients(name, lam, H, G, P, mu=mu, alpha=alpha)
+    crit = criteria.of(name, mu, alpha)
+    S = crit.coefficients(lam, H, G, P)
     T_lo = rng.uniform(0.05, 0.6)
     T_hi = T_lo + rng.uniform(0.1, 3.0) if seed % 2 else math.inf
-    T_star = criteria.optimal_T(name, S, T_lo, T_hi)
+    T_star = crit.optimal_T(S, T_lo, T_hi)
     scan = np.linspace(T_lo, min(T_hi, 6.0), 20001)
-    F = np.array([criteria.value(name, S, T) for T in scan])
+    F = np.array([crit.value(S, T) for T in scan])
     # the S form equals direct integration in time
     for T in (T_lo, 1.3 * T_lo + 0.2):
-        assert criteria.value(name, S, T) == pytest.approx(direct_F(name, lam, H, G, P, mu, alpha, T), rel=1e-10)
-    assert criteria.value(name, S, T_star) <= F.min() + 1e-12
+        assert crit.value(S, T) == pytest.approx(direct_F(name, lam, H, G, P, mu, alpha, T), rel=1e-10)
+    assert crit.value(S, T_star) <= F.min() + 1e-12
     assert T_star == pytest.approx(scan[np.argmin(F)], abs=2 * (scan[1] - scan[0]))
 
 
 def test_min_time_is_the_lower_end():
-    assert criteria.optimal_T("min_time", np.array([1.0]), 0.7, 2.0) == 0.7
+    crit = criteria.of("min_time")
+    assert crit.optimal_T(crit.coefficients(None, None, None), 0.7, 2.0) == 0.7
+    assert not crit.uses_torques and criteria.of("time_torque").uses_torques
+    assert criteria.of("time_torque_power").uses_rates and not criteria.of("time_torque").uses_rates
+
+
+def test_the_criteria_by_name():
+    assert criteria.NAMES == ("min_time", "time_torque", "time_torque_power")
+    for name in criteria.NAMES:
+        crit = criteria.of(name, 0.3, 0.6)
+        assert crit.name == name and (crit.mu, crit.alpha) == (0.3, 0.6)
+        assert len(crit.exponents) == len(crit.integrands(np.ones((5, 2)), np.ones((5, 2)), np.ones((5, 2)))[0])
 
 
 def test_unknown_criterion_and_empty_interval():
     with pytest.raises(ValueError, match="unknown criterion 'fast'"):
-        criteria.coefficients("fast", None, None, None)
-    with pytest.raises(ValueError, match="empty admissible interval"):
-        criteria.optimal_T("time_torque", np.array([1.0, 1.0, 0.0]), 2.0, 1.0)
+        criteria.of("fast")
+    for name in criteria.NAMES:
+        with pytest.raises(ValueError, match="empty admissible interval"):
+            criteria.of(name).optimal_T(np.array([1.0, 1.0, 0.0, 0.0]), 2.0, 1.0)

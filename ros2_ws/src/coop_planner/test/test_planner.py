@@ -93,7 +93,7 @@ def test_closed_form_T_is_the_minimum_of_F_over_I_ad(plan_of, scenario, kw):
     plan = plan_of(scenario, **kw)
     tm = plan.timing
     scan = np.linspace(tm.T_lo, min(tm.T_hi, 4 * tm.T_lo), 40001)
-    F = np.array([criteria.value(plan.criterion, tm.S, T) for T in scan])
+    F = np.array([criteria.of(plan.criterion, plan.mu, plan.alpha).value(tm.S, T) for T in scan])
     assert plan.cost <= F.min() + 1e-12
     assert abs(scan[np.argmin(F)] - plan.T) <= 2 * (scan[1] - scan[0])
 
