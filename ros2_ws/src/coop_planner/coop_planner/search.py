@@ -218,8 +218,7 @@ class Search:
         return s
 
     def timing(self, s) -> Timing:
-        return time_scale(s, self.p.qd_max, self.p.qdd_max, self.criterion, self.o.torque_limits,
-                          self.p.joint_names)
+        return time_scale(s, self.limits, self.criterion, self.p.joint_names)
 
     def evaluate(self, x: np.ndarray):
         """(samples or None, timing or None) of a scaled decision vector; the

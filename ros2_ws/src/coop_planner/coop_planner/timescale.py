@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from . import criteria
-from .limits import Bound, acceleration_bound, torque_interval, velocity_bound
+from .limits import Bound
 
 BINDINGS = ("none", "velocity", "acceleration", "torque", "criterion", "torque_upper")
 
@@ -46,17 +46,18 @@ def _where(b: Bound, names, lam) -> str:
     return f"joint {names[b.joint]} at lambda {lam[b.sample]:.3f}"
 
 
-def time_scale(s, qd_max, qdd_max, criterion: criteria.Criterion, torque_limits: bool = True,
-               joint_names=None) -> Timing:
+def time_scale(s, limit_list: list, criterion: criteria.Criterion, joint_names=None) -> Timing:
     """Bounds, admissible set and optimal T of the shape ``s`` (JointSamples)
-    under joint velocity limits qd_max (rad/s) and acceleration limits
-    qdd_max (rad/s^2, inf = none), both (n_total,); torque limits (through
-    s.H, s.G) when ``torque_limits``; the best T in I_ad by ``criterion``."""
+    under the velocity and acceleration limits of ``limit_list``
+    (``limits.of``) and its torque limit where it has one; the best T in
+    I_ad by ``criterion``."""
     names = joint_names or [f"column {j}" for j in range(s.Qp.shape[1])]
-    t_v, t_a = velocity_bound(s.Qp, qd_max), acceleration_bound(s.Qpp, qdd_max)
+    by_name = {lim.name: lim for lim in limit_list}
+    velocity = by_name["velocity"]
+    t_v, t_a = velocity.bound(s), by_name["acceleration"].bound(s)
     t_l, t_r = Bound(0.0), Bound(math.inf)
-    if torque_limits:
-        ti = torque_interval(s.H, s.G)
+    if "torque" in by_name:
+        ti = by_name["torque"].interval(s)
         if not ti.feasible:
             reason = ti.reason
             for j, n in enumerate(names):
@@ -74,7 +75,7 @@ def time_scale(s, qd_max, qdd_max, criterion: criteria.Criterion, torque_limits:
     if not T_lo > 0.0:
         return Timing(False, "no limit bounds T from below (the shape does not move the joints)",
                       math.nan, math.inf, T_lo, T_hi, t_v, t_a, t_l, t_r, "none", "")
-    P = s.Qp / qd_max if criterion.uses_rates else None
+    P = s.Qp / velocity.qd_max if criterion.uses_rates else None
     S = criterion.coefficients(s.lam, s.H, s.G, P)
     T = criterion.optimal_T(S, T_lo, T_hi)
     if T == T_lo:

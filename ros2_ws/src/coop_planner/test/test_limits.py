@@ -106,3 +106,23 @@ def test_the_limits_of_a_search_and_the_rows_that_do_not_scale_with_T():
     assert elbow.holds(s) == bool(np.all(np.abs(s.elbow) <= math.cos(0.1)))
     s.elbow = s.clearance = None
     assert elbow.rows(s) is None and clear.rows(s) is None and elbow.holds(s)
+
+
+def test_time_scale_takes_its_bounds_from_the_limit_list():
+    """Without a torque limit in the list (kinematic mode) T is the larger of
+    the velocity and acceleration bounds whatever the torques; with one, the
+    torques bound it too."""
+    from coop_planner.criteria import of as criterion
+    from coop_planner.timescale import time_scale
+    s = _samples(3)
+    s.lam = np.linspace(0.0, 1.0, len(s.Qp))
+    problem = SimpleNamespace(qd_max=np.full(4, 2.0), qdd_max=np.full(4, 3.0), target=0.05, margin=0.05)
+    s.G *= 0.1                                        # gravity well within the limits
+    kinematic = time_scale(s, limits.of(problem, False, 0.1), criterion("min_time"))
+    assert kinematic.T == max(velocity_bound(s.Qp, problem.qd_max).value,
+                              acceleration_bound(s.Qpp, problem.qdd_max).value)
+    assert kinematic.t_l.value == 0.0
+    s.H *= 100.0                                      # torques far beyond the limits at that T
+    assert time_scale(s, limits.of(problem, False, 0.1), criterion("min_time")).T == kinematic.T
+    dynamic = time_scale(s, limits.of(problem, True, 0.1), criterion("min_time"))
+    assert dynamic.feasible and dynamic.T == dynamic.t_l.value > kinematic.T
