@@ -315,9 +315,9 @@ class CollisionModel:
         """Per sample the smallest signed distance (m) over the checked pairs
         and that pair's index, exact where below ``up_to`` (m); where no pair
         comes that close the value is ``up_to`` and the pair -1 (ties: the
-        lower pair index). Pairs are measured in the order of their bounding
-        spheres' lower bounds, and a sample stops at the first bound above
-        its closest distance so far."""
+        lower pair index). Pairs are measured in the order of their lower
+        bounds (``lower_bounds``), and a sample stops at the first bound
+        above its closest distance so far."""
         W = self.placements(Qs, X)
         lb = self.lower_bounds(W)
         N = len(X)
