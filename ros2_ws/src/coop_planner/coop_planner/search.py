@@ -153,7 +153,7 @@ class Search:
         self.n_knot = options.knots * problem.dim
         self.nu_parts = 0           # internal-wrench splines in x: 0, 1 (H) or 2 (H and G)
         self.nu_scale = np.ones(2)
-        self.starts_run = 0
+        self.started = 0            # starts polished so far (a refine_on continues the count)
 
     def _grid(self, lam: np.ndarray) -> None:
         """Search on the lambda grid lam: its spline basis and weights."""
@@ -576,7 +576,6 @@ class Search:
         """Search from the initial shapes, or only from ``warm`` (knot values
         (K, d): a shape to polish again, e.g. under a wider clearance)."""
         stop, converged = "converged", False
-        starts = 0
         try:
             ranked = self._warm(warm) if warm is not None else self._rank(self.candidates())
             if not ranked and self.closest_miss is not None:        # blocked: try around the obstacles
@@ -585,7 +584,7 @@ class Search:
                 ranked = [(math.inf, self.closest_miss[1], self.closest_miss[2])]
             chosen = ranked[:self.o.starts]
             for i, (_, x, T) in enumerate(chosen):
-                starts += 1
+                self.started += 1
                 left = self.o.max_iterations - self.iterations
                 self._start_best = None
                 try:
@@ -601,7 +600,7 @@ class Search:
             stop = e.reason
         if stop == "converged" and not converged and self.best is not None:
             stop = "max_iterations" if self.iterations >= self.o.max_iterations else "converged"
-        return self._result(stop, starts)
+        return self._result(stop)
 
     def decision(self, knots: np.ndarray, internal: np.ndarray | None) -> np.ndarray:
         """The scaled decision vector of knot values (K, d) and a planned
@@ -626,17 +625,17 @@ class Search:
         try:
             _, t = self.evaluate(x)
             if t is None or not t.feasible:
-                return self._result("converged", self.starts_run)
+                return self._result("converged")
             left = max(1, self.o.max_iterations - self.iterations)
             if not self.polish(x, t.T, left):
                 stop = "max_iterations" if self.iterations >= self.o.max_iterations else "converged"
         except _Stop as e:
             stop = e.reason
-        return self._result(stop, self.starts_run)
+        return self._result(stop)
 
-    def _result(self, stop: str, starts: int) -> Result:
+    def _result(self, stop: str) -> Result:
         """The search's Result from its best shape."""
-        self.starts_run = starts
+        starts = self.started
         if self.best is None:
             return Result(np.empty((0, self.p.dim)), None, None, [], 0, self.iterations, self.evaluations,
                           self.feasible, starts, time.monotonic() - self.t0, stop)
