@@ -520,9 +520,10 @@ def _final_timing(search: Search, knots: np.ndarray, internal: np.ndarray | None
         if not t.feasible:
             raise PlanningError("INFEASIBLE", f"the best shape fails on the final grid: {t.reason}")
         close = _closest(search, s)
-        peaks = _peaks(search, s, t.T, near)
+        ratios = _ratios(search, s, t.T)
+        peaks = _peaks(ratios, near)
         if r == rounds or not len(peaks):
-            act = _active(search, s, t.T, ACTIVE)
+            act = _active(ratios, ACTIVE)
             return t, close, np.union1d(lam[act[::THIN]], lam[peaks])
         extra = [np.linspace(lam[max(k - 1, 0)], lam[min(k + 1, len(lam) - 1)], 22)[1:-1] for k in peaks]
         lam = np.unique(np.concatenate([lam] + extra))
@@ -534,15 +535,15 @@ def _ratios(search: Search, s, T: float) -> list[np.ndarray]:
     return [r for r in (lim.ratios(s, T) for lim in search.limits) if r is not None]
 
 
-def _active(search: Search, s, T: float, near: float) -> np.ndarray:
-    """Grid indices where any limit ratio exceeds ``near``."""
-    return np.flatnonzero(np.max([R.max(axis=1) for R in _ratios(search, s, T)], axis=0) > near)
+def _active(ratios: list[np.ndarray], near: float) -> np.ndarray:
+    """Grid indices where any limit ratio (``_ratios``) exceeds ``near``."""
+    return np.flatnonzero(np.max([R.max(axis=1) for R in ratios], axis=0) > near)
 
 
-def _peaks(search: Search, s, T: float, near: float) -> np.ndarray:
+def _peaks(ratios: list[np.ndarray], near: float) -> np.ndarray:
     """Grid indices where a joint's velocity, acceleration or torque ratio
-    (to its limit, at T) peaks above ``near``: one per limit and joint."""
-    return np.unique([int(np.argmax(R[:, j])) for R in _ratios(search, s, T)
+    (``_ratios``) peaks above ``near``: one per limit and joint."""
+    return np.unique([int(np.argmax(R[:, j])) for R in ratios
                       for j in np.flatnonzero(R.max(axis=0) > near)]).astype(int)
 
 
