@@ -15,11 +15,11 @@
     start_velocity_tolerance: 0.01   # rad/s taken as rest
     start_closure_tolerance: 1.0e-3  # m / rad between the arms' views of the object
     default_scenario: demo
-    default_max_iterations: 200      # SLSQP iterations over all starts
+    default_max_iterations: 200      # SQP iterations over all starts
     default_max_seconds: 10.0        # s, wall-time budget of one request
     sample_period: 0.01              # s, largest spacing of the published points (more where the motion needs)
     search_grid: 4                   # grid intervals per knot segment (final grid: 10x)
-    search_starts: 2                 # multi-start count (shapes polished by SLSQP)
+    search_starts: 2                 # multi-start count (shapes polished by the SQP)
     plan_internal_forces: true       # dynamic mode: plan the squeeze too (limits hold under torque_qp)
     effort_feed_forward: false       # points carry the closed-chain torques (requests may ask: effort)
     clearance: 0.01                  # m between every checked pair of collision bodies (scenario or request may say)

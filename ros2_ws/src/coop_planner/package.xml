@@ -18,6 +18,7 @@
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
+  <!-- daqp (the SQP's QP solver): pip, pinned in requirements-libs.txt (no rosdep key) -->
 
   <test_depend>python3-pytest</test_depend>
 

@@ -6,6 +6,6 @@ its ratios at T, its closed-form bound on the transfer time T),
 ``criteria`` (one class per criterion: its S coefficients and optimal T in closed form),
 ``timescale`` (the admissible set and best T of one shape),
 ``problem`` (object-pose coordinates -> both arms' joints and torque split),
-``search`` (SLSQP on the epigraph, multi-start), ``planner`` (requests in,
+``search`` (an SQP on the epigraph, multi-start; ``sqp`` the solver), ``planner`` (requests in,
 sampled plans out).
 """

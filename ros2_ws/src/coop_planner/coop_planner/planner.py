@@ -101,8 +101,9 @@ class Defaults:
                                      "largest spacing)", LIMITS["sample_period"])
     per_segment: int = parameter(Options.per_segment, "Search grid intervals per knot segment (the final grid "
                                  f"has {FINAL_DENSITY}x)", (2, 64), name="search_grid")
-    starts: int = parameter(Options.starts, "Shapes polished by SLSQP (multi-start)", (1, 16), name="search_starts")
+    starts: int = parameter(Options.starts, "Shapes polished by the SQP (multi-start)", (1, 16), name="search_starts")
     random_candidates: int = Options.random_candidates
+    solver: str = Options.solver                        # search.SOLVERS (a library setting, like the above)
     internal_forces: bool = parameter(Options.internal_forces, "Dynamic mode: also plan the internal (squeeze) "
                                       "wrench, so the limits hold under the torque_qp rule (False: under "
                                       "torque_optimal)", name="plan_internal_forces")
@@ -417,7 +418,7 @@ class Planner:
                        random_candidates=d.random_candidates, starts=d.starts,
                        max_iterations=s.max_iterations, max_seconds=s.max_seconds, seed=s.seed,
                        knot_spacing=s.knot_spacing,
-                       internal_forces=d.internal_forces and s.mode == "dynamic")
+                       internal_forces=d.internal_forces and s.mode == "dynamic", solver=d.solver)
         return Search(problem, opts, progress)
 
     def resample(self, plan: Plan, t: np.ndarray):

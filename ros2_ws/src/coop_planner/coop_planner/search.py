@@ -12,9 +12,10 @@ and T, the objective is F(T) (T itself for minimum time), and every
     1 - (q' / (qd_max T))^2 >= 0,   1 -+ q'' / (qdd_max T^2) >= 0,
     1 -+ (H / T^2 + G) >= 0          (dynamic mode).
 
-SLSQP solves it from several starts (a global phase ranks the thesis's own
-initial shapes, the straight object path and seeded random perturbations of
-them by their closed-form cost; the best few are polished). Derivatives: every
+An SQP (``sqp``: SLSQP's method with a dual active-set QP solver) solves
+it from several starts (a global phase ranks the thesis's own initial
+shapes, the straight object path and seeded random perturbations of them by
+their closed-form cost; the best few are polished). Derivatives: every
 sample depends only on its own (c, c', c''), so 3 d grid evaluations give all
 per-sample sensitivities, chained through the (constant) spline basis to the
 knot values, whatever K is; exact in T. Deterministic for a given seed as long as the wall
@@ -36,7 +37,7 @@ from scipy.optimize import minimize
 
 from coop_dynamics.closure import IKError
 
-from . import criteria, limits
+from . import criteria, limits, sqp
 from .problem import ShapeError
 from .spline import basis, dense_grid
 from .timescale import Timing, time_scale
@@ -59,21 +60,23 @@ class Options:
     criterion, mu, alpha: the criterion (``criteria.NAMES``) and its weights;
     torque_limits: dynamic mode; knots: interior knots K; per_segment: search
     grid intervals per knot segment; random_candidates / starts: size of the
-    global phase and number of polished starts; max_iterations: SLSQP
+    global phase and number of polished starts; max_iterations: SQP
     iterations over all starts; max_seconds: wall-time budget; seed: random
     seed; zero_end_acceleration: also clamp the end accelerations;
     knot_spacing: the knots' abscissae (``spline.SPACINGS``);
     stall_iterations / stall_rtol: a start is done when its best cost has
     improved by less than stall_rtol (relative) over its last
-    stall_iterations iterations (SLSQP can crawl on for a hundred iterations
+    stall_iterations iterations (the SQP can crawl on for a hundred iterations
     in the sixth digit where many limits are active at once);
     squeeze_stall_iterations: the window of the squeeze polish
     (``refine_internal``), longer: its first iterations gain little while
-    SLSQP's quasi-Newton model learns the new variables (with 4, measured,
+    the SQP's quasi-Newton model learns the new variables (with 4, measured,
     it stopped seed_example3's dynamic plan at 1.47 % above the optimum, with
     12 at 1.08 %; 20 gained nothing more and lost elsewhere);
     internal_forces: (dynamic mode) after the shape search, polish the best
-    shape together with a planned internal wrench (``Search.refine_internal``)."""
+    shape together with a planned internal wrench (``Search.refine_internal``);
+    solver: ``SOLVERS``, "sqp" (``sqp.minimize``) or "slsqp" (scipy's SLSQP,
+    the same method with its own QP solver: the benchmarks' reference)."""
     criterion: str = "min_time"
     mu: float = 0.5
     alpha: float = 0.5
@@ -91,6 +94,10 @@ class Options:
     stall_rtol: float = 1e-4
     squeeze_stall_iterations: int = 12
     internal_forces: bool = True
+    solver: str = "sqp"
+
+
+SOLVERS = ("sqp", "slsqp")
 
 
 @dataclasses.dataclass
@@ -136,6 +143,8 @@ class Search:
         self.p, self.o, self.progress = problem, options, progress
         self._grid(dense_grid(options.knots, options.per_segment, options.knot_spacing))
         self.criterion = criteria.of(options.criterion, options.mu, options.alpha)
+        if options.solver not in SOLVERS:
+            raise ValueError(f"unknown solver {options.solver!r}; solvers: {', '.join(SOLVERS)}")
         self.need_dynamics = options.torque_limits or self.criterion.uses_torques
         self.span = np.where(np.isfinite(problem.upper - problem.lower), problem.upper - problem.lower, 1.0)
         self.limits = limits.of(problem, options.torque_limits, ELBOW_MARGIN)
@@ -465,7 +474,7 @@ class Search:
         return np.stack(out, axis=1)
 
     def polish(self, x0: np.ndarray, T0: float, max_iter: int, stall: int | None = None) -> bool:
-        """SLSQP on the epigraph from (x0, T0); True if it converged. stall:
+        """The SQP (``sqp.minimize``) on the epigraph from (x0, T0); True if it converged. stall:
         the stall window (iterations; ``Options.stall_iterations`` by default)."""
         n = len(x0)
         scale = T0
@@ -516,15 +525,18 @@ class Search:
         history: list[float] = []
         s0, _ = self.evaluate(x0)
         self._m = len(self._g(s0, T0))
-        bounds = [(0.0, 1.0)] * self.n_knot + [(-NU_BOX, NU_BOX)] * (n - self.n_knot) \
-            + [(1e-3 / scale, 1e3 / scale)]
+        box = np.array([(0.0, 1.0)] * self.n_knot + [(-NU_BOX, NU_BOX)] * (n - self.n_knot)
+                       + [(1e-3 / scale, 1e3 / scale)])
+        z0 = np.concatenate([x0, [1.0]])
         try:
-            res = minimize(f, np.concatenate([x0, [1.0]]), jac=df, method="SLSQP", bounds=bounds,
-                           constraints=[{"type": "ineq", "fun": g, "jac": dg}], callback=callback,
-                           options={"maxiter": max_iter, "ftol": 1e-9})
+            if self.o.solver == "slsqp":
+                return bool(minimize(f, z0, jac=df, method="SLSQP", bounds=box, callback=callback,
+                                     constraints=[{"type": "ineq", "fun": g, "jac": dg}],
+                                     options={"maxiter": max_iter, "ftol": 1e-9}).success)
+            return sqp.minimize(f, df, g, dg, z0, box[:, 0], box[:, 1], callback=callback, max_iter=max_iter,
+                                ftol=1e-9).success
         except _Stalled:
             return True
-        return bool(res.success)
 
     # -- the whole search -----------------------------------------------------
     def candidates(self) -> list[np.ndarray]:

@@ -127,3 +127,29 @@ def test_refine_on_adds_the_samples_and_never_returns_worse(config):
     start_cost = search.timing(search.shape(res.knots, internal=res.internal)).cost
     assert out.timing.cost <= start_cost * (1 + 1e-12)
     assert len(x0) == search.n_knot + search.nu_parts * (search.o.knots + 2) * search.p.n_internal
+
+
+@pytest.mark.parametrize("d,a_max", [(1.0, 2.0), (0.3, 15.0)])
+def test_both_solvers_reach_the_same_double_integrator_optimum(d, a_max):
+    """The SQP (DAQP's QPs) and scipy's SLSQP, the same method with another
+    QP solver, from the same starts: the same T to 1e-6."""
+    Ts = [Search(DoubleIntegrator(d, a_max), Options(criterion="min_time", torque_limits=False, knots=6,
+                                                     solver=solver)).run().timing.T
+          for solver in ("sqp", "slsqp")]
+    assert Ts[0] == pytest.approx(Ts[1], rel=1e-6)
+
+
+@pytest.mark.parametrize("scenario,mode", [("seed_example1", "kinematic"), ("seed_example2", "dynamic")])
+def test_both_solvers_plan_the_same_closed_chain_transfer(config, scenario, mode):
+    """A preset's plan (the squeeze polish and the exchange step included)
+    by either solver: the same T to 1e-5 (each converges to its own
+    rounding of the same local optimum)."""
+    from coop_planner.planner import Defaults, Planner, PlanRequest
+    Ts = [Planner(config, Defaults(solver=solver)).plan(PlanRequest(scenario=scenario, mode=mode)).T
+          for solver in ("sqp", "slsqp")]
+    assert Ts[0] == pytest.approx(Ts[1], rel=1e-5)
+
+
+def test_an_unknown_solver_is_refused():
+    with pytest.raises(ValueError, match="unknown solver 'ipopt'; solvers: sqp, slsqp"):
+        Search(DoubleIntegrator(1.0, 2.0), Options(solver="ipopt"))

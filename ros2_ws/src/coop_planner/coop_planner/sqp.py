@@ -1,0 +1,140 @@
+"""A small sequential quadratic programming (SQP) solver for the search's
+epigraph: few variables (tens), many smooth inequality rows (hundreds to a few
+thousand), exact first derivatives.
+
+    minimise f(z)   subject to   g(z) >= 0,   lb <= z <= ub.
+
+The method is Kraft's SLSQP (the algorithm of scipy's ``SLSQP``): a damped
+BFGS approximation of the Lagrangian's Hessian, one QP per iteration on the
+linearised rows, an L1 merit function with SLSQP's penalty update and its
+backtracking line search. What differs is the QP solver: DAQP (a dual
+active-set solver for small dense QPs), whose work grows with the rows that
+become active, not with all of them; SLSQP's least-squares QP transforms every
+row on every iteration. A linearisation with no feasible point is solved with
+its rows soft (DAQP's soft constraints), as SLSQP relaxes it.
+
+Pure numpy and daqp; knows nothing of the planner (tests: plain problems with
+known optima).
+"""
+from __future__ import annotations
+
+import dataclasses
+from typing import Callable
+
+import daqp
+import numpy as np
+
+INF = 1e30                      # DAQP's "no bound"
+ARMIJO = 0.1                    # SLSQP's sufficient decrease of the merit function
+MIN_STEP = 0.1                  # a backtracking step shrinks by at most this factor at once
+LINE_SEARCH_TRIALS = 10
+ROUNDING = 1e-14                # merit changes below this (relative) are rounding: a step that close to a
+                                # solution is accepted (its slope is too small to show a decrease)
+QP_OPTIMAL = (1, 2)             # DAQP's exit flags of an optimal (2: soft constraints violated) solution
+
+
+@dataclasses.dataclass
+class Result:
+    """z: the last accepted iterate; success: converged (SLSQP's test);
+    iterations: accepted steps; message: why it stopped."""
+    z: np.ndarray
+    success: bool
+    iterations: int
+    message: str
+
+
+def minimize(f: Callable, df: Callable, g: Callable, dg: Callable, z0: np.ndarray, lb: np.ndarray,
+             ub: np.ndarray, callback: Callable | None = None, max_iter: int = 100,
+             ftol: float = 1e-9) -> Result:
+    """Minimise f subject to g >= 0 and the box [lb, ub] from z0.
+
+    f(z) -> float, df(z) -> (n,), g(z) -> (m,), dg(z) -> (m, n); callback(z)
+    after every accepted step (it may raise to stop the solver). ftol: the
+    convergence test of SLSQP (|f change| or |step| below it, with the rows'
+    violation below it)."""
+    z = np.clip(np.asarray(z0, float), lb, ub)
+    n = len(z)
+    fz, gz, dfz, J = f(z), g(z), df(z), dg(z)
+    B = np.eye(n)
+    rho = np.zeros(len(gz))
+    reset = False
+    for k in range(max_iter):
+        d, lam = _qp(B, dfz, J, gz, lb - z, ub - z)
+        if d is None:
+            return Result(z, False, k, "the QP subproblem failed")
+        violation = float(np.maximum(0.0, -gz).sum())
+        if abs(dfz @ d) + float(np.abs(lam * gz).sum()) < ftol and violation < ftol:
+            return Result(z, True, k, "converged (the QP step)")
+        rho = np.maximum(np.abs(lam), 0.5 * (rho + np.abs(lam)))
+        step = _line_search(f, g, z, d, fz, gz, dfz, rho, lb, ub)
+        if step is None:
+            if reset:
+                return Result(z, False, k, "the line search failed")
+            B, reset = np.eye(n), True                 # SLSQP's restart: forget the curvature once
+            continue
+        reset = False
+        alpha, z_new, f_new, g_new = step
+        df_new, J_new = df(z_new), dg(z_new)
+        B = _bfgs(B, alpha * d, (df_new - J_new.T @ lam) - (dfz - J.T @ lam))
+        change, moved = abs(f_new - fz), alpha * float(np.linalg.norm(d))
+        z, fz, gz, dfz, J = z_new, f_new, g_new, df_new, J_new
+        if callback is not None:
+            callback(z)
+        if (change < ftol or moved < ftol) and float(np.maximum(0.0, -gz).sum()) < ftol:
+            return Result(z, True, k + 1, "converged (f and z stopped moving)")
+    return Result(z, False, max_iter, "the iteration limit")
+
+
+def _qp(B, dfz, J, gz, lo, hi):
+    """(step, multipliers of the rows >= 0) of min 1/2 d'Bd + df'd subject to
+    J d >= -g and lo <= d <= hi; rows soft where the linearisation has no
+    feasible point. (None, None) if DAQP fails."""
+    m, n = J.shape
+    upper = np.concatenate([hi, np.full(m, INF)])
+    lower = np.concatenate([lo, -gz])
+    A = np.ascontiguousarray(J)
+    x, _, flag, info = daqp.solve(B, dfz, A, upper, lower)
+    if flag not in QP_OPTIMAL:
+        sense = np.concatenate([np.zeros(n, np.int32), np.full(m, 8, np.int32)])
+        x, _, flag, info = daqp.solve(B, dfz, A, upper, lower, sense)
+        if flag not in QP_OPTIMAL:
+            return None, None
+    # DAQP: B d + df + [I; J]' lam = 0, a lower row active with lam <= 0
+    return np.asarray(x), np.maximum(0.0, -np.asarray(info["lam"])[n:])
+
+
+def _merit(fz: float, gz: np.ndarray, rho: np.ndarray) -> float:
+    return fz + float(rho @ np.maximum(0.0, -gz))
+
+
+def _line_search(f, g, z, d, fz, gz, dfz, rho, lb, ub):
+    """(alpha, z, f, g) of the first step along d that decreases the L1 merit
+    function enough (Armijo), SLSQP's backtracking; None if none does."""
+    phi0 = _merit(fz, gz, rho)
+    slope = float(dfz @ d) - float(rho @ np.maximum(0.0, -gz))
+    if slope >= 0.0:
+        return None
+    alpha = 1.0
+    for _ in range(LINE_SEARCH_TRIALS):
+        zt = np.clip(z + alpha * d, lb, ub)        # DAQP meets the box to its tolerance only
+        ft, gt = f(zt), g(zt)
+        phi = _merit(ft, gt, rho)
+        if phi - phi0 <= ARMIJO * alpha * slope + ROUNDING * max(1.0, abs(phi0)):
+            return alpha, zt, ft, gt
+        # minimiser of the quadratic through phi0, slope and phi, at least MIN_STEP of alpha
+        alpha *= max(MIN_STEP, 0.5 * slope * alpha / (slope * alpha - (phi - phi0)))
+    return None
+
+
+def _bfgs(B: np.ndarray, s: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Powell's damped BFGS update of B (keeps it positive definite)."""
+    Bs = B @ s
+    sBs = float(s @ Bs)
+    if sBs <= 0.0:
+        return B
+    sy = float(s @ y)
+    if sy < 0.2 * sBs:
+        theta = 0.8 * sBs / (sBs - sy)
+        y = theta * y + (1.0 - theta) * Bs
+        sy = float(s @ y)
+    return B - np.outer(Bs, Bs) / sBs + np.outer(y, y) / sy

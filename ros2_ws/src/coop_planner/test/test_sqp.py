@@ -1,0 +1,94 @@
+"""The SQP solver on problems with known optima, against scipy's SLSQP on
+random ones, and its stops (iteration limit, a callback that raises, a
+linearisation with no feasible point)."""
+import numpy as np
+import pytest
+from scipy.optimize import minimize as scipy_minimize
+
+from coop_planner import sqp
+
+
+def hs071():
+    """Hock-Schittkowski 71 with its equality as two inequalities; optimum
+    17.0140173 at (1, 4.7429994, 3.8211503, 1.3794082)."""
+    f = lambda x: x[0] * x[3] * (x[0] + x[1] + x[2]) + x[2]                       # noqa: E731
+    df = lambda x: np.array([x[3] * (2 * x[0] + x[1] + x[2]), x[0] * x[3], x[0] * x[3] + 1.0,  # noqa: E731
+                             x[0] * (x[0] + x[1] + x[2])])
+    g = lambda x: np.array([np.prod(x) - 25.0, 40.0 - x @ x, x @ x - 40.0])          # noqa: E731
+    dg = lambda x: np.array([np.prod(x) / x, -2.0 * x, 2.0 * x])                     # noqa: E731
+    return f, df, g, dg
+
+
+def test_hs071_reaches_its_known_optimum():
+    f, df, g, dg = hs071()
+    r = sqp.minimize(f, df, g, dg, np.array([1.0, 5.0, 5.0, 1.0]), np.ones(4), np.full(4, 5.0))
+    assert r.success, r.message
+    assert f(r.z) == pytest.approx(17.0140173, abs=1e-6)
+    np.testing.assert_allclose(r.z, [1.0, 4.7429994, 3.8211503, 1.3794082], atol=1e-5)
+    assert g(r.z).min() >= -1e-8
+
+
+def test_a_curved_row_and_a_linear_row_active_together():
+    """min (x-2)^2 + (y-1)^2 s.t. y >= x^2 and x + y <= 2: the optimum (1, 1)
+    has both rows active, with multipliers 2/3 and 2/3 (KKT by hand)."""
+    f = lambda z: (z[0] - 2.0) ** 2 + (z[1] - 1.0) ** 2                              # noqa: E731
+    df = lambda z: np.array([2.0 * (z[0] - 2.0), 2.0 * (z[1] - 1.0)])               # noqa: E731
+    g = lambda z: np.array([z[1] - z[0] ** 2, 2.0 - z[0] - z[1]])                    # noqa: E731
+    dg = lambda z: np.array([[-2.0 * z[0], 1.0], [-1.0, -1.0]])                      # noqa: E731
+    r = sqp.minimize(f, df, g, dg, np.array([0.0, 0.5]), np.full(2, -5.0), np.full(2, 5.0))
+    assert r.success, r.message
+    np.testing.assert_allclose(r.z, [1.0, 1.0], atol=1e-7)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_random_problems_agree_with_scipy_slsqp(seed):
+    """A convex quadratic with random nonlinear (convex) rows and a box: the
+    unique optimum, found by both solvers from the same start."""
+    rng = np.random.default_rng(seed)
+    n, m = 6, 40
+    Q = rng.normal(size=(n, n))
+    Q = Q @ Q.T + 0.5 * np.eye(n)
+    c = rng.normal(size=n) * 3.0
+    A = rng.normal(size=(m, n))
+    b = rng.uniform(0.5, 2.0, m)
+    f = lambda x: 0.5 * x @ Q @ x + c @ x                                            # noqa: E731
+    df = lambda x: Q @ x + c                                                        # noqa: E731
+    g = lambda x: b - A @ x - 0.1 * (x @ x)                                          # noqa: E731
+    dg = lambda x: -A - 0.2 * x[None, :]                                            # noqa: E731
+    lb, ub = np.full(n, -1.0), np.full(n, 1.0)
+    ours = sqp.minimize(f, df, g, dg, np.zeros(n), lb, ub, max_iter=200)
+    ref = scipy_minimize(f, np.zeros(n), jac=df, method="SLSQP", bounds=list(zip(lb, ub)),
+                         constraints=[{"type": "ineq", "fun": g, "jac": dg}], options={"ftol": 1e-12, "maxiter": 200})
+    assert ours.success and ref.success
+    assert f(ours.z) == pytest.approx(f(ref.x), abs=1e-7)
+    np.testing.assert_allclose(ours.z, ref.x, atol=1e-5)
+    assert g(ours.z).min() >= -1e-8 and np.all(ours.z >= lb) and np.all(ours.z <= ub)
+
+
+def test_a_linearisation_without_a_feasible_point_is_relaxed():
+    """At x = 0 the row x^2 - 1 >= 0 linearises to -1 >= 0 (no feasible step):
+    its row goes soft, and the solver still reaches the optimum x = 3."""
+    f = lambda x: (x[0] - 3.0) ** 2                                                  # noqa: E731
+    df = lambda x: np.array([2.0 * (x[0] - 3.0)])                                   # noqa: E731
+    g = lambda x: np.array([x[0] ** 2 - 1.0])                                       # noqa: E731
+    dg = lambda x: np.array([[2.0 * x[0]]])                                         # noqa: E731
+    r = sqp.minimize(f, df, g, dg, np.array([0.0]), np.array([-10.0]), np.array([10.0]))
+    assert r.success, r.message
+    assert r.z[0] == pytest.approx(3.0, abs=1e-7)
+
+
+def test_the_iteration_limit_and_the_callback():
+    f, df, g, dg = hs071()
+    seen = []
+    r = sqp.minimize(f, df, g, dg, np.array([1.0, 5.0, 5.0, 1.0]), np.ones(4), np.full(4, 5.0),
+                     callback=lambda z: seen.append(z.copy()), max_iter=2)
+    assert not r.success and r.iterations == 2 and "iteration limit" in r.message
+    assert len(seen) == 2 and np.array_equal(seen[-1], r.z)
+
+    class Stop(Exception):
+        pass
+
+    def stop(z):
+        raise Stop()
+    with pytest.raises(Stop):
+        sqp.minimize(f, df, g, dg, np.array([1.0, 5.0, 5.0, 1.0]), np.ones(4), np.full(4, 5.0), callback=stop)
