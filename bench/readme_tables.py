@@ -5,6 +5,7 @@ the figures in the README are those of the last run, not typed by hand).
     python bench/readme_tables.py first_plan
     python bench/readme_tables.py sim
     python bench/readme_tables.py compiled
+    python bench/readme_tables.py solver
     python bench/readme_tables.py family
 """
 import json
@@ -78,6 +79,15 @@ def compiled(data):
                              f"{r['evaluation_speedup']:.1f}"] for r in data["rows"]])
 
 
+def solver(data):
+    columns = ["scenario", "mode", "K", "T", "T (SLSQP)", "iterations", "SLSQP", "plan s", "SLSQP s", "x",
+               "QP ms / iteration", "SLSQP ms / iteration"]
+    return _table(columns, [[r["scenario"], r["mode"], r["knots"], _f(r["T"]), _f(r["T_slsqp"]), r["iterations"],
+                             r["iterations_slsqp"], f"{r['plan_time_s']:.3f}", f"{r['plan_time_slsqp_s']:.3f}",
+                             f"{r['speedup']:.2f}", f"{1e3 * r['qp_per_iteration_s']:.2f}",
+                             f"{1e3 * r['qp_per_iteration_slsqp_s']:.2f}"] for r in data["rows"]])
+
+
 def family(rows):
     columns = ["scenario", "mode", "K", "T", "T_family (free squeeze)", "T_family (planner's squeeze)", "T_ref",
                "T/T_ref - 1", "family/T_ref - 1", "T/T_family - 1", "plan s"]
@@ -89,7 +99,8 @@ def family(rows):
 
 def main(argv):
     name = argv[1] if len(argv) > 1 else "planner"
-    table = {"planner": planner, "first_plan": first_plan, "sim": sim, "compiled": compiled, "family": family}[name]
+    table = {"planner": planner, "first_plan": first_plan, "sim": sim, "compiled": compiled, "solver": solver,
+             "family": family}[name]
     print(table(json.loads((ROOT / "bench" / "results" / f"{FILES.get(name, name)}.json").read_text())))
 
 

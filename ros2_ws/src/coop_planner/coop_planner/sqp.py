@@ -57,9 +57,9 @@ def minimize(f: Callable, df: Callable, g: Callable, dg: Callable, z0: np.ndarra
     fz, gz, dfz, J = f(z), g(z), df(z), dg(z)
     B = np.eye(n)
     rho = np.zeros(len(gz))
-    reset = False
+    reset, dual = False, None
     for k in range(max_iter):
-        d, lam = _qp(B, dfz, J, gz, lb - z, ub - z)
+        d, lam, dual = _qp(B, dfz, J, gz, lb - z, ub - z, dual)
         if d is None:
             return Result(z, False, k, "the QP subproblem failed")
         violation = float(np.maximum(0.0, -gz).sum())
@@ -85,7 +85,7 @@ def minimize(f: Callable, df: Callable, g: Callable, dg: Callable, z0: np.ndarra
     return Result(z, False, max_iter, "the iteration limit")
 
 
-def _qp(B, dfz, J, gz, lo, hi):
+def _qp(B, dfz, J, gz, lo, hi, dual=None):
     """(step, multipliers of the rows >= 0) of min 1/2 d'Bd + df'd subject to
     J d >= -g and lo <= d <= hi; rows soft where the linearisation has no
     feasible point. (None, None) if DAQP fails."""
@@ -93,14 +93,15 @@ def _qp(B, dfz, J, gz, lo, hi):
     upper = np.concatenate([hi, np.full(m, INF)])
     lower = np.concatenate([lo, -gz])
     A = np.ascontiguousarray(J)
-    x, _, flag, info = daqp.solve(B, dfz, A, upper, lower)
+    x, _, flag, info = daqp.solve(B, dfz, A, upper, lower, dual_start=dual) if dual is not None \
+        else daqp.solve(B, dfz, A, upper, lower)
     if flag not in QP_OPTIMAL:
         sense = np.concatenate([np.zeros(n, np.int32), np.full(m, 8, np.int32)])
         x, _, flag, info = daqp.solve(B, dfz, A, upper, lower, sense)
         if flag not in QP_OPTIMAL:
-            return None, None
+            return None, None, None
     # DAQP: B d + df + [I; J]' lam = 0, a lower row active with lam <= 0
-    return np.asarray(x), np.maximum(0.0, -np.asarray(info["lam"])[n:])
+    return np.asarray(x), np.maximum(0.0, -np.asarray(info["lam"])[n:]), np.asarray(info["lam"])
 
 
 def _merit(fz: float, gz: np.ndarray, rho: np.ndarray) -> float:
