@@ -207,6 +207,11 @@ class CollisionModel:
         self._request = coal.DistanceRequest()
         self._request.gjk_tolerance = GJK_TOLERANCE
         self._result = coal.DistanceResult()
+        # coal's per-pair distance functors (the same GJK/EPA as coal.distance, set up once; the request's
+        # default initial guess, not a cached one: a distance does not depend on the calls before it)
+        self._functors = [coal.ComputeDistance(bodies[i].geometry, bodies[k].geometry) for i, k in self.pairs]
+        self._fixed = {b: coal.Transform3s(body.placement[:3, :3], body.placement[:3, 3])
+                       for b, body in enumerate(bodies) if body.arm == FIXED}
         self._joints = [sorted({b.joint for b in bodies if b.arm == a}) for a in range(len(chain.arms))]
 
     def __bool__(self) -> bool:
@@ -280,6 +285,25 @@ class CollisionModel:
             return d, (np.array(res.getNearestPoint1()), np.array(res.getNearestPoint2()))
         return d
 
+    def _measure(self, p: int, Ti, Tk) -> float:
+        """Signed distance (m) of pair p at the bodies' coal transforms (the
+        hot path: its functor, no witness points)."""
+        res = self._result
+        res.clear()
+        self._functors[p](Ti, Tk, self._request, res)
+        return res.min_distance
+
+    def _transforms(self, W: np.ndarray):
+        """Lazily built coal transforms of one sample's body poses W (B, 4, 4)
+        (the fixed bodies' built once, with the model)."""
+        R, t, made = W[:, :3, :3], W[:, :3, 3], dict(self._fixed)
+
+        def of(b: int):
+            if b not in made:
+                made[b] = coal.Transform3s(R[b], t[b])
+            return made[b]
+        return of
+
     def lower_bounds(self, W: np.ndarray) -> np.ndarray:
         """(N, P) lower bounds of every pair's signed distance (m) from the
         bodies' bounding spheres (W: ``placements``); where one body of a
@@ -324,13 +348,14 @@ class CollisionModel:
         value, pair = np.full(N, float(up_to)), np.full(N, -1)
         lb = np.where(lb < up_to, lb, np.inf)
         order = np.argsort(lb, axis=1, kind="stable")
+        pairs = self.pairs.tolist()
         for n in np.flatnonzero(np.isfinite(lb).any(axis=1)):
-            best, arg = value[n], -1
-            for p in order[n]:
-                if not lb[n, p] <= best:          # sorted: no later pair can come closer
+            best, arg, bound, of = value[n], -1, lb[n].tolist(), self._transforms(W[n])
+            for p in order[n].tolist():
+                if not bound[p] <= best:          # sorted: no later pair can come closer
                     break
-                i, k = self.pairs[p]
-                d = self._distance(i, k, W[n, i], W[n, k])
+                i, k = pairs[p]
+                d = self._measure(p, of(i), of(k))
                 if d < best or (d == best and arg >= 0 and p < arg):
                     best, arg = d, p
             value[n], pair[n] = best, arg
@@ -346,9 +371,11 @@ class CollisionModel:
         if len(rows) == 0:
             return out
         W = self.placements([Q[rows] for Q in Qs], X[rows])
-        for m, n in enumerate(rows):
-            i, k = self.pairs[pair[n]]
-            out[n] = self._distance(i, k, W[m, i], W[m, k])
+        for m, n in enumerate(rows.tolist()):
+            p = int(pair[n])
+            i, k = self.pairs[p]
+            of = self._transforms(W[m])
+            out[n] = self._measure(p, of(i), of(k))
         return out
 
     def closest(self, Qs: list[np.ndarray], X: np.ndarray, pairs=None) -> list[Closest]:
