@@ -2,6 +2,7 @@
 the figures in the README are those of the last run, not typed by hand).
 
     python bench/readme_tables.py planner
+    python bench/readme_tables.py spatial
     python bench/readme_tables.py first_plan
     python bench/readme_tables.py sim
     python bench/readme_tables.py compiled
@@ -13,7 +14,7 @@ import pathlib
 import sys
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-FILES = {"first_plan": "planner"}         # tables whose results file is another's
+FILES = {"first_plan": "planner", "spatial": "planner"}         # tables whose results file is another's
 
 
 def _f(v, digits=4):
@@ -47,6 +48,17 @@ def planner(rows):
                       f"{r['plan_time_s']:.2f}", _f(r["collocation_time_s"], 2), r["collocation_converged_starts"],
                       f"{100 * r['seeds_spread']:.2f} %"])
     return _table(columns, lines)
+
+
+def spatial(rows):
+    """The spatial presets' rows (no collocation reference: toppra's)."""
+    from coop_dynamics.loading import load_config
+    config = load_config()
+    spatial_scenarios = {n for n, sc in config.scenarios.items() if not config.systems[sc.system].planar}
+    columns = ["scenario", "criterion", "K", "T", "T_toppra", "plan s", "spread"]
+    return _table(columns, [[r["scenario"], r["criterion"], r["knots"], _f(r["T"]), _f(r["T_toppra"]),
+                             f"{r['plan_time_s']:.2f}", f"{100 * r['seeds_spread']:.2f} %"]
+                            for r in rows if r["scenario"] in spatial_scenarios])
 
 
 def first_plan(rows):
@@ -99,7 +111,7 @@ def family(rows):
 
 def main(argv):
     name = argv[1] if len(argv) > 1 else "planner"
-    table = {"planner": planner, "first_plan": first_plan, "sim": sim, "compiled": compiled, "solver": solver,
+    table = {"planner": planner, "spatial": spatial, "first_plan": first_plan, "sim": sim, "compiled": compiled, "solver": solver,
              "family": family}[name]
     print(table(json.loads((ROOT / "bench" / "results" / f"{FILES.get(name, name)}.json").read_text())))
 
