@@ -3,7 +3,7 @@ default plan with the compiled closed chain and with the numeric path
 (pinocchio per sample, finite-difference probes), planned alternately in
 one run (medians of REPEATS): T both ways and the planning times with
 their ratio; one shape's evaluation with its derivatives both ways (what a
-search iteration costs outside SLSQP); and the one-off cost of each chain
+search iteration costs outside the solver); and the one-off cost of each chain
 structure's function: built and compiled into an empty cache, then loaded
 from it. Writes bench/results/compiled.json.
 
