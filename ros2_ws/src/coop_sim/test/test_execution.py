@@ -40,14 +40,20 @@ def test_dynamic_plans_track_closed_loop(planner, plan_of, scenario):
 @pytest.mark.parametrize("scenario", KINEMATIC)
 def test_kinematic_plans_saturate_the_motors_and_their_dynamic_plans_track(planner, plan_of, scenario):
     """The thesis's examples limit velocities only: their torques exceed the
-    limits (the dynamics node says so), the saturating motors cannot follow.
-    The same transfers planned in dynamic mode track."""
+    limits (the dynamics node says so), the saturating motors cannot follow:
+    they saturate at least for as long as the plan asks more torque than
+    they have (then on, PD fights the error the shortfall left), and the
+    object leaves its path by centimetres. The same transfers planned in
+    dynamic mode track."""
     plan = plan_of(scenario)
     chain = planner.chain(plan.system)
     E = _torques(planner, plan)
-    assert inverse_dynamics(chain, plan.Q, plan.Qd, plan.Qdd, rule=plan.distribution).peak_ratio > 1.05
+    demand = inverse_dynamics(chain, plan.Q, plan.Qd, plan.Qdd, rule=plan.distribution)
+    assert demand.peak_ratio > 1.05
+    over = np.max([np.abs(r).max(axis=1) for r in demand.ratio], axis=0) > 1.0
+    over_time = np.trapezoid(over.astype(float), plan.t) / plan.T      # share of the motion beyond a limit
     tr, _ = run_plan(chain, plan, 1.0, E)
-    assert tr.saturated > 0.2 * tr.steps
+    assert over_time > 0.01 and tr.saturated >= over_time * tr.steps
     assert tr.object_position > 10e-3
     dyn = plan_of(*DYNAMIC_VARIANT.get(scenario, (scenario, "dynamic")))
     tr, _ = run_plan(chain, dyn, 1.0, _torques(planner, dyn))
