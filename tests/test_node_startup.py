@@ -33,8 +33,8 @@ def test_a_node_asked_with_sigusr1_prints_every_threads_stack_and_serves_on(tmp_
     try:
         node.wait_for("ready:", 60)
         node.proc.send_signal(signal.SIGUSR1)
-        node.wait_for("Thread 0x", 20)
-        assert "coop_sim/node.py" in node.output() and node.proc.poll() is None
+        node.wait_for("coop_sim/node.py", 20)       # the dump comes in pieces: wait for its node frames
+        assert "Thread 0x" in node.output() and node.proc.poll() is None
         time.sleep(0.5)
         assert node.proc.poll() is None
     finally:

@@ -21,6 +21,7 @@ from coop_dynamics.loading import load_config
 from coop_msgs.msg import TrackingSummary
 from coop_msgs.srv import PlanTransfer
 from coop_planner.messages import pose_msg
+from coop_planner.node import SUBSCRIBERS_MATCHED
 from coop_sim.node import PUBLISHERS_MATCHED
 from conftest import REPO, NodeProcess, wait_until
 
@@ -37,7 +38,8 @@ def nodes(tmp_path_factory):
     try:
         planner.wait_for("ready:")
         sim.wait_for("ready:")
-        sim.wait_for(PUBLISHERS_MATCHED)         # the planner's trajectories reach it from here on
+        sim.wait_for(PUBLISHERS_MATCHED)         # both sides of the match: the planner's trajectories
+        planner.wait_for(SUBSCRIBERS_MATCHED)    # reach the simulation from here on
         yield planner, sim
     finally:
         planner.stop()

@@ -38,6 +38,7 @@ from trajectory_msgs.msg import JointTrajectory
 from coop_dynamics import names
 from coop_dynamics.qos import LATCHED, SUMMARIES
 from coop_dynamics.loading import load_config
+from coop_dynamics.matching import Matching
 from coop_dynamics.system import ConfigError
 from coop_msgs.action import PlanTransfer as PlanTransferAction
 from coop_msgs.msg import PlanError, PlanSummary
@@ -50,6 +51,8 @@ from coop_dynamics.node_main import run
 from coop_dynamics.parameters import declare, parameter
 
 START_DELAY_MAX = 60.0      # s
+SUBSCRIBERS_MATCHED = "trajectory subscribers matched"      # logged once every arm's trajectory publisher has
+                                                            # matched a subscription (``coop_dynamics.matching``)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -86,6 +89,11 @@ class PlannerNode(Node):
         arms = sorted({a.name for s in self.config.systems.values() for a in s.arms})
         self.traj_pubs = {a: self.create_publisher(JointTrajectory, names.local(names.trajectory(a)), LATCHED)
                           for a in arms}
+        self.matching = Matching(lambda: {a: p.get_subscription_count() for a, p in self.traj_pubs.items()},
+                                    f"{SUBSCRIBERS_MATCHED} on every arm's trajectory topic",
+                                    "no trajectory subscriber matched on {} any more: plans published now reach "
+                                    "no controller there")
+        self.create_timer(0.2, lambda: self.matching.check(self.get_logger()))
         self.path_pub = self.create_publisher(Path, names.local(names.OBJECT_PATH), LATCHED)
         self.both_pub = self.create_publisher(JointTrajectory, names.local(names.BOTH_ARMS_TRAJECTORY), LATCHED)
         self.state: dict[str, tuple[float, float, int]] = {}       # joint -> (position, velocity, stamp ns)

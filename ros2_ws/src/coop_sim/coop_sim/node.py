@@ -51,6 +51,7 @@ from coop_dynamics.load_distribution import RULES
 from coop_dynamics.model import build_chain
 from coop_dynamics.qos import COMMAND, STATE, SUMMARIES
 from coop_dynamics.loading import load_config
+from coop_dynamics.matching import Matching
 
 from .controllers import Controllers, Gains, Tracking, default_gains
 from .follower import Trajectory
@@ -121,7 +122,10 @@ class SimNode(Node):
         self.trajectory_subs = {arm: self.create_subscription(JointTrajectory, names.local(names.trajectory(arm)),
                                                               lambda m, arm=arm: self.on_trajectory(arm, m), COMMAND)
                                 for arm in arms}
-        self.publishers_matched = False
+        self.matching = Matching(lambda: {arm: sub.get_publisher_count() for arm, sub in self.trajectory_subs.items()},
+                                   f"{PUBLISHERS_MATCHED} on every arm's trajectory topic",
+                                   "no trajectory publisher matched on {} any more: trajectories published there "
+                                   "now are not received")
         self.create_timer(0.2, self.watch_publishers)
         self.create_subscription(PlanSummary, names.local(names.PLAN_SUMMARY), self.on_summary, SUMMARIES)
         self.state_pub = self.create_publisher(JointState, names.JOINT_STATES, STATE)
@@ -220,18 +224,10 @@ class SimNode(Node):
         (``PUBLISHERS_MATCHED``) and when one has none again: trajectories
         are taken volatile, as joint_trajectory_controller takes them, so one
         published before its publisher matched this node is never received
-        (a client that plans right after start-up waits for this line)."""
-        counts = {arm: sub.get_publisher_count() for arm, sub in self.trajectory_subs.items()}
-        matched = all(c > 0 for c in counts.values())
-        if matched != self.publishers_matched:
-            self.publishers_matched = matched
-            if matched:
-                self.get_logger().info(f"{PUBLISHERS_MATCHED} on every arm's trajectory topic "
-                                       f"({', '.join(f'{a}: {c}' for a, c in counts.items())})")
-            else:
-                self.get_logger().warning("no trajectory publisher matched on "
-                                          f"{', '.join(a for a, c in counts.items() if c == 0)} any more: "
-                                          "trajectories published there now are not received")
+        (a client that plans right after start-up waits for this line, and
+        for the planner's ``coop_planner.node.SUBSCRIBERS_MATCHED``: the
+        publisher's side of the match can come later)."""
+        self.matching.check(self.get_logger())
 
     def on_trajectory(self, arm: str, msg: JointTrajectory):
         try:
