@@ -9,8 +9,9 @@ prints every thread's stack to stderr (the node's log) and goes on: what a
 hung node was doing (the process helpers send it before they kill one)."""
 from __future__ import annotations
 
-import faulthandler
 import signal
+import sys
+import traceback
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
@@ -18,11 +19,30 @@ from rclpy.executors import ExternalShutdownException
 from .system import ConfigError
 
 
+def dump_stacks(signum=None, frame=None) -> None:
+    """Every thread's Python stack on stderr, faulthandler's format
+    ("Thread 0x..." then its frames, most recent first). A Python signal
+    handler: it runs in the main thread holding the GIL, so the other
+    threads' frames hold still while it reads them (faulthandler's all-thread
+    dump reads them from the C handler without the GIL, and crashed a node
+    mid-dump with SIGSEGV); a main thread blocked in C answers when that
+    call returns (an executor waiting for work: at its next timer or
+    message)."""
+    out = []
+    for ident, top in sys._current_frames().items():
+        out.append(f"Thread 0x{ident:016x} (most recent call first):")
+        out.extend(f'  File "{f.filename}", line {f.lineno} in {f.name}'
+                   for f in reversed(traceback.extract_stack(top)))
+        out.append("")
+    sys.stderr.write("\n".join(out) + "\n")
+    sys.stderr.flush()
+
+
 def run(factory, label: str, args=None, executor_factory=None, on_stop=None) -> None:
     """Run the node ``factory()`` makes until shutdown; ``executor_factory()``:
     the executor to spin it in (default: rclpy.spin); ``on_stop(node)``:
     called before it is destroyed."""
-    faulthandler.register(signal.SIGUSR1, all_threads=True)
+    signal.signal(signal.SIGUSR1, dump_stacks)
     rclpy.init(args=args)
     try:
         node = factory()
