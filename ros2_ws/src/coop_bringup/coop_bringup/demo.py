@@ -126,7 +126,6 @@ def request_plan(node, action, scenario: str, criterion: str, max_iterations: in
     return result, time.monotonic() - t0
 
 
-
 TRAJECTORY_SUBSCRIBERS = 3          # the demo's nodes that take every arm's trajectories: dynamics, scene, sim
 
 

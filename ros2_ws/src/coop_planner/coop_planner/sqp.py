@@ -62,8 +62,7 @@ def minimize(f: Callable, df: Callable, g: Callable, dg: Callable, z0: np.ndarra
         d, lam, dual = _qp(B, dfz, J, gz, lb - z, ub - z, dual)
         if d is None:
             return Result(z, False, k, "the QP subproblem failed")
-        violation = float(np.maximum(0.0, -gz).sum())
-        if abs(dfz @ d) + float(np.abs(lam * gz).sum()) < ftol and violation < ftol:
+        if abs(dfz @ d) + float(np.abs(lam * gz).sum()) < ftol and _violation(gz) < ftol:
             return Result(z, True, k, "converged (the QP step)")
         rho = np.maximum(np.abs(lam), 0.5 * (rho + np.abs(lam)))
         step = _line_search(f, g, z, d, fz, gz, dfz, rho, lb, ub)
@@ -80,15 +79,17 @@ def minimize(f: Callable, df: Callable, g: Callable, dg: Callable, z0: np.ndarra
         z, fz, gz, dfz, J = z_new, f_new, g_new, df_new, J_new
         if callback is not None:
             callback(z)
-        if (change < ftol or moved < ftol) and float(np.maximum(0.0, -gz).sum()) < ftol:
+        if (change < ftol or moved < ftol) and _violation(gz) < ftol:
             return Result(z, True, k + 1, "converged (f and z stopped moving)")
     return Result(z, False, max_iter, "the iteration limit")
 
 
 def _qp(B, dfz, J, gz, lo, hi, dual=None):
-    """(step, multipliers of the rows >= 0) of min 1/2 d'Bd + df'd subject to
-    J d >= -g and lo <= d <= hi; rows soft where the linearisation has no
-    feasible point. (None, None) if DAQP fails."""
+    """(step, multipliers of the rows >= 0, DAQP's signed multipliers of the
+    box and the rows: the next QP's warm start) of min 1/2 d'Bd + df'd
+    subject to J d >= -g and lo <= d <= hi, warm-started from ``dual``; rows
+    soft where the linearisation has no feasible point. (None, None, None)
+    if DAQP fails."""
     m, n = J.shape
     upper = np.concatenate([hi, np.full(m, INF)])
     lower = np.concatenate([lo, -gz])
@@ -102,6 +103,11 @@ def _qp(B, dfz, J, gz, lo, hi, dual=None):
             return None, None, None
     # DAQP: B d + df + [I; J]' lam = 0, a lower row active with lam <= 0
     return np.asarray(x), np.maximum(0.0, -np.asarray(info["lam"])[n:]), np.asarray(info["lam"])
+
+
+def _violation(gz: np.ndarray) -> float:
+    """Sum of the rows' violations (SLSQP's measure)."""
+    return float(np.maximum(0.0, -gz).sum())
 
 
 def _merit(fz: float, gz: np.ndarray, rho: np.ndarray) -> float:
