@@ -145,7 +145,8 @@ def velocity_only(chain, dynamic: bool) -> bool:
     return not bounded and not dynamic
 
 
-def converged(planner, plan, guesses: dict, grids=GRIDS, torque_limits: bool | None = None) -> dict:
+def converged(planner, plan, guesses: dict, grids=GRIDS, torque_limits: bool | None = None,
+              transcription=None) -> dict:
     """The collocation on each grid of ``grids``, started from
     ``guesses['plan']`` (the planner's plan), and on the finest grid also from
     every other start of ``guesses`` ({name: plan-like}, e.g. the straight
@@ -155,7 +156,10 @@ def converged(planner, plan, guesses: dict, grids=GRIDS, torque_limits: bool | N
     finest grid's), ``T_extrapolated`` (from the two finest grids, T(N) = T* +
     c / N: velocity-only problems), ``reference`` and ``T_reference`` (what a
     gap should be taken against), ``converged_starts`` / ``tried_starts``,
-    and ``solution``: each arm's (Q, Qd, Qdd) at the finest grid's nodes."""
+    and ``solution``: each arm's (Q, Qd, Qdd) at the finest grid's nodes.
+    ``transcription``: the solve per grid and start (default this module's
+    planar ``solve``; ``collocation_spatial.solve`` for URDF arms)."""
+    run = transcription or solve
     chain = planner.chain(plan.system)
     dynamic = plan.mode == "dynamic" if torque_limits is None else torque_limits
     per_grid, best = [], (math.inf, None)
@@ -163,7 +167,7 @@ def converged(planner, plan, guesses: dict, grids=GRIDS, torque_limits: bool | N
         starts = guesses if N == grids[-1] else {"plan": guesses["plan"]}
         statuses, Ts, times = {}, {}, {}
         for name, guess in starts.items():
-            T, wall, status, traj = solve(planner, guess, N=N, torque_limits=dynamic, return_solution=True)
+            T, wall, status, traj = run(planner, guess, N=N, torque_limits=dynamic, return_solution=True)
             statuses[name] = status
             if status == "solved":
                 Ts[name], times[name] = T, wall
