@@ -16,6 +16,10 @@ limits:
   which). A solve that did not converge gives no T and no time
   (collocation_starts: converged / tried). collocation_time_s: the solve from
   the straight path on the finest grid (the collocation as a method of its own).
+  Spatial presets (URDF arms): ``collocation_spatial.py``, its grids
+  (N = 30, 60); collocation_min_clearance: the closest checked collision
+  pair at the collocation solution's nodes (m; the collocation models no
+  collision geometry, the planner keeps its scenario's clearance).
 
 ``--reuse-references``: take each row's collocation fields (T per N, statuses,
 reference, its time and peak ratio) from the previous bench/results/planner.json
@@ -37,10 +41,10 @@ planned internal wrench (``Defaults(internal_forces=False)``: limits under
 the torque-optimal rule), seed 0. In dynamic mode T_toppra times the plan's
 path under the torque-optimal rule (toppra needs a rule linear in the
 accelerations): a plan that squeezes can be faster than it. Spatial presets (issue 8): planning
-median under 10 s; the collocation reference is planar only (their rows
-have toppra as the reference).
+median under 10 s; issue 16: T within 2 % of their collocation reference.
 """
 import json
+import math
 import pathlib
 import statistics
 import subprocess
@@ -54,9 +58,12 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "bench"))
 
 import collocation  # noqa: E402
+import collocation_spatial  # noqa: E402
 from benchio import write_results  # noqa: E402
 from coop_dynamics.closed_chain import inverse_dynamics  # noqa: E402
 from coop_dynamics.loading import load_config  # noqa: E402
+from coop_dynamics.kinematics import object_motion  # noqa: E402
+from coop_dynamics.model import arm_terms  # noqa: E402
 from coop_planner.planner import Defaults, Planner, PlanRequest  # noqa: E402
 
 # a realistic acceleration limit on the seed presets' joints (rad/s^2), which have none: with none,
@@ -144,6 +151,22 @@ def straight_guess(planner, plan):
     return dataclasses.replace(plan, knot_values=knots, T=t.T if t.feasible else plan.T * 2)
 
 
+def solution_clearance(planner, plan, traj) -> float | None:
+    """The smallest signed distance (m) over the scenario's checked collision
+    pairs at a collocation solution's nodes (per arm (Q, Qd, Qdd), each
+    (N + 1, n_a)): the collocation models no collision geometry, so its
+    optimum may pass closer than the planner's clearance (or through a
+    body). None where the scenario checks no pair."""
+    collision = planner.collision(planner.config.scenarios[plan.scenario])
+    if collision is None:
+        return None
+    chain = planner.chain(plan.system)
+    Q, Qd, Qdd = traj[chain.ref]
+    X, _, _ = object_motion(chain, arm_terms(chain.arms[chain.ref], Q, Qd, Qdd), Qd, Qdd)
+    d, _ = collision.clearance([a[0] for a in traj], X, math.inf)
+    return float(d.min())
+
+
 def share_references(rows):
     """Rows of one problem (scenario, mode, acceleration limit: the same
     start, goal and limits, whatever the planner's knots) share the best
@@ -191,7 +214,7 @@ def _f(v, digits: int) -> str:
 
 COLLOCATION_FIELDS = ("T_collocation", "collocation_reference", "T_collocation_by_N", "T_collocation_extrapolated",
                       "collocation_starts", "collocation_converged_starts", "collocation_time_s",
-                      "collocation_peak_ratio_torque_optimal")
+                      "collocation_peak_ratio_torque_optimal", "collocation_min_clearance")
 
 
 def _key(r) -> tuple:
@@ -227,23 +250,25 @@ def main(argv):
         minimum = plan if plan.criterion == "min_time" else planner.plan(
             PlanRequest(scenario=scenario, criterion="min_time", **{k: v for k, v in kw.items() if k != "criterion"}))
         colloc = None
-        # (time + torque rows: their minimum-time problem is another row's)
         key = (scenario, plan.criterion, plan.mode, plan.knots, plan.knot_spacing, accel)
         if reuse is not None and key in reuse:            # filled from the last run below
-            T_col = col_time = colloc_peak = None
-        elif planner.config.systems[plan.system].planar and plan.criterion == "min_time":
+            T_col = col_time = colloc_peak = colloc_clear = None
+        elif plan.criterion == "min_time":
+            reference = collocation if planner.config.systems[plan.system].planar else collocation_spatial
             guesses = {"plan": minimum, "straight": straight_guess(planner, minimum)}
-            colloc = collocation.converged(planner, minimum, guesses, torque_limits=dynamic)
+            colloc = collocation.converged(planner, minimum, guesses, grids=reference.GRIDS, torque_limits=dynamic,
+                                           transcription=reference.solve)
             T_col = colloc["T_reference"]
             col_time = colloc["grids"][-1]["time_s"]
             # what the collocation optimum asks of the planner's load distribution: the peak
             # |torque| / limit of its trajectory under the torque-optimal rule (1 = it would do)
-            colloc_peak = None
+            colloc_peak = colloc_clear = None
             if colloc["solution"] is not None:
                 traj, chain = colloc["solution"], planner.chain(plan.system)
                 colloc_peak = inverse_dynamics(chain, *[[a[i] for a in traj] for i in range(3)]).peak_ratio
-        else:                      # the collocation reference models planar chains only
-            T_col = col_time = colloc_peak = None
+                colloc_clear = solution_clearance(planner, plan, traj)
+        else:                      # time + torque rows: their minimum-time problem is another row's
+            T_col = col_time = colloc_peak = colloc_clear = None
         T_lin = None
         if dynamic and plan.criterion == "min_time":       # a plan without a squeeze is the linear rule's
             T_lin = plan.T if plan.internal is None else Planner(config, Defaults(internal_forces=False)).plan(
@@ -264,6 +289,7 @@ def main(argv):
                      "plan_time_s": statistics.median(times), "collocation_time_s": col_time,
                      "seeds_spread": (max(Ts) - min(Ts)) / min(Ts),
                      "collocation_peak_ratio_torque_optimal": colloc_peak,
+                     "collocation_min_clearance": colloc_clear,
                      "vs_collocation": plan.T / T_col - 1 if plan.criterion == "min_time" and T_col else None,
                      "linear_rule_vs_collocation": T_lin / T_col - 1 if T_lin and T_col else None,
                      "vs_toppra": plan.T / T_top - 1 if plan.criterion == "min_time" else None})
