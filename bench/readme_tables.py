@@ -31,13 +31,22 @@ def _table(columns: list[str], lines: list[list]) -> str:
     return "\n".join(out + ["| " + " | ".join(str(c) for c in line) + " |" for line in lines])
 
 
+def _spatial_scenarios() -> set[str]:
+    """The scenarios of spatial systems (URDF arms)."""
+    from coop_dynamics.loading import load_config
+    config = load_config()
+    return {n for n, sc in config.scenarios.items() if not config.systems[sc.system].planar}
+
+
 def planner(rows):
+    """The planar presets' minimum-time rows against their collocation reference."""
+    spatial_scenarios = _spatial_scenarios()
     columns = ["scenario", "mode", "K, spacing", "T", "T_linear_rule", "T_seed", "T_toppra",
                "T_colloc (N = 60 / 120 / 240)", "reference", "T/T_ref - 1", "plan s", "colloc s", "starts converged",
                "spread"]
     lines = []
     for r in rows:
-        if r["criterion"] != "min_time" or r.get("T_collocation") is None:
+        if r["criterion"] != "min_time" or r.get("T_collocation") is None or r["scenario"] in spatial_scenarios:
             continue
         name = r["scenario"] + (f" (qdd <= {r['acceleration_limit']:g})" if r.get("acceleration_limit") else "")
         byn = " / ".join(_f(v) for v in r["T_collocation_by_N"].values())
@@ -51,14 +60,20 @@ def planner(rows):
 
 
 def spatial(rows):
-    """The spatial presets' rows (no collocation reference: toppra's)."""
-    from coop_dynamics.loading import load_config
-    config = load_config()
-    spatial_scenarios = {n for n, sc in config.scenarios.items() if not config.systems[sc.system].planar}
-    columns = ["scenario", "criterion", "K", "T", "T_toppra", "plan s", "spread"]
-    return _table(columns, [[r["scenario"], r["criterion"], r["knots"], _f(r["T"]), _f(r["T_toppra"]),
-                             f"{r['plan_time_s']:.2f}", f"{100 * r['seeds_spread']:.2f} %"]
-                            for r in rows if r["scenario"] in spatial_scenarios])
+    """The spatial presets' rows against toppra and their collocation reference."""
+    spatial_scenarios = _spatial_scenarios()
+    columns = ["scenario", "criterion", "K", "T", "T_toppra", "T_colloc (N = 30 / 60)", "T/T_colloc - 1",
+               "plan s", "colloc s", "colloc clearance m", "spread"]
+    lines = []
+    for r in rows:
+        if r["scenario"] not in spatial_scenarios:
+            continue
+        byn = " / ".join(_f(v) for v in r["T_collocation_by_N"].values()) if r["criterion"] == "min_time" else "-"
+        lines.append([r["scenario"], r["criterion"], r["knots"], _f(r["T"]), _f(r["T_toppra"]), byn,
+                      _pct(r.get("vs_collocation")), f"{r['plan_time_s']:.2f}",
+                      _f(r["collocation_time_s"], 2), _f(r.get("collocation_min_clearance"), 3),
+                      f"{100 * r['seeds_spread']:.2f} %"])
+    return _table(columns, lines)
 
 
 def first_plan(rows):
