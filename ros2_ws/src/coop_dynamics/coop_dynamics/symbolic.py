@@ -48,6 +48,8 @@ _LOADED: dict[tuple, "Evaluator"] = {}           # structure -> its loaded funct
 _SOURCE = pathlib.Path(__file__).read_bytes()    # what the cache key's digest covers, with casadi's version
 OUTPUTS = ("q", "qp", "qpp", "H", "G", "E", "elbow", "Jr", "D")
 PAD = 16              # sample counts are padded to a multiple of this (few maps to build)
+CHUNK = 128           # samples per call at most: more are evaluated in chunks (a map over N samples costs
+                      # ~0.08 ms per sample to build, ten times its evaluation: at most CHUNK / PAD maps)
 
 
 def _rot(a):
@@ -272,14 +274,16 @@ class Evaluator:
     ``__call__(z, branches, N0, p)`` with z (N, len(z)) returns the
     ``OUTPUTS`` as (N, ...) arrays: q, q', q'', H, G (N, n_total), E
     (N, n_total, n_int), elbow (N, arms), Jr (N, per-arm r*n column-major),
-    D (N, outputs, len(z))."""
+    D (N, outputs, len(z)). Samples are evaluated CHUNK at a time by maps
+    over a multiple of PAD samples (the last chunk padded with its last
+    sample): the same values as one call per sample."""
 
     def __init__(self, f: ca.Function):
         self.f = f
         self._maps: dict[int, tuple] = {}
 
     def _map(self, N: int):
-        """The map over N samples and its buffers (built once per N: ~10 ms)."""
+        """The map over N samples and its buffers (built once per N: ~0.08 ms per sample)."""
         if N not in self._maps:
             fm = self.f.map(f"{self.f.name()}_{N}", "serial", N, [1, 2, 3], [])
             buf, run = fm.buffer()
@@ -287,22 +291,28 @@ class Evaluator:
             for i, o in enumerate(outs):
                 buf.set_res(i, memoryview(o))
             self._maps[N] = (buf, run, outs)
-            while len(self._maps) > 16:
-                self._maps.pop(next(iter(self._maps)))
         return self._maps[N]
 
-    def __call__(self, z: np.ndarray, branches: np.ndarray, N0: np.ndarray, p: np.ndarray):
+    def _chunk(self, z: np.ndarray, fixed: list[np.ndarray]) -> list[np.ndarray]:
+        """The outputs of at most CHUNK samples z, sample-major (copies)."""
         N = len(z)
-        size = -(-N // PAD) * PAD                      # maps for a few sizes: pad with the last sample
+        size = -(-N // PAD) * PAD
         buf, run, outs = self._map(size)
         if size > N:
             z = np.vstack([z, np.repeat(z[-1:], size - N, axis=0)])
-        args = [np.ascontiguousarray(a, dtype=float) for a in (z, branches, N0, p)]
-        for i, a in enumerate(args):
+        z = np.ascontiguousarray(z, dtype=float)            # alive until run(): the buffer reads it
+        buf.set_arg(0, memoryview(z))
+        for i, a in enumerate(fixed, start=1):
             buf.set_arg(i, memoryview(a))
         run()
-        q, qp, qpp, H, G, E, elbow, Jr, D = (o[:N * len(o) // size].copy() for o in outs)
-        z = z[:N]
+        return [o[:N * len(o) // size].copy() for o in outs]
+
+    def __call__(self, z: np.ndarray, branches: np.ndarray, N0: np.ndarray, p: np.ndarray):
+        N = len(z)
+        fixed = [np.ascontiguousarray(a, dtype=float) for a in (branches, N0, p)]
+        parts = [self._chunk(z[i:i + CHUNK], fixed) for i in range(0, N, CHUNK)]
+        out = parts[0] if len(parts) == 1 else [np.concatenate(o) for o in zip(*parts)]
+        q, qp, qpp, H, G, E, elbow, Jr, D = out
         n_int = E.shape[1] // q.shape[1]
         return (q, qp, qpp, H, G, E.reshape(N, n_int, -1).transpose(0, 2, 1), elbow, Jr,
                 D.reshape(N, z.shape[1], -1).transpose(0, 2, 1))

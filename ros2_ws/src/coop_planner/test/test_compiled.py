@@ -14,6 +14,7 @@ from coop_dynamics.loading import load_config
 from coop_dynamics.system import Config
 from coop_planner.planner import PLANNING_RULE, Planner, PlanRequest
 from coop_planner.problem import ClosedChainProblem, ShapeError
+from coop_planner.spline import basis
 
 CONFIG = load_config(pathlib.Path(__file__).resolve().parents[4] / "config")
 PLANAR = [n for n, sc in CONFIG.scenarios.items() if CONFIG.systems[sc.system].planar]
@@ -104,6 +105,24 @@ def test_the_same_plans(planner, name):
     a = planner.plan(PlanRequest(scenario=name))
     b = Planner(CONFIG, compiled=False).plan(PlanRequest(scenario=name))
     assert a.T == pytest.approx(b.T, rel=1e-6)
+
+
+def test_chunks_and_padding_give_each_sample_its_own_values(planner):
+    """More samples than a chunk, not a multiple of the padding: every
+    output equals the function evaluated on each sample alone, bitwise
+    (a sample's values do not depend on the others evaluated with it)."""
+    fast, _, s = _problems(planner, "demo")
+    search = planner._search(s)
+    lam = np.linspace(0.0, 1.0, 2 * symbolic.CHUNK + symbolic.PAD // 2 + 1)
+    y = np.vstack([fast.start, search.knots_of(search.candidates()[1]), fast.goal])
+    B = basis(search.o.knots, lam, search.o.zero_end_acceleration, search.o.knot_spacing)
+    z = np.hstack([b @ y for b in B])
+    together = fast.compiled(z, *fast._inputs)
+    for n in (0, symbolic.CHUNK - 1, symbolic.CHUNK, len(lam) - 1):
+        alone = fast.compiled(z[n:n + 1], *fast._inputs)
+        for name, a, b in zip(symbolic.OUTPUTS, together, alone):
+            assert np.array_equal(a[n], b[0]), (name, n)
+    assert len(together[0]) == len(lam)
 
 
 def test_physical_numbers_are_inputs(planner):
