@@ -234,6 +234,27 @@ class ClosedChainProblem:
             return near.clearance, near.pair
         return self.collision.pair_distances(Qs, X, near.pair, near.clearance), near.pair
 
+    def measure_clearance(self, s: JointSamples, known: JointSamples | None = None) -> JointSamples:
+        """s with each sample's clearance and closest pair (in place, like
+        ``samples``): taken from ``known`` (samples of the same shape, with
+        their clearance) at the lambdas it holds, measured at the others (a
+        sample's clearance depends on its joints and object pose alone: a
+        refined grid measures only its new samples). The same values as
+        measuring every sample: bitwise for planar arms, to the numeric IK's
+        tolerance for URDF arms (their joints at a lambda depend on the
+        Newton iteration's start, the samples before it: 1e-12 rad)."""
+        value, pair = np.empty(len(s.lam)), np.full(len(s.lam), -1)
+        new = np.ones(len(s.lam), bool)
+        if known is not None and known.clearance is not None:
+            k = np.minimum(np.searchsorted(known.lam, s.lam), len(known.lam) - 1)
+            old = known.lam[k] == s.lam
+            value[old], pair[old], new = known.clearance[k[old]], known.pair[k[old]], ~old
+        if new.any():
+            value[new], pair[new] = self.collision.clearance([Q[new] for Q in self.arm_joints(s.Q)], s.X[new],
+                                                             self.target + self.margin)
+        s.clearance, s.pair = value, pair
+        return s
+
     def probe_samples(self, base: JointSamples, probes: list, dynamic: bool = True,
                       internal: bool = False) -> list[JointSamples]:
         """``samples`` of several probes of one shape in one stacked call

@@ -157,3 +157,30 @@ def test_bad_clearance_has_its_code(planner, value):
     with pytest.raises(PlanningError) as e:
         planner.plan(PlanRequest(scenario="demo", clearance=value))
     assert e.value.code in ("BAD_CLEARANCE", "NON_FINITE") and "clearance" in str(e.value)
+
+
+@pytest.mark.parametrize("scenario", ["seed_example1_around_post", "ur5_over_barrier"])   # pairs come near
+def test_a_refined_grid_measures_only_its_new_samples(planner, plan_of, scenario):
+    """The final timing's refinement rounds reuse the clearance of the
+    samples they already hold (``measure_clearance``): the same values and
+    pairs as measuring every sample (planar arms: bitwise; URDF arms to the
+    numeric IK's tolerance, whose solution at a sample depends on where its
+    Newton iteration starts, the sample before it), and the new samples are
+    measured."""
+    plan = plan_of(scenario)
+    s = planner.settings(PlanRequest(scenario=scenario))
+    search = planner._search(s)
+    coarse = search.shape(plan.knot_values, np.linspace(0.0, 1.0, 41))
+    lam = np.unique(np.concatenate([coarse.lam, np.linspace(0.0, 1.0, 97)]))
+    fresh = search.shape(plan.knot_values, lam)
+    reused = search.p.measure_clearance(search.shape(plan.knot_values, lam, clearance=False), coarse)
+    if planner.chain(s.scenario.system).system.planar:
+        assert np.array_equal(reused.clearance, fresh.clearance) and np.array_equal(reused.pair, fresh.pair)
+    else:
+        assert np.abs(reused.clearance - fresh.clearance).max() <= 1e-10       # m
+        other = np.flatnonzero(reused.pair != fresh.pair)       # ties: two pairs as close to 1e-10 m
+        D = search.p.collision.all_distances(search.p.arm_joints(fresh.Q[other]), fresh.X[other])
+        assert np.all(np.abs(D[np.arange(len(other)), reused.pair[other]] - fresh.clearance[other]) <= 1e-10)
+    assert (fresh.pair >= 0).any()                       # some pair is within the measured range
+    none = search.p.measure_clearance(search.shape(plan.knot_values, lam, clearance=False))
+    assert np.array_equal(none.clearance, fresh.clearance) and np.array_equal(none.pair, fresh.pair)
