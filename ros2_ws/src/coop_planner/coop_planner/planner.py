@@ -515,7 +515,7 @@ def _final_timing(search: Search, knots: np.ndarray, internal: np.ndarray | None
     s = None
     for r in range(rounds + 1):
         try:
-            s = _final_samples(search, knots, lam, internal, s)
+            s = search.shape(knots, lam, internal, known=s)     # a round reuses the last one's samples
         except ShapeError as e:
             raise PlanningError("INFEASIBLE", f"the best shape fails on the final grid: {e}") from None
         t = search.timing(s)
@@ -529,16 +529,6 @@ def _final_timing(search: Search, knots: np.ndarray, internal: np.ndarray | None
             return t, close, np.union1d(lam[act[::THIN]], lam[peaks])
         extra = [np.linspace(lam[max(k - 1, 0)], lam[min(k + 1, len(lam) - 1)], 22)[1:-1] for k in peaks]
         lam = np.unique(np.concatenate([lam] + extra))
-
-
-def _final_samples(search: Search, knots: np.ndarray, lam: np.ndarray, internal, before):
-    """The shape on lam (``Search.shape``), its clearance measured only at
-    the lambdas the previous round's samples ``before`` do not hold
-    (``ClosedChainProblem.measure_clearance``: the same values, to the
-    numeric IK's tolerance for URDF arms)."""
-    if before is None or search.p.collision is None:
-        return search.shape(knots, lam, internal)
-    return search.p.measure_clearance(search.shape(knots, lam, internal, clearance=False), before)
 
 
 def _ratios(search: Search, s, T: float) -> list[np.ndarray]:

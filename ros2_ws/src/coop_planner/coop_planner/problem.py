@@ -123,17 +123,20 @@ class ClosedChainProblem:
         return self.coordinates.poses(c)
 
     def samples(self, lam, c, cp, cpp, dynamic: bool = True, near: JointSamples | None = None,
-                internal: bool = False, clearance: bool = True) -> JointSamples:
+                internal: bool = False, clearance: bool = True, known: JointSamples | None = None) -> JointSamples:
         """Joints, their lambda-derivatives and (if ``dynamic``) the torque
         split of the object coordinates c, c', c'' (N, d) on grid lam; with
         ``internal`` also E, the torques of the internal wrench directions N0.
         ``clearance``: also each sample's clearance (where the problem has
         collision geometry). ``near``: samples of a nearby shape on the same grid (a derivative
         probe): its joints and arm geometry are reused when c is unchanged,
-        else URDF arms take one Newton step from its joints.
-        Raises ShapeError."""
+        else URDF arms take one Newton step from its joints. ``known``:
+        samples of the same shape on a coarser grid (a refinement round):
+        what depends on a sample alone is taken from it where it holds the
+        sample (``_held``): the compiled function's values and the clearance
+        (``measure_clearance``). Raises ShapeError."""
         if self.compiled is not None:
-            return self._compiled_samples(lam, c, cp, cpp, dynamic, near, internal, clearance)
+            return self._compiled_samples(lam, c, cp, cpp, dynamic, near, internal, clearance, known)
         X, Vp, Ap = self.coordinates.motion(c, cp, cpp)
         geometry = None
         try:
@@ -150,7 +153,7 @@ class ClosedChainProblem:
         out = JointSamples(lam, c, X, np.hstack(Qs), np.hstack(Qp), np.hstack(Qpp), elbow=self.elbow_cos(Qs))
         out.cache["geometry"] = terms
         if self.collision is not None and clearance:
-            out.clearance, out.pair = self._clearance(Qs, X, c, near)
+            self._measure(out, near, known)
         if dynamic:
             split = torque_split(self.chain, Qs, Qp, Qpp, terms, X, Vp, Ap, self.rule,
                                  self.N0 if internal else None)
@@ -158,12 +161,14 @@ class ClosedChainProblem:
             out.E = split[2] if internal else None
         return out
 
-    def _compiled_samples(self, lam, c, cp, cpp, dynamic, near, internal, clearance) -> JointSamples:
+    def _compiled_samples(self, lam, c, cp, cpp, dynamic, near, internal, clearance, known) -> JointSamples:
         """``samples`` by the compiled function: the same values (to rounding)
         and, in cache["D"], their exact derivatives in (c, c', c'') per
         sample, from which ``probe_samples`` builds its probes. Where the
         function finds no joints (out of reach) the numeric IK says why."""
-        q, qp, qpp, H, G, E, elbow, Jr, D = self.compiled(np.hstack([c, cp, cpp]), *self._inputs)
+        z = np.hstack([c, cp, cpp])
+        raw = self._evaluate(lam, z, known)
+        q, qp, qpp, H, G, E, elbow, Jr, D = raw
         N = len(lam)
         try:
             if not np.isfinite(q).all():
@@ -187,9 +192,35 @@ class ClosedChainProblem:
         out.cache["D"] = D                      # (N, outputs, 3 d)
         out.cache["HG"] = (out.H, out.G)        # unsqueezed: the search's squeeze replaces H and G, and the
                                                 # probes start from these (the search squeezes them itself)
+        out.cache["raw"] = (z, raw)             # per sample: what a refined grid's samples take (``_evaluate``)
         if self.collision is not None and clearance:
-            out.clearance, out.pair = self._clearance(Qs, X, c, near)
+            self._measure(out, near, known)
         return out
+
+    def _evaluate(self, lam, z, known: JointSamples | None) -> list[np.ndarray]:
+        """The compiled function's outputs on the samples z (N, 3 d) at
+        lam: at the samples that ``known`` holds with the same inputs its
+        values (bitwise the same: the function maps each sample alone,
+        ``symbolic.Evaluator``), at the others evaluated."""
+        if known is None or "raw" not in known.cache:
+            return list(self.compiled(z, *self._inputs))
+        z0, raw0 = known.cache["raw"]
+        old, k = _held(known.lam, z0, lam, z)
+        fresh = self.compiled(z[~old], *self._inputs) if not old.all() else [a[:0] for a in raw0]
+        out = []
+        for a, b in zip(raw0, fresh):
+            m = np.empty((len(lam),) + a.shape[1:])
+            m[old], m[~old] = a[k[old]], b
+            out.append(m)
+        return out
+
+    def _measure(self, s: JointSamples, near, known) -> None:
+        """s's clearance and closest pair (in place): from ``known`` where it
+        holds them (``measure_clearance``), else measured (``_clearance``)."""
+        if known is not None:
+            self.measure_clearance(s, known)
+        else:
+            s.clearance, s.pair = self._clearance(self.arm_joints(s.Q), s.X, s.c, near)
 
     def _linear_probes(self, base: JointSamples, probes: list, dynamic: bool, internal: bool) -> list[JointSamples]:
         """Probes of a compiled shape, to first order from its exact
@@ -246,8 +277,7 @@ class ClosedChainProblem:
         value, pair = np.empty(len(s.lam)), np.full(len(s.lam), -1)
         new = np.ones(len(s.lam), bool)
         if known is not None and known.clearance is not None:
-            k = np.minimum(np.searchsorted(known.lam, s.lam), len(known.lam) - 1)
-            old = known.lam[k] == s.lam
+            old, k = _held(known.lam, known.X, s.lam, s.X)
             value[old], pair[old], new = known.clearance[k[old]], known.pair[k[old]], ~old
         if new.any():
             value[new], pair[new] = self.collision.clearance([Q[new] for Q in self.arm_joints(s.Q)], s.X[new],
@@ -400,6 +430,15 @@ class ClosedChainProblem:
     def arm_joints(self, Q: np.ndarray) -> list[np.ndarray]:
         """Split stacked joint columns (N, n_total) per arm."""
         return [Q[:, s] for s in self.arm_slices]
+
+
+def _held(lam0: np.ndarray, x0: np.ndarray, lam: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Which samples (lam, x) a sorted grid lam0 with per-sample inputs x0
+    already holds: (mask (N,), their rows in lam0), matched by lambda and
+    by bitwise equal inputs (the same shape there)."""
+    k = np.minimum(np.searchsorted(lam0, lam), len(lam0) - 1)
+    same = (lam0[k] == lam) & (x0[k] == x).reshape(len(lam), -1).all(axis=1)
+    return same, k
 
 
 def _rows(s: JointSamples, rows: slice) -> JointSamples:

@@ -193,16 +193,20 @@ class Search:
         return ((np.asarray(knots) - self.p.lower) / self.span).ravel()
 
     def shape(self, knots: np.ndarray, lam: np.ndarray | None = None, internal: np.ndarray | None = None,
-              clearance: bool = True):
+              clearance: bool = True, known=None):
         """JointSamples of the shape through ``knots`` on grid lam (the search
         grid by default; raises ShapeError), its torques with the planned
         internal wrench ``internal`` (``nu_of``) if given; without its
-        clearance if not ``clearance`` (the motion only)."""
+        clearance if not ``clearance`` (the motion only); ``known``: this
+        shape's samples on a coarser grid, whose per-sample values it reuses
+        (``ClosedChainProblem.samples``)."""
         B = self.basis if lam is None else basis(self.o.knots, lam, self.o.zero_end_acceleration,
                                                  self.o.knot_spacing)
         y = np.vstack([self.p.start, knots, self.p.goal])
         coords = (B[0] @ y, B[1] @ y, B[2] @ y)
-        extra = {} if clearance else {"clearance": False}      # problems without geometry take no such flag
+        extra = {} if clearance else {"clearance": False}      # problems without geometry take no such flags
+        if known is not None:
+            extra["known"] = known
         s = self.p.samples(self.lam if lam is None else lam, *coords, dynamic=self.need_dynamics,
                            internal=internal is not None, **extra)
         s.coords = coords

@@ -125,6 +125,31 @@ def test_chunks_and_padding_give_each_sample_its_own_values(planner):
     assert len(together[0]) == len(lam)
 
 
+@pytest.mark.parametrize("name", ["demo", "seed_example1_dynamic"])
+def test_a_refined_grid_reuses_the_samples_it_holds(planner, name):
+    """A shape on a refined grid given its samples on the coarser one
+    (``known``, the final timing's rounds): every field bitwise equal to
+    evaluating every sample; a different shape's samples are not reused."""
+    s = planner.settings(PlanRequest(scenario=name))
+    search = planner._search(s)
+    a, b = (search.knots_of(x) for x in search.candidates()[:2])
+    coarse = search.shape(a, np.linspace(0.0, 1.0, 41))
+    lam = np.unique(np.concatenate([coarse.lam, np.linspace(0.0, 1.0, 97)]))
+    fresh = search.shape(a, lam)
+    evaluated, compiled = [], search.p.compiled
+    cases = ((a, coarse, len(lam) - len(coarse.lam)), (b, coarse, len(lam)), (a, fresh, 0))
+    for knots, known, count in cases:                    # a refinement, another shape, the same grid
+        want = search.shape(knots, lam)
+        search.p.compiled = lambda z, *args: evaluated.append(len(z)) or compiled(z, *args)
+        got = search.shape(knots, lam, known=known)
+        search.p.compiled = compiled
+        assert sum(evaluated) == count, (name, evaluated)       # samples the function evaluated
+        evaluated.clear()
+        for field in ("Q", "Qp", "Qpp", "H", "G", "elbow", "clearance", "pair"):
+            assert np.array_equal(getattr(got, field), getattr(want, field)), (name, field)
+        assert np.array_equal(got.cache["D"], want.cache["D"])
+
+
 def test_physical_numbers_are_inputs(planner):
     """A heavier object changes the torques, not the compiled function: the
     same function gives the numeric path's torques for the changed system."""
