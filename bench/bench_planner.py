@@ -29,7 +29,8 @@ takes minutes, not half an hour); such rows say ``collocation_reused: true``.
 
 plan_time_s: median over 5 seeds; seeds_spread: (max - min) / min of their T.
 Rows of a scenario's defaults also: first_plan_s, one_off_s,
-first_plan_empty_cache_s (``first_plan``: the first plan after start-up).
+first_plan_empty_cache_s (``first_plan``: the first plan after start-up,
+medians over fresh processes).
 Writes bench/results/planner.json. Targets (issue 4): T within 2 % of
 T_collocation (minimum time), planning median <= 1 s and <= a tenth of the
 collocation time, seeds_spread <= 0.5 %. collocation_peak_ratio_torque_optimal:
@@ -189,23 +190,30 @@ def share_references(rows):
     return rows
 
 
+FIRST_PLAN_PROCESSES = 3      # fresh processes per scenario (a first plan happens once in each)
+
+
+def _first_plan_run(scenario: str, *extra: str) -> dict:
+    """``first_plan.py`` in a fresh subprocess: its JSON line."""
+    run = subprocess.run([sys.executable, str(ROOT / "bench" / "first_plan.py"), scenario, *extra],
+                         capture_output=True, text=True, check=True)
+    return json.loads(run.stdout.strip().splitlines()[-1])
+
+
 def first_plan(scenario: str) -> dict:
     """first_plan_s: the first plan in a fresh process, the compiled
     functions in the disk cache (a node restart; this run has filled it),
-    one_off_s its excess over the same plan again in that process (loading
-    the chain and its function); first_plan_empty_cache_s: the same with an
-    empty cache (the functions built: a new system or library version).
-    ``first_plan.py`` in a subprocess each."""
-    out = {}
+    median over FIRST_PLAN_PROCESSES processes; one_off_s its excess over
+    the same plan again in those processes (the median of their second
+    plans: loading the chain and its function); first_plan_empty_cache_s:
+    the same with an empty cache, once (the functions built: a new system
+    or library version)."""
+    runs = [_first_plan_run(scenario) for _ in range(FIRST_PLAN_PROCESSES)]
+    first = statistics.median(r["first_plan_s"] for r in runs)
     with tempfile.TemporaryDirectory() as empty:
-        for suffix, extra in (("", []), ("_empty_cache", ["--cache", empty])):
-            run = subprocess.run([sys.executable, str(ROOT / "bench" / "first_plan.py"), scenario, *extra],
-                                 capture_output=True, text=True, check=True)
-            r = json.loads(run.stdout.strip().splitlines()[-1])
-            out[f"first_plan{suffix}_s"] = r["first_plan_s"]
-            if not suffix:
-                out["one_off_s"] = r["one_off_s"]
-    return out
+        built = _first_plan_run(scenario, "--cache", empty)
+    return {"first_plan_s": first, "one_off_s": first - statistics.median(r["second_plan_s"] for r in runs),
+            "first_plan_empty_cache_s": built["first_plan_s"]}
 
 
 def _f(v, digits: int) -> str:
