@@ -109,6 +109,24 @@ def trapezoid(opti, T, N, Q, Qd, Qdd):
         opti.subject_to(Qd[:, k + 1] - Qd[:, k] == h / 2 * (Qdd[:, k] + Qdd[:, k + 1]))
 
 
+def at_rest(opti, Q, Qd, start, goal) -> None:
+    """Start and goal at rest: the first and last nodes of Q at the joints
+    start and goal (rad), of Qd zero."""
+    last = Q.shape[1] - 1
+    opti.subject_to(Q[:, 0] == start)
+    opti.subject_to(Q[:, last] == goal)
+    opti.subject_to(Qd[:, 0] == 0)
+    opti.subject_to(Qd[:, last] == 0)
+
+
+def plan_guess(planner, plan, N: int):
+    """The initial guess from a plan: per arm (Q, Qd, Qdd) at the N + 1
+    nodes over [0, plan.T] and their closed-chain inverse dynamics (its
+    grasp wrenches)."""
+    Qg, Qdg, Qddg, _ = planner.resample(plan, np.linspace(0, plan.T, N + 1))
+    return Qg, Qdg, Qddg, inverse_dynamics(planner.chain(plan.system), Qg, Qdg, Qddg)
+
+
 def double_integrator(d: float, N: int, v_max: float = math.inf, a_max: float = math.inf):
     """Minimum T moving one joint by ``d`` from rest to rest under |qd| <=
     v_max, |qdd| <= a_max, transcribed like the closed chain. (T, status)."""
@@ -280,16 +298,9 @@ def solve(planner, plan, N: int = GRIDS[-1], torque_limits: bool | None = None, 
                 tau = ca.mtimes(arms[a].M(Qa), Qdda) + arms[a].h(Qa, Qda) + ca.mtimes(Ja.T, wa)
                 opti.subject_to(opti.bounded(-L["effort"], tau, L["effort"]))
             col += len(rows[a])
-    # start and goal at rest (the plan's endpoints)
-    opti.subject_to(Q1[:, 0] == plan.Q[ref][0])
-    opti.subject_to(Q1[:, N] == plan.Q[ref][-1])
-    opti.subject_to(Qd1[:, 0] == 0)
-    opti.subject_to(Qd1[:, N] == 0)
+    at_rest(opti, Q1, Qd1, plan.Q[ref][0], plan.Q[ref][-1])      # the plan's endpoints
     opti.minimize(T)
-    # initial guess: the planner's plan
-    t = np.linspace(0, plan.T, N + 1)
-    Qg, Qdg, Qddg, _ = planner.resample(plan, t)
-    dyn = inverse_dynamics(chain, Qg, Qdg, Qddg)
+    Qg, Qdg, Qddg, dyn = plan_guess(planner, plan, N)            # initial guess: the planner's plan
     opti.set_initial(T, plan.T)
     for a in range(2):
         for var, val in zip(Qs_var[a], (Qg[a], Qdg[a], Qddg[a])):

@@ -39,7 +39,6 @@ import casadi as ca
 import numpy as np
 
 import collocation
-from coop_dynamics.closed_chain import inverse_dynamics
 from coop_dynamics.model import joint_axis
 
 
@@ -253,15 +252,9 @@ def solve(planner, plan, N: int = GRIDS[-1], torque_limits: bool | None = None,
             eff = spec.limits("effort")[:, None]
             opti.subject_to(opti.bounded(-eff, tau, eff))
     Q1, Qd1, _ = var[ref]
-    opti.subject_to(Q1[:, 0] == plan.Q[ref][0][free[ref]])
-    opti.subject_to(Q1[:, N] == plan.Q[ref][-1][free[ref]])
-    opti.subject_to(Qd1[:, 0] == 0)
-    opti.subject_to(Qd1[:, N] == 0)
+    collocation.at_rest(opti, Q1, Qd1, plan.Q[ref][0][free[ref]], plan.Q[ref][-1][free[ref]])
     opti.minimize(T)
-    # initial guess: the plan (or a plan-like guess) resampled at the nodes
-    t = np.linspace(0, plan.T, N + 1)
-    Qg, Qdg, Qddg, _ = planner.resample(plan, t)
-    dyn = inverse_dynamics(chain, Qg, Qdg, Qddg)
+    Qg, Qdg, Qddg, dyn = collocation.plan_guess(planner, plan, N)    # the plan (or a plan-like guess)
     opti.set_initial(T, plan.T)
     for a in (0, 1):
         for v, val in zip(var[a], (Qg[a], Qdg[a], Qddg[a])):
