@@ -119,6 +119,18 @@ def at_rest(opti, Q, Qd, start, goal) -> None:
     opti.subject_to(Qd[:, last] == 0)
 
 
+def run_ipopt(opti, T, max_iter: int = 3000):
+    """Solve opti by IPOPT (``IPOPT``, at most max_iter iterations and
+    MAX_CPU_S): (its solution, or the last iterate's values where it did
+    not converge; T there, NaN if not converged; the status)."""
+    opti.solver("ipopt", {"print_time": False}, {**IPOPT, "max_iter": max_iter, "max_cpu_time": MAX_CPU_S})
+    try:
+        sol = opti.solve()
+        return sol, float(sol.value(T)), "solved"
+    except RuntimeError:           # not converged: no T (the status says why)
+        return opti.debug, math.nan, opti.return_status()
+
+
 def plan_guess(planner, plan, N: int):
     """The initial guess from a plan: per arm (Q, Qd, Qdd) at the N + 1
     nodes over [0, plan.T] and their closed-chain inverse dynamics (its
@@ -148,12 +160,7 @@ def double_integrator(d: float, N: int, v_max: float = math.inf, a_max: float = 
     opti.set_initial(T, T0)
     lam = np.linspace(0, 1, N + 1)
     opti.set_initial(Q, d * (3 * lam ** 2 - 2 * lam ** 3))
-    opti.solver("ipopt", {"print_time": False}, {**IPOPT, "max_iter": 3000})
-    try:
-        sol = opti.solve()
-        return float(sol.value(T)), "solved"
-    except RuntimeError:
-        return math.nan, opti.return_status()
+    return run_ipopt(opti, T)[1:]
 
 
 def velocity_only(chain, dynamic: bool) -> bool:
@@ -307,12 +314,7 @@ def solve(planner, plan, N: int = GRIDS[-1], torque_limits: bool | None = None, 
             opti.set_initial(var, val.T)
     wg = np.hstack([dyn.wrench[a][:, rows[a]] for a in range(2)])
     opti.set_initial(Wv, wg.T)
-    opti.solver("ipopt", {"print_time": False}, {**IPOPT, "max_iter": max_iter, "max_cpu_time": MAX_CPU_S})
-    try:
-        sol = opti.solve()
-        T_opt, status = float(sol.value(T)), "solved"
-    except RuntimeError:           # not converged: no T (the status says why)
-        sol, T_opt, status = opti.debug, math.nan, opti.return_status()
+    sol, T_opt, status = run_ipopt(opti, T, max_iter)
     elapsed = time.perf_counter() - t0
     if not return_solution:
         return T_opt, elapsed, status

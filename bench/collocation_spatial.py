@@ -32,7 +32,6 @@ Formulation (N intervals, trapezoidal collocation, ``collocation.trapezoid``):
 """
 from __future__ import annotations
 
-import math
 import time
 
 import casadi as ca
@@ -260,13 +259,7 @@ def solve(planner, plan, N: int = GRIDS[-1], torque_limits: bool | None = None,
         for v, val in zip(var[a], (Qg[a], Qdg[a], Qddg[a])):
             opti.set_initial(v, val[:, free[a]].T)
     opti.set_initial(W, np.hstack([dyn.wrench[ref], dyn.wrench[other]]).T)
-    opti.solver("ipopt", {"print_time": False},
-                {**collocation.IPOPT, "max_iter": max_iter, "max_cpu_time": collocation.MAX_CPU_S})
-    try:
-        sol = opti.solve()
-        T_opt, status = float(sol.value(T)), "solved"
-    except RuntimeError:           # not converged: no T (the status says why)
-        sol, T_opt, status = opti.debug, math.nan, opti.return_status()
+    sol, T_opt, status = collocation.run_ipopt(opti, T, max_iter)
     elapsed = time.perf_counter() - t0
     if not return_solution:
         return T_opt, elapsed, status
