@@ -167,7 +167,7 @@ class ClosedChainProblem:
         sample, from which ``probe_samples`` builds its probes. Where the
         function finds no joints (out of reach) the numeric IK says why."""
         z = np.hstack([c, cp, cpp])
-        raw = self._evaluate(lam, z, known)
+        raw, new = self._evaluate(lam, z, known)
         q, qp, qpp, H, G, E, elbow, Jr, D = raw
         N = len(lam)
         try:
@@ -175,11 +175,7 @@ class ClosedChainProblem:
                 solve_ik(self.chain, self.poses(c), self.branches)         # raises IKError: why
                 raise IKError(self.chain.arms[0].spec.name, None, "unreachable", "no joints for this pose")
             Qs = [fit_range(am, q[:, sl]) for am, sl in zip(self.chain.arms, self.arm_slices)]
-            k = 0
-            for am, rows, sl in zip(self.chain.arms, self.chain.grasp_rows, self.arm_slices):
-                n, r = sl.stop - sl.start, len(rows)
-                check_rank(am.spec.name, Jr[:, k:k + r * n].reshape(N, n, r).transpose(0, 2, 1))
-                k += r * n
+            self._check_ranks(Jr, new)
         except IKError as e:
             raise ShapeError(e.kind, str(e)) from None
         except SingularError as e:
@@ -197,13 +193,33 @@ class ClosedChainProblem:
             self._measure(out, near, known)
         return out
 
-    def _evaluate(self, lam, z, known: JointSamples | None) -> list[np.ndarray]:
+    def _check_ranks(self, Jr: np.ndarray, new: np.ndarray) -> None:
+        """Each arm's grasp Jacobian (``Jr``, the compiled function's) at the
+        samples ``new`` (the others passed where they were evaluated) has
+        full rank (``check_rank``; raises SingularError naming the sample of
+        this grid)."""
+        at = np.flatnonzero(new)
+        if not at.size:
+            return
+        k = 0
+        for am, rows, sl in zip(self.chain.arms, self.chain.grasp_rows, self.arm_slices):
+            n, r = sl.stop - sl.start, len(rows)
+            try:
+                check_rank(am.spec.name, Jr[at, k:k + r * n].reshape(len(at), n, r).transpose(0, 2, 1))
+            except SingularError as e:
+                if len(at) == len(new):
+                    raise
+                raise SingularError(e.arm, int(at[e.sample]), e.rcond) from None
+            k += r * n
+
+    def _evaluate(self, lam, z, known: JointSamples | None) -> tuple[list[np.ndarray], np.ndarray]:
         """The compiled function's outputs on the samples z (N, 3 d) at
-        lam: at the samples that ``known`` holds with the same inputs its
-        values (bitwise the same: the function maps each sample alone,
-        ``symbolic.Evaluator``), at the others evaluated."""
+        lam, and which samples it evaluated: at the samples that ``known``
+        holds with the same inputs its values (bitwise the same: the
+        function maps each sample alone, ``symbolic.Evaluator``), at the
+        others evaluated."""
         if known is None or "raw" not in known.cache:
-            return list(self.compiled(z, *self._inputs))
+            return list(self.compiled(z, *self._inputs)), np.ones(len(lam), bool)
         z0, raw0 = known.cache["raw"]
         old, k = _held(known.lam, z0, lam, z)
         fresh = self.compiled(z[~old], *self._inputs) if not old.all() else [a[:0] for a in raw0]
@@ -212,7 +228,7 @@ class ClosedChainProblem:
             m = np.empty((len(lam),) + a.shape[1:])
             m[old], m[~old] = a[k[old]], b
             out.append(m)
-        return out
+        return out, ~old
 
     def _measure(self, s: JointSamples, near, known) -> None:
         """s's clearance and closest pair (in place): from ``known`` where it

@@ -10,6 +10,7 @@ import pytest
 
 from coop_dynamics import symbolic
 from coop_dynamics.closure import scenario_branches
+from coop_dynamics.kinematics import SingularError
 from coop_dynamics.loading import load_config
 from coop_dynamics.system import Config
 from coop_planner.planner import PLANNING_RULE, Planner, PlanRequest
@@ -148,6 +149,23 @@ def test_a_refined_grid_reuses_the_samples_it_holds(planner, name):
         for field in ("Q", "Qp", "Qpp", "H", "G", "elbow", "clearance", "pair"):
             assert np.array_equal(getattr(got, field), getattr(want, field)), (name, field)
         assert np.array_equal(got.cache["D"], want.cache["D"])
+
+
+def test_a_refined_grid_checks_the_rank_of_its_new_samples_and_names_them(planner):
+    """The rank check of a refinement round sees only the new samples and
+    names a singular one by its index on the whole grid."""
+    fast, _, _ = _problems(planner, "demo")
+    width = sum(len(rows) * am.n for am, rows in zip(fast.chain.arms, fast.chain.grasp_rows))
+    Jr = np.random.default_rng(3).normal(size=(12, width))
+    Jr[7] = 0.0                                               # singular at sample 7
+    new = np.zeros(12, bool)
+    new[[2, 7, 9]] = True
+    with pytest.raises(SingularError, match="sample 7:"):
+        fast._check_ranks(Jr, new)
+    new[7] = False                                            # held from a round that checked it
+    fast._check_ranks(Jr, new)
+    with pytest.raises(SingularError, match="sample 7:"):
+        fast._check_ranks(Jr, np.ones(12, bool))
 
 
 def test_physical_numbers_are_inputs(planner):
