@@ -153,7 +153,7 @@ class ClosedChainProblem:
         out = JointSamples(lam, c, X, np.hstack(Qs), np.hstack(Qp), np.hstack(Qpp), elbow=self.elbow_cos(Qs))
         out.cache["geometry"] = terms
         if self.collision is not None and clearance:
-            self._measure(out, near, known)
+            self._clearance(out, near, known)
         if dynamic:
             split = torque_split(self.chain, Qs, Qp, Qpp, terms, X, Vp, Ap, self.rule,
                                  self.N0 if internal else None)
@@ -190,7 +190,7 @@ class ClosedChainProblem:
                                                 # probes start from these (the search squeezes them itself)
         out.cache["raw"] = (z, raw)             # per sample: what a refined grid's samples take (``_evaluate``)
         if self.collision is not None and clearance:
-            self._measure(out, near, known)
+            self._clearance(out, near, known)
         return out
 
     def _check_ranks(self, Jr: np.ndarray, new: np.ndarray) -> None:
@@ -198,16 +198,18 @@ class ClosedChainProblem:
         samples ``new`` (the others passed where they were evaluated) has
         full rank (``check_rank``; raises SingularError naming the sample of
         this grid)."""
+        every = bool(new.all())
         at = np.flatnonzero(new)
         if not at.size:
             return
         k = 0
         for am, rows, sl in zip(self.chain.arms, self.chain.grasp_rows, self.arm_slices):
             n, r = sl.stop - sl.start, len(rows)
+            J = Jr[:, k:k + r * n] if every else Jr[at, k:k + r * n]           # a view where every sample is new
             try:
-                check_rank(am.spec.name, Jr[at, k:k + r * n].reshape(len(at), n, r).transpose(0, 2, 1))
+                check_rank(am.spec.name, J.reshape(len(at), n, r).transpose(0, 2, 1))
             except SingularError as e:
-                if len(at) == len(new):
+                if every:
                     raise
                 raise SingularError(e.arm, int(at[e.sample]), e.rcond) from None
             k += r * n
@@ -229,14 +231,6 @@ class ClosedChainProblem:
             m[old], m[~old] = a[k[old]], b
             out.append(m)
         return out, ~old
-
-    def _measure(self, s: JointSamples, near, known) -> None:
-        """s's clearance and closest pair (in place): from ``known`` where it
-        holds them (``measure_clearance``), else measured (``_clearance``)."""
-        if known is not None:
-            self.measure_clearance(s, known)
-        else:
-            s.clearance, s.pair = self._clearance(self.arm_joints(s.Q), s.X, s.c, near)
 
     def _linear_probes(self, base: JointSamples, probes: list, dynamic: bool, internal: bool) -> list[JointSamples]:
         """Probes of a compiled shape, to first order from its exact
@@ -270,16 +264,19 @@ class ClosedChainProblem:
             out.append(moved)
         return out
 
-    def _clearance(self, Qs, X, c, near):
-        """Each sample's clearance and closest pair: a shape's own exactly (up
-        to clearance + margin); a probe of a nearby shape (``near``) reuses
+    def _clearance(self, s: JointSamples, near, known) -> None:
+        """s's clearance and closest pair (in place): a shape's own exactly (up
+        to clearance + margin), taken from ``known`` where it holds them
+        (``measure_clearance``); a probe of a nearby shape (``near``) reuses
         its value where c is unchanged, else measures near's closest pair
         only (the min over pairs moves with its argmin)."""
-        if near is None or near.clearance is None:
-            return self.collision.clearance(Qs, X, self.target + self.margin)
-        if np.array_equal(c, near.c):
-            return near.clearance, near.pair
-        return self.collision.pair_distances(Qs, X, near.pair, near.clearance), near.pair
+        if known is not None or near is None or near.clearance is None:
+            self.measure_clearance(s, known)
+        elif np.array_equal(s.c, near.c):
+            s.clearance, s.pair = near.clearance, near.pair
+        else:
+            s.clearance = self.collision.pair_distances(self.arm_joints(s.Q), s.X, near.pair, near.clearance)
+            s.pair = near.pair
 
     def measure_clearance(self, s: JointSamples, known: JointSamples | None = None) -> JointSamples:
         """s with each sample's clearance and closest pair (in place, like
@@ -290,14 +287,16 @@ class ClosedChainProblem:
         measuring every sample: bitwise for planar arms, to the numeric IK's
         tolerance for URDF arms (their joints at a lambda depend on the
         Newton iteration's start, the samples before it: 1e-12 rad)."""
+        up_to = self.target + self.margin
+        if known is None or known.clearance is None:
+            s.clearance, s.pair = self.collision.clearance(self.arm_joints(s.Q), s.X, up_to)
+            return s
         value, pair = np.empty(len(s.lam)), np.full(len(s.lam), -1)
-        new = np.ones(len(s.lam), bool)
-        if known is not None and known.clearance is not None:
-            old, k = _held(known.lam, known.X, s.lam, s.X)
-            value[old], pair[old], new = known.clearance[k[old]], known.pair[k[old]], ~old
-        if new.any():
-            value[new], pair[new] = self.collision.clearance([Q[new] for Q in self.arm_joints(s.Q)], s.X[new],
-                                                             self.target + self.margin)
+        old, k = _held(known.lam, known.X, s.lam, s.X)
+        value[old], pair[old] = known.clearance[k[old]], known.pair[k[old]]
+        if not old.all():
+            new = ~old
+            value[new], pair[new] = self.collision.clearance([Q[new] for Q in self.arm_joints(s.Q)], s.X[new], up_to)
         s.clearance, s.pair = value, pair
         return s
 
