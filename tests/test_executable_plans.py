@@ -3,6 +3,8 @@ arms' measured state (merged and per-arm joint states; inconsistent, stale,
 partial and moving states refused with their codes), one synchronised start
 instant in the future for both arms, both arms in one trajectory, and
 feed-forward efforts equal to the dynamics node's torques at the points."""
+import contextlib
+import threading
 import time
 
 import numpy as np
@@ -49,19 +51,36 @@ def ns(stamp):
     return stamp.sec * 1_000_000_000 + stamp.nanosec
 
 
-def publish_state(ros_client, pub, names, q, v=None, age=0.0, split=None):
-    """Joint states (one message, or one per group of ``split`` names)."""
-    now = ros_client.get_clock().now().nanoseconds - int(age * 1e9)
-    stamp = Time(sec=now // 1_000_000_000, nanosec=now % 1_000_000_000)
+@contextlib.contextmanager
+def streaming(ros_client, pub, names, q, v=None, age=0.0, split=None, rate=100.0):
+    """Joint states at ``rate`` Hz while the block runs, as a robot's
+    joint_state_broadcaster publishes them: each stamped ``age`` s before it
+    is sent, one message or one per group of ``split`` names. The block
+    starts once the node has had a few (0.2 s)."""
     v = np.zeros(len(q)) if v is None else v
     groups = [range(len(names))] if split is None else [range(i, min(i + split, len(names)))
                                                         for i in range(0, len(names), split)]
-    for g in groups:
-        msg = JointState(name=[names[i] for i in g], position=[float(q[i]) for i in g],
-                         velocity=[float(v[i]) for i in g])
-        msg.header.stamp = stamp
-        pub.publish(msg)
-    time.sleep(0.3)                      # the node takes them
+    stop = threading.Event()
+
+    def run():
+        while not stop.is_set():
+            now = ros_client.get_clock().now().nanoseconds - int(age * 1e9)
+            stamp = Time(sec=now // 1_000_000_000, nanosec=now % 1_000_000_000)
+            for g in groups:
+                msg = JointState(name=[names[i] for i in g], position=[float(q[i]) for i in g],
+                                 velocity=[float(v[i]) for i in g])
+                msg.header.stamp = stamp
+                pub.publish(msg)
+            stop.wait(1.0 / rate)
+
+    thread = threading.Thread(target=run, daemon=True)
+    thread.start()
+    try:
+        time.sleep(0.2)
+        yield
+    finally:
+        stop.set()
+        thread.join()
 
 
 def mid_pose_joints(client, scenario):
@@ -79,8 +98,8 @@ def mid_pose_joints(client, scenario):
 def test_a_plan_starts_exactly_where_the_arms_are(ros_client, io, scenario, split):
     client, states = io
     names, q = mid_pose_joints(client, scenario)
-    publish_state(ros_client, states, names, q, split=split)
-    resp = call(client, R(scenario=scenario, start_from_current=True))
+    with streaming(ros_client, states, names, q, split=split):
+        resp = call(client, R(scenario=scenario, start_from_current=True))
     assert resp.success, resp.message
     first = np.concatenate([np.array(t.points[0].positions) for t in resp.trajectories])
     np.testing.assert_allclose(first, q, atol=1e-9)
@@ -95,25 +114,25 @@ def test_bad_start_states_get_their_codes_and_the_node_serves_on(ros_client, io)
     r = call(client, R(scenario="baxter_box_transfer", start_from_current=True))
     assert r.error_code == PlanError.START_STATE_MISSING and baxter[0] in r.message
     # moving
-    publish_state(ros_client, states, names, q, v=np.full(len(q), 0.2))
-    r = call(client, R(scenario="demo", start_from_current=True))
+    with streaming(ros_client, states, names, q, v=np.full(len(q), 0.2)):
+        r = call(client, R(scenario="demo", start_from_current=True))
     assert r.error_code == PlanError.START_MOVING and "moving start is out of scope" in r.message
     # stale
-    publish_state(ros_client, states, names, q, age=5.0)
-    r = call(client, R(scenario="demo", start_from_current=True))
+    with streaming(ros_client, states, names, q, age=5.0):
+        r = call(client, R(scenario="demo", start_from_current=True))
     assert r.error_code == PlanError.STALE_STATE and "s old" in r.message
     # inconsistent: one arm moved 2 cm away from the object
     bad = q.copy()
     bad[0] += 0.05
-    publish_state(ros_client, states, names, bad)
-    r = call(client, R(scenario="demo", start_from_current=True))
+    with streaming(ros_client, states, names, bad):
+        r = call(client, R(scenario="demo", start_from_current=True))
     assert r.error_code == PlanError.START_STATE_INCONSISTENT and "closure gap" in r.message
     # a bad delay
     r = call(client, R(scenario="demo", start_delay=120.0))
     assert r.error_code == PlanError.BAD_START_DELAY
     # and the node serves on
-    publish_state(ros_client, states, names, q)
-    assert call(client, R(scenario="demo", start_from_current=True)).success
+    with streaming(ros_client, states, names, q):
+        assert call(client, R(scenario="demo", start_from_current=True)).success
 
 
 def test_both_arms_start_at_one_future_instant_and_the_combined_trajectory_agrees(ros_client, io):

@@ -26,7 +26,6 @@ import uuid
 
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
-from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import qos_profile_services_default
 from rclpy.service_introspection import ServiceIntrospectionState
@@ -48,6 +47,7 @@ from . import messages
 from .planner import Defaults, Planner, PlanningError, PlanRequest
 from .start_state import StartTolerances, check_plan_start, measured_joints, start_pose
 from coop_dynamics.node_main import run
+from coop_dynamics.request_executor import RequestExecutor
 from coop_dynamics.parameters import declare, parameter
 
 START_DELAY_MAX = 60.0      # s
@@ -245,7 +245,7 @@ class PlannerNode(Node):
 
 
 def main(args=None):
-    run(PlannerNode, "coop_planner", args, executor_factory=lambda: MultiThreadedExecutor(num_threads=4))
+    run(PlannerNode, "coop_planner", args, executor_factory=lambda: RequestExecutor(num_threads=4))
 
 
 if __name__ == "__main__":
