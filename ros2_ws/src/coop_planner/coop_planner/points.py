@@ -24,19 +24,27 @@ EFFORT_CHECKS = (0.25, 0.5, 0.75)                          # and its efforts (ea
 MAX_ROUNDS = 12
 
 
-def quintic(t0, t1, p0, v0, a0, p1, v1, a1, t):
-    """Position, velocity, acceleration at times ``t`` (K,) of the quintic
-    through (p, v, a) at t0 and at t1, per segment: t0, t1 (K,), the rest
+def quintic_coefficients(t0, t1, p0, v0, a0, p1, v1, a1) -> np.ndarray:
+    """(K, 6, n): per segment the coefficients c0..c5 of the quintic in
+    tau = t - t0 (s) through (p, v, a) at t0 and at t1: t0, t1 (K,), the rest
     (K, n). The polynomial joint_trajectory_controller uses."""
     h = (t1 - t0)[:, None]
-    tau = (t - t0)[:, None]
     d = p1 - p0
     c3 = (20 * d - (8 * v1 + 12 * v0) * h - (3 * a0 - a1) * h ** 2) / (2 * h ** 3)
     c4 = (-30 * d + (14 * v1 + 16 * v0) * h + (3 * a0 - 2 * a1) * h ** 2) / (2 * h ** 4)
     c5 = (12 * d - 6 * (v1 + v0) * h - (a0 - a1) * h ** 2) / (2 * h ** 5)
-    p = p0 + tau * (v0 + tau * (a0 / 2 + tau * (c3 + tau * (c4 + tau * c5))))
-    v = v0 + tau * (a0 + tau * (3 * c3 + tau * (4 * c4 + tau * 5 * c5)))
-    a = a0 + tau * (6 * c3 + tau * (12 * c4 + tau * 20 * c5))
+    return np.stack([p0, v0, a0 / 2, c3, c4, c5], axis=1)
+
+
+def quintic(t0, t1, p0, v0, a0, p1, v1, a1, t):
+    """Position, velocity, acceleration at times ``t`` (K,) of the quintic
+    through (p, v, a) at t0 and at t1, per segment: t0, t1 (K,), the rest
+    (K, n) (``quintic_coefficients``)."""
+    c0, c1, c2, c3, c4, c5 = np.moveaxis(quintic_coefficients(t0, t1, p0, v0, a0, p1, v1, a1), 1, 0)
+    tau = (t - t0)[:, None]
+    p = c0 + tau * (c1 + tau * (c2 + tau * (c3 + tau * (c4 + tau * c5))))
+    v = c1 + tau * (2 * c2 + tau * (3 * c3 + tau * (4 * c4 + tau * 5 * c5)))
+    a = 2 * c2 + tau * (6 * c3 + tau * (12 * c4 + tau * 20 * c5))
     return p, v, a
 
 

@@ -8,10 +8,10 @@ The reference at time t (s, simulated) of one arm's trajectory that starts at
 - if the first point is later than the start: from the held state to the
   first point (the controller interpolates from its current state);
 - between points: a quintic through positions, velocities and accelerations
-  when the points have all three (``coop_planner.points.quintic``: the same
-  polynomial the planner checks its points with), a cubic Hermite through
-  positions and velocities, linear through positions alone; feed-forward
-  effort linearly between the points' efforts;
+  when the points have all three (``coop_planner.points.quintic_coefficients``,
+  once per segment: the polynomial the planner checks its points with), a
+  cubic Hermite through positions and velocities, linear through positions
+  alone; feed-forward effort linearly between the points' efforts;
 - after the last point: its position held, at rest, with its effort.
 
 Pure numpy, one arm per ``Trajectory``; times in s, joints rad, efforts N.m.
@@ -19,10 +19,11 @@ Pure numpy, one arm per ``Trajectory``; times in s, joints rad, efforts N.m.
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import numpy as np
 
-from coop_planner.points import quintic
+from coop_planner.points import quintic_coefficients
 
 
 @dataclasses.dataclass
@@ -36,6 +37,13 @@ class Trajectory:
     A: np.ndarray | None
     E: np.ndarray | None
     start: float
+
+    @functools.cached_property
+    def quintics(self) -> np.ndarray:
+        """(K - 1, 6, n): each segment's quintic coefficients in the time
+        from its first point (``quintic_coefficients``), computed once."""
+        return quintic_coefficients(self.t[:-1], self.t[1:], self.P[:-1], self.V[:-1], self.A[:-1],
+                                    self.P[1:], self.V[1:], self.A[1:])
 
     @property
     def end(self) -> float:
@@ -57,7 +65,7 @@ def sample(tr: Trajectory, time: float):
     """Reference (position, velocity, acceleration, effort or None) of one
     trajectory at simulated ``time`` (s); callers handle time < start."""
     tau = min(max(time - tr.start, float(tr.t[0])), float(tr.t[-1]))
-    k = int(np.clip(np.searchsorted(tr.t, tau, side="right") - 1, 0, len(tr.t) - 2))
+    k = min(max(int(tr.t.searchsorted(tau, side="right")) - 1, 0), len(tr.t) - 2)
     t0, t1 = tr.t[k], tr.t[k + 1]
     h = t1 - t0
     effort = None
@@ -68,14 +76,22 @@ def sample(tr: Trajectory, time: float):
         n = tr.P.shape[1]
         return tr.P[-1].copy(), np.zeros(n), np.zeros(n), effort
     if tr.V is not None and tr.A is not None:
-        p, v, a = quintic(np.array([t0]), np.array([t1]), tr.P[k:k + 1], tr.V[k:k + 1], tr.A[k:k + 1],
-                          tr.P[k + 1:k + 2], tr.V[k + 1:k + 2], tr.A[k + 1:k + 2], np.array([tau]))
-        return p[0], v[0], a[0], effort
+        p, v, a = _powers(tau - t0) @ tr.quintics[k]
+        return p, v, a, effort
     if tr.V is not None:
         return (*_cubic(h, tau - t0, tr.P[k], tr.V[k], tr.P[k + 1], tr.V[k + 1]), effort)
     w = (tau - t0) / h
     n = tr.P.shape[1]
     return (1 - w) * tr.P[k] + w * tr.P[k + 1], (tr.P[k + 1] - tr.P[k]) / h, np.zeros(n), effort
+
+
+def _powers(s: float) -> np.ndarray:
+    """(3, 6): the rows that take a quintic's coefficients c0..c5 to its
+    position, velocity and acceleration at s."""
+    s2, s3 = s * s, s * s * s
+    return np.array([[1.0, s, s2, s3, s2 * s2, s3 * s2],
+                     [0.0, 1.0, 2 * s, 3 * s2, 4 * s3, 5 * s2 * s2],
+                     [0.0, 0.0, 2.0, 6 * s, 12 * s2, 20 * s3]])
 
 
 def _cubic(h, s, p0, v0, p1, v1):

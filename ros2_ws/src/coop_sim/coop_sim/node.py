@@ -17,7 +17,10 @@ Between motions the arms hold still with the static closed-chain torques.
 Time: simulated seconds s map to ROS time epoch + s (epoch = the node's
 clock when the workcell was built or reset); ``real_time_factor`` paces the
 simulation (1 = real time; 0 = as fast as it runs, then publish ``/clock``
-and run the other nodes with ``use_sim_time``). Parameter ``scenario`` picks
+and run the other nodes with ``use_sim_time``). A simulation that cannot
+keep its pace (a loaded machine) catches up as fast as it runs; its states
+then carry their simulated time, older than the clock, and the log says how
+far behind it fell (``Lag``). Parameter ``scenario`` picks
 the workcell (that scenario's system, at its start); setting it at run time,
 or calling ``~/reset`` (std_srvs/Trigger), rebuilds the workcell at rest at
 the scenario's start.
@@ -99,6 +102,31 @@ class NodeParameters:
                                  (0.0, 60.0))
 
 
+@dataclasses.dataclass
+class Lag:
+    """How far (s of simulated time) the simulation is behind its pace: a
+    warning once it falls more than ``warn`` behind (at most every
+    ``every`` s of wall time, with the largest lag since), a line when it has
+    caught up."""
+    warn: float = 0.05
+    every: float = 5.0
+    worst: float = 0.0
+    behind: bool = False
+    last: float = -math.inf
+
+    def update(self, lag: float, log) -> None:
+        now = time.monotonic()
+        self.worst = max(self.worst, lag)
+        if lag > self.warn and now - self.last >= self.every:
+            log.warning(f"the simulation is {self.worst:.3f} s behind real time x real_time_factor (the machine "
+                        "is too slow for it); it catches up as fast as it runs; until then its joint states "
+                        "are stamped older than the clock")
+            self.behind, self.last, self.worst = True, now, 0.0
+        elif self.behind and lag <= 0.0:
+            log.info("the simulation has caught up with real time x real_time_factor")
+            self.behind, self.worst = False, 0.0
+
+
 class SimNode(Node):
     def __init__(self):
         super().__init__(names.SIM_NODE, namespace=names.NAMESPACE)
@@ -117,6 +145,7 @@ class SimNode(Node):
         self.summaries: dict[tuple, str] = {}
         self.unpaired: dict[tuple, dict] = {}
         self.stop = threading.Event()
+        self.lag = Lag()
         self.build(self.scenario)
         arms = sorted({a.name for s in self.config.systems.values() for a in s.arms})
         self.trajectory_subs = {arm: self.create_subscription(JointTrajectory, names.local(names.trajectory(arm)),
@@ -379,6 +408,8 @@ class SimNode(Node):
                         self.publish_state()
                     self.report()
                 wait = (cell.time - target) / self.rtf if self.rtf > 0 else 0.0
+            if self.rtf > 0:
+                self.lag.update(-wait * self.rtf, self.get_logger())
             if wait > 0:
                 time.sleep(min(wait, 0.005))
 

@@ -50,3 +50,19 @@ def test_a_later_first_point_is_reached_from_the_held_state():
     assert sample(tr, 0.0)[0][0] == pytest.approx(0.0)
     assert sample(tr, 0.5)[0][0] == pytest.approx(1.0)
     assert 0.0 < sample(tr, 0.25)[0][0] < 1.0
+
+
+def test_the_follower_samples_the_quintic_the_planner_checks_its_points_with():
+    """Per-segment coefficients computed once, evaluated at one instant: the
+    values of coop_planner.points.quintic to rounding."""
+    from coop_planner.points import quintic
+    rng = np.random.default_rng(3)
+    t = np.cumsum(rng.uniform(0.005, 0.02, 40))
+    P, V, A = (rng.normal(size=(40, 6)) * s for s in (1.0, 5.0, 50.0))
+    tr = Trajectory(t - t[0], P, V, A, None, start=1.0)
+    for tau in rng.uniform(0.0, tr.t[-1], 50):
+        k = int(np.searchsorted(tr.t, tau, side="right")) - 1
+        ref = quintic(tr.t[k:k + 1], tr.t[k + 1:k + 2], P[k:k + 1], V[k:k + 1], A[k:k + 1],
+                      P[k + 1:k + 2], V[k + 1:k + 2], A[k + 1:k + 2], np.array([tau]))
+        for ours, theirs in zip(sample(tr, 1.0 + tau)[:3], ref):
+            np.testing.assert_allclose(ours, theirs[0], rtol=1e-12, atol=1e-9)
