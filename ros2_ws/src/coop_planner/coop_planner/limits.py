@@ -12,7 +12,13 @@ their intersection, ``timescale``), each saying which joint and which sample
 bind, so an infeasible shape can say why. Limits that do not scale with T
 (the elbow's margin from the workspace's edge, the clearance) are rows with
 A = 0. A new kind of limit is one more class with ``name``, ``rows`` and
-``ratios`` (None where it does not scale with T).
+``ratios`` (None where it does not scale with T), and, for the search's
+exact constraint Jacobian, ``derivative(s, ds)``: its rows' derivatives
+(dA, dB), each (N, M, 3 d), in the samples' local variables (c, c', c'')
+from the fields' derivatives ``ds`` (``problem.derivatives``: Qp, Qpp, H,
+G, elbow, each (N, columns, 3 d); clearance: a function giving (N, 3 d),
+differenced on probes, called only where needed); a limit without it
+(or a shape without derivatives) has its rows differenced on probes.
 """
 from __future__ import annotations
 
@@ -97,6 +103,10 @@ class Velocity:
     def rows(self, s):
         return (s.Qp / self.qd_max) ** 2, np.zeros_like(s.Qp)
 
+    def derivative(self, s, ds):
+        dA = 2 * (s.Qp / self.qd_max ** 2)[:, :, None] * ds["Qp"]
+        return dA, np.zeros_like(dA)
+
     def ratios(self, s, T: float) -> np.ndarray:
         return np.abs(s.Qp) / (self.qd_max * T)
 
@@ -117,6 +127,11 @@ class Acceleration:
         a = s.Qpp[:, self.cols] / self.qdd_max[self.cols]
         return np.hstack([a, -a]), np.zeros((len(a), 2 * a.shape[1]))
 
+    def derivative(self, s, ds):
+        da = ds["Qpp"][:, self.cols] / self.qdd_max[self.cols, None]
+        dA = np.concatenate([da, -da], axis=1)
+        return dA, np.zeros_like(dA)
+
     def ratios(self, s, T: float) -> np.ndarray:
         return np.abs(s.Qpp) / (self.qdd_max * T * T)
 
@@ -131,6 +146,9 @@ class Torque:
 
     def rows(self, s):
         return np.hstack([s.H, -s.H]), np.hstack([s.G, -s.G])
+
+    def derivative(self, s, ds):
+        return (np.concatenate([ds["H"], -ds["H"]], axis=1), np.concatenate([ds["G"], -ds["G"]], axis=1))
 
     def ratios(self, s, T: float) -> np.ndarray:
         return np.abs(s.H / (T * T) + s.G)
@@ -148,6 +166,12 @@ class Elbow:
         if s.elbow is None:
             return None
         return np.zeros_like(s.elbow), (s.elbow / math.cos(self.margin)) ** 2
+
+    def derivative(self, s, ds):
+        if s.elbow is None:
+            return None
+        dB = 2 * (s.elbow / math.cos(self.margin) ** 2)[:, :, None] * ds["elbow"]
+        return np.zeros_like(dB), dB
 
     def ratios(self, s, T: float) -> None:
         return None                     # does not scale with T
@@ -176,6 +200,17 @@ class Clearance:
         p = self.p
         d = np.minimum(s.clearance, p.target + p.margin)[:, None]
         return np.zeros_like(d), 1.0 - (d - p.target) / p.margin
+
+    def derivative(self, s, ds):
+        if s.clearance is None:
+            return None
+        p = self.p
+        near = s.clearance < p.target + p.margin          # the rows' flat part has no derivative
+        if not near.any():
+            dB = np.zeros((len(s.clearance), 1, ds["Qp"].shape[2]))
+        else:
+            dB = -(near[:, None] * ds["clearance"]() / p.margin)[:, None, :]
+        return np.zeros_like(dB), dB
 
     def ratios(self, s, T: float) -> None:
         return None                     # does not scale with T

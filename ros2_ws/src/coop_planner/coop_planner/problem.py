@@ -232,19 +232,36 @@ class ClosedChainProblem:
             out.append(m)
         return out, ~old
 
+    def _parts(self, base: JointSamples, a: np.ndarray) -> list[np.ndarray]:
+        """The compiled derivatives' rows (``a``: (N, outputs, ...), their
+        order) per field: q', q'', H, G, E, elbow, q."""
+        n, n_arms = base.Q.shape[1], base.elbow.shape[1]
+        cut = np.cumsum([0, n, n, n, n, n * self.n_internal, n_arms, n])
+        return [a[:, cut[i]:cut[i + 1]] for i in range(7)]
+
+    def derivatives(self, base: JointSamples) -> dict | None:
+        """A compiled shape's exact derivatives per sample in its local
+        variables z = (c, c', c'') (3 d; every sample depends only on its
+        own): field name -> (N, columns, 3 d) for Qp, Qpp, H, G, elbow (H, G
+        unsqueezed), E -> (N, n_total, n_int, 3 d). None for a shape the
+        numeric path evaluated (no derivatives)."""
+        if "D" not in base.cache:
+            return None
+        N, n = len(base.lam), base.Q.shape[1]
+        qp, qpp, H, G, E, elbow, _ = self._parts(base, base.cache["D"])
+        return {"Qp": qp, "Qpp": qpp, "H": H, "G": G, "elbow": elbow,
+                "E": E.reshape(N, self.n_internal, n, -1).transpose(0, 2, 1, 3)}
+
     def _linear_probes(self, base: JointSamples, probes: list, dynamic: bool, internal: bool) -> list[JointSamples]:
         """Probes of a compiled shape, to first order from its exact
         derivatives (each probe moves one column of c, c' or c'')."""
         D = base.cache["D"]
         n, N = base.Q.shape[1], len(base.lam)
-        n_arms = base.elbow.shape[1]
         base_z = np.hstack(base.coords)
-        cut = np.cumsum([0, n, n, n, n, n * self.n_internal, n_arms, n])     # D's rows: q', q'', H, G, E, elbow, q
         out = []
         for pr in probes:
             dz = np.hstack(pr) - base_z
-            d = np.einsum("nok,nk->no", D, dz)
-            part = [d[:, cut[i]:cut[i + 1]] for i in range(7)]
+            part = self._parts(base, np.einsum("nok,nk->no", D, dz))
             c = pr[0]
             same_c = np.array_equal(c, base.c)
             moved = JointSamples(base.lam, c, base.X if same_c else self.poses(c), base.Q + part[6],

@@ -346,36 +346,38 @@ class Search:
         return self.criterion.value(self._S(s), T)
 
     # -- derivatives: every sample depends only on its own (c, c', c'') ---------
-    def _perturbations(self, s) -> list:
-        """The shape with one of c, c', c'' (order o) moved in one coordinate
-        at every sample at once: 3 d grid evaluations, whatever K is. Samples
-        are independent (IK, rates and load distribution are per sample), so
-        each gives every sample's sensitivity to its own local variable.
-        Evaluated stacked (``problem.probe_samples``: the moves of c in one
-        call, those of c' and c'', which keep the IK, in another); a group
-        that fails (a probe beyond the workspace) is redone probe by probe,
-        each forward, else backward."""
-        if "pert" not in s.cache:
-            steps = {(o, c): 1e-7 * max(1.0, float(np.abs(s.coords[o][:, c]).max()))
-                     for o in range(3) for c in range(self.p.dim)}
-            got = {}
-            for group in ([k for k in steps if k[0] == 0], [k for k in steps if k[0] > 0]):
-                if hasattr(self.p, "probe_samples"):
-                    self._check_budget()
-                    self.evaluations += len(group)
-                    try:
-                        probes = self.p.probe_samples(s, [self._moved(s, o, c, steps[o, c]) for o, c in group],
-                                                      dynamic=self.need_dynamics, internal=s.E is not None)
-                    except ShapeError:
-                        pass
-                    else:
-                        got.update((k, (steps[k], self._squeeze(sp, s.cache.get("internal"))))
-                                   for k, sp in zip(group, probes))
-                        continue
-                for o, c in group:
-                    got[o, c] = self._probe(s, o, c, steps[o, c])
-            s.cache["pert"] = [(o, c, got[o, c]) for o, c in steps]
-        return s.cache["pert"]
+    def _perturbations(self, s, orders=(0, 1, 2)) -> list:
+        """The shape with one of c, c', c'' (order o in ``orders``) moved in
+        one coordinate at every sample at once: 3 d grid evaluations, whatever
+        K is. Samples are independent (IK, rates and load distribution are
+        per sample), so each gives every sample's sensitivity to its own
+        local variable. Evaluated stacked (``problem.probe_samples``: the
+        moves of c in one call, those of c' and c'', which keep the IK, in
+        another; each group once per shape); a group that fails (a probe
+        beyond the workspace) is redone probe by probe, each forward, else
+        backward."""
+        got = s.cache.setdefault("pert", {})
+        steps = {(o, c): 1e-7 * max(1.0, float(np.abs(s.coords[o][:, c]).max()))
+                 for o in range(3) for c in range(self.p.dim)}
+        groups = [[k for k in steps if k[0] == 0], [k for k in steps if k[0] > 0]]
+        for group in groups:
+            if group[0] in got or not any(k[0] in orders for k in group):
+                continue
+            if hasattr(self.p, "probe_samples"):
+                self._check_budget()
+                self.evaluations += len(group)
+                try:
+                    probes = self.p.probe_samples(s, [self._moved(s, o, c, steps[o, c]) for o, c in group],
+                                                  dynamic=self.need_dynamics, internal=s.E is not None)
+                except ShapeError:
+                    pass
+                else:
+                    got.update((k, (steps[k], self._squeeze(sp, s.cache.get("internal"))))
+                               for k, sp in zip(group, probes))
+                    continue
+            for o, c in group:
+                got[o, c] = self._probe(s, o, c, steps[o, c])
+        return [(o, c, got[o, c]) for o, c in steps if o in orders]
 
     @staticmethod
     def _moved(s, o: int, c: int, step: float) -> list:
@@ -417,12 +419,55 @@ class Search:
         s, _ = self.evaluate(x)
         if s is None:
             return None
-        dA = self._local(s, lambda si: self._ab(si)[0])
-        dB = self._local(s, lambda si: self._ab(si)[1])
+        exact = self._row_derivatives(s)
+        if exact is not None:
+            dA, dB = exact
+        else:
+            dA = self._local(s, lambda si: self._ab(si)[0])
+            dB = self._local(s, lambda si: self._ab(si)[1])
         blocks = [-self._to_knots(dA / (T * T) + dB)]
         if len(x) > self.n_knot:
             blocks.append(self._dg_dnu(s, T))
         return np.hstack(blocks + [self._dg_dT(s, T)[:, None]])
+
+    def _row_derivatives(self, s):
+        """d A, d B / d(local variables): (3, d, N, M) each, in ``_ab``'s
+        column order, from each limit's ``derivative`` on the shape's exact
+        derivatives (``problem.derivatives``; the torques' with the planned
+        internal wrench's part, which ``_squeeze`` adds; the clearance's
+        ``_clearance_derivative``, where a sample is near enough for its
+        row to move). None where the shape has no derivatives or a limit cannot say:
+        then the rows are differenced on every probe (``_local``)."""
+        ds = self.p.derivatives(s) if hasattr(self.p, "derivatives") else None
+        if ds is None or not all(hasattr(limit, "derivative") for limit in self.limits):
+            return None
+        internal = s.cache.get("internal")
+        if internal is not None and s.H is not None:
+            v = np.einsum("nk,pki->pni", self._nu_basis(s.lam), internal)
+            ds["H"] = ds["H"] + np.einsum("njiz,ni->njz", ds["E"], v[0])
+            ds["G"] = ds["G"] + np.einsum("njiz,ni->njz", ds["E"], v[1])
+        if s.clearance is not None:
+            ds["clearance"] = lambda: self._clearance_derivative(s)
+        self._ab(s)                                    # the column order (s.cache["columns"])
+        dA, dB = [], []
+        for limit in self.limits:
+            if limit.name in s.cache["columns"]:
+                a, b = limit.derivative(s, ds)
+                dA.append(a)
+                dB.append(b)
+        N, d = len(s.lam), self.p.dim
+        local = lambda parts: np.concatenate(parts, axis=1).reshape(N, -1, 3, d).transpose(2, 3, 0, 1)
+        return local(dA), local(dB)
+
+    def _clearance_derivative(self, s) -> np.ndarray:
+        """(N, 3 d): d clearance / d(local variables), differenced on the
+        probes that move c (those of c' and c'' leave it)."""
+        out = np.zeros((len(s.lam), 3 * self.p.dim))
+        for _, c, got in self._perturbations(s, orders=(0,)):
+            if got is not None:
+                step, sp = got
+                out[:, c] = (sp.clearance - s.clearance) / step
+        return out
 
     def _dg_dnu(self, s, T: float) -> np.ndarray:
         """d g / d (scaled internal-wrench values): the +-H and +-G columns of

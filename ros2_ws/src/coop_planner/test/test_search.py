@@ -153,3 +153,45 @@ def test_both_solvers_plan_the_same_closed_chain_transfer(config, scenario, mode
 def test_an_unknown_solver_is_refused():
     with pytest.raises(ValueError, match="unknown solver 'ipopt'; solvers: sqp, slsqp"):
         Search(DoubleIntegrator(1.0, 2.0), Options(solver="ipopt"))
+
+
+@pytest.mark.parametrize("scenario,mode,criterion,internal", [
+    ("demo", None, None, False), ("demo", None, "time_torque_power", True), ("seed_example2", "dynamic", None, True),
+    ("seed_example1_around_post", None, "time_torque", False)])
+def test_the_exact_constraint_jacobian_is_the_probes_differences(config, scenario, mode, criterion, internal):
+    """On the planner's own compiled (planar) problems, with their collision
+    geometry (the post near the straight line: clearance rows in use) and,
+    where planned, the internal wrench: each limit's
+    ``derivative`` from the compiled derivatives against its rows
+    differenced on the first-order probes (the path it replaces: they
+    differ by the probes' step, 1e-7 relative, on the quadratic rows) and
+    against whole shapes moved in x."""
+    from coop_planner.planner import Planner, PlanRequest
+    planner = Planner(config)
+    search = planner._search(planner.settings(PlanRequest(scenario=scenario, mode=mode, criterion=criterion)))
+    rng = np.random.default_rng(2)
+    x = search.scaled(search.p.straight(search.o.knots)) + rng.normal(0, 0.003, search.n_knot)
+    if internal:            # both parts of the planned internal wrench (``refine_internal`` sets them)
+        search.nu_parts, search.nu_scale = 2, np.array([0.3, 2.0])
+        x = np.concatenate([x, rng.normal(0, 0.2, 2 * (search.o.knots + 2) * search.p.n_internal)])
+    s0 = search.evaluate(x)[0]
+    assert s0 is not None and "D" in s0.cache
+    assert (s0.clearance is not None) == (scenario != "seed_example2")      # demo, seed_example1: geometry
+    if scenario == "seed_example1_around_post":             # the straight line meets the post: rows in use
+        assert (s0.clearance < search.p.target + search.p.margin).sum() >= 5
+    T = 1.3 * search.timing(s0).T
+    J = search.constraint_jacobian(x, T)
+    probes = Search._row_derivatives
+    try:
+        Search._row_derivatives = lambda self, s: None
+        J_probes = search.constraint_jacobian(x, T)
+    finally:
+        Search._row_derivatives = probes
+    scale = np.abs(J_probes).max()
+    np.testing.assert_allclose(J, J_probes, rtol=1e-5, atol=1e-6 * scale)
+    g0, h = search._g(s0, T), 1e-6
+    for i in rng.choice(len(x), 6, replace=False):
+        xi = x.copy()
+        xi[i] += h
+        fd = (search._g(search.evaluate(xi)[0], T) - g0) / h
+        np.testing.assert_allclose(J[:, i], fd, rtol=1e-3, atol=1e-4 * max(1.0, np.abs(fd).max()))
