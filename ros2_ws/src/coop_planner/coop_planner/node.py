@@ -31,7 +31,6 @@ from rclpy.qos import qos_profile_services_default
 from rclpy.service_introspection import ServiceIntrospectionState
 from nav_msgs.msg import Path
 from rclpy.duration import Duration
-from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
 from coop_dynamics import names
@@ -45,6 +44,7 @@ from coop_msgs.srv import PlanTransfer
 
 from . import messages
 from .planner import Defaults, Planner, PlanningError, PlanRequest
+from .joint_states import JointStates
 from .start_state import StartTolerances, check_plan_start, measured_joints, start_pose
 from coop_dynamics.node_main import run
 from coop_dynamics.request_executor import RequestExecutor
@@ -96,9 +96,7 @@ class PlannerNode(Node):
         self.create_timer(0.2, lambda: self.matching.check(self.get_logger()))
         self.path_pub = self.create_publisher(Path, names.local(names.OBJECT_PATH), LATCHED)
         self.both_pub = self.create_publisher(JointTrajectory, names.local(names.BOTH_ARMS_TRAJECTORY), LATCHED)
-        self.state: dict[str, tuple[float, float, int]] = {}       # joint -> (position, velocity, stamp ns)
-        self.state_lock = threading.Lock()
-        self.create_subscription(JointState, names.JOINT_STATES, self.on_joint_state, 10)
+        self.joint_states = JointStates(self, names.JOINT_STATES)
         self.summary_pub = self.create_publisher(PlanSummary, names.local(names.PLAN_SUMMARY), SUMMARIES)
         group = ReentrantCallbackGroup()
         service = names.local(names.PLAN_SERVICE)
@@ -115,26 +113,18 @@ class PlannerNode(Node):
         self.get_logger().info(f"ready: service and action {self.resolve_service_name(service)}, default scenario "
                                f"{d.scenario}, scenarios {sorted(self.config.scenarios)}")
 
-    def on_joint_state(self, msg: JointState):
-        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-        stamp = stamp or self.get_clock().now().nanoseconds          # unstamped: as received
-        with self.state_lock:
-            for k, name in enumerate(msg.name):
-                if k < len(msg.position):
-                    v = msg.velocity[k] if k < len(msg.velocity) else 0.0
-                    self.state[name] = (float(msg.position[k]), float(v), stamp)
-
     def current_start(self, preq: PlanRequest):
         """The request with its start where the arms are; the measured joints."""
         name = preq.scenario or self.planner.defaults.scenario
         if name not in self.config.scenarios:
             return preq, None                       # the planner says UNKNOWN_SCENARIO
         chain = self.planner.chain(self.config.scenarios[name].system)
-        now = self.get_clock().now().nanoseconds
-        with self.state_lock:
-            state = {n: (q, v, (now - s) * 1e-9) for n, (q, v, s) in self.state.items()}
-        q = measured_joints(chain, state, self.start_tol)
+        q = measured_joints(chain, self.joint_states.snapshot(), self.start_tol)
         return dataclasses.replace(preq, start=None, start_pose=start_pose(chain, q, self.start_tol)), (chain, q)
+
+    def destroy_node(self):
+        self.joint_states.close()
+        super().destroy_node()
 
     # -- one request ---------------------------------------------------------------
     def serve(self, req, progress=None) -> dict:
