@@ -11,7 +11,11 @@ GIL that the worker needs to start (ros2/rclpy#1452, fixed in Rolling by
 ros2/rclpy#1547). Measured here with a 6-joint JointState at 460 Hz: 463/s
 taken on a SingleThreadedExecutor, 17/s on a MultiThreadedExecutor(4) (whose
 publisher in the same process then managed 28/s); the planning node held
-joint states 0.1-3 s old against its 0.5 s max_state_age.
+joint states 0.1-3 s old against its 0.5 s max_state_age, and every other
+callback of the node paid the same (its timer, its parameter services).
+The planning node now takes its joint states on a helper node's own thread
+(``coop_planner.joint_states``); this executor keeps its requests and its
+other callbacks apart.
 
 ``RequestExecutor`` runs the callbacks of entities in a
 ``ReentrantCallbackGroup`` (the requests: a service, an action server) and
