@@ -436,8 +436,9 @@ class Search:
         derivatives (``problem.derivatives``; the torques' with the planned
         internal wrench's part, which ``_squeeze`` adds; the clearance's
         ``_clearance_derivative``, where a sample is near enough for its
-        row to move). None where the shape has no derivatives or a limit cannot say:
-        then the rows are differenced on every probe (``_local``)."""
+        row to move). None where the shape has no derivatives or a limit
+        cannot say: then the rows are differenced on every probe
+        (``_local``)."""
         ds = self.p.derivatives(s) if hasattr(self.p, "derivatives") else None
         if ds is None or not all(hasattr(limit, "derivative") for limit in self.limits):
             return None
