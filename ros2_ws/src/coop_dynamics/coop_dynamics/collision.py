@@ -12,13 +12,9 @@ z = 0: every body is symmetric about that plane (capsules in it, boxes and
 obstacles centred on it), so 3D distances are the in-plane ones.
 
 Distances are signed: negative is a penetration depth (coal's GJK / EPA on
-convex shapes). The hot path (``CollisionModel.clearance``) measures the
-pairs of capsules and spheres (the planar links, most URDF arms' links, a
-spherical object) for all samples at once as segment distances less the
-radii (``segments``: what coal's closed-form solvers for these shapes give,
-tested to 1e-15 m against them), prunes the other pairs by bounding spheres,
-vectorised over samples, and asks coal only for those of them that may be
-closer than a given distance.
+convex shapes). The hot path (``CollisionModel.clearance``) prunes pairs by
+bounding spheres, vectorised over samples, and asks coal only for the pairs
+that may be closer than a given distance.
 """
 from __future__ import annotations
 
@@ -31,7 +27,6 @@ import pinocchio as pin
 
 from .model import Chain
 from .loading import collision_names
-from .segments import segment_distances
 from .system import Obstacle
 
 
@@ -218,10 +213,6 @@ class CollisionModel:
         self._fixed = {b: coal.Transform3s(body.placement[:3, :3], body.placement[:3, 3])
                        for b, body in enumerate(bodies) if body.arm == FIXED}
         self._joints = [sorted({b.joint for b in bodies if b.arm == a}) for a in range(len(chain.arms))]
-        self._segments = _segment_bodies(bodies)
-        at = {b: j for j, b in enumerate(self._segments[0])}
-        self._analytic = np.array([p for p, (i, k) in enumerate(self.pairs) if i in at and k in at], dtype=int)
-        self._analytic_ends = np.array([[at[i], at[k]] for i, k in self.pairs[self._analytic]], dtype=int).reshape(-1, 2)
 
     def __bool__(self) -> bool:
         return len(self.pairs) > 0
@@ -344,47 +335,22 @@ class CollisionModel:
                     out.append((b, np.asarray(body.geometry.halfSide, float), cols, other))
         return out
 
-    def _segment_ends(self, W: np.ndarray) -> np.ndarray:
-        """(N, S, 2, 3): world end points (m) of every capsule's and sphere's
-        segment (``_segment_bodies``) at body poses W (N, B, 4, 4)."""
-        bodies, ends, _ = self._segments
-        Wb = W[:, bodies]
-        return np.einsum("nsij,sej->nsei", Wb[..., :3, :3], ends) + Wb[:, :, None, :3, 3]
-
-    def _analytic_distances(self, W: np.ndarray) -> np.ndarray:
-        """(N, len(_analytic)): signed distances (m) of the capsule and
-        sphere pairs, segment distance less the radii."""
-        E = self._segment_ends(W)
-        i, k = self._analytic_ends[:, 0], self._analytic_ends[:, 1]
-        radii = self._segments[2]
-        return segment_distances(E[:, i, 0], E[:, i, 1], E[:, k, 0], E[:, k, 1]) - radii[i] - radii[k]
-
     def clearance(self, Qs: list[np.ndarray], X: np.ndarray, up_to: float) -> tuple[np.ndarray, np.ndarray]:
         """Per sample the smallest signed distance (m) over the checked pairs
         and that pair's index, exact where below ``up_to`` (m); where no pair
         comes that close the value is ``up_to`` and the pair -1 (ties: the
-        lower pair index). Capsule and sphere pairs are measured for every
-        sample at once (``_analytic_distances``); the others in the order of
-        their lower bounds (``lower_bounds``), a sample stopping at the first
-        bound above its closest distance so far."""
+        lower pair index). Pairs are measured in the order of their lower
+        bounds (``lower_bounds``), and a sample stops at the first bound
+        above its closest distance so far."""
         W = self.placements(Qs, X)
+        lb = self.lower_bounds(W)
         N = len(X)
         value, pair = np.full(N, float(up_to)), np.full(N, -1)
-        if self._analytic.size:
-            d = self._analytic_distances(W)
-            d = np.where(d < up_to, d, np.inf)
-            j = np.argmin(d, axis=1)                      # the first: the lower pair index on a tie
-            near = np.isfinite(d[np.arange(N), j])
-            value[near], pair[near] = d[near, j[near]], self._analytic[j[near]]
-            if len(self._analytic) == len(self.pairs):
-                return value, pair
-        lb = self.lower_bounds(W)
-        lb[:, self._analytic] = np.inf                    # measured above
         lb = np.where(lb < up_to, lb, np.inf)
         order = np.argsort(lb, axis=1, kind="stable")
         pairs = self.pairs.tolist()
         for n in np.flatnonzero(np.isfinite(lb).any(axis=1)):
-            best, arg, bound, of = value[n], int(pair[n]), lb[n].tolist(), self._transforms(W[n])
+            best, arg, bound, of = value[n], -1, lb[n].tolist(), self._transforms(W[n])
             for p in order[n].tolist():
                 if not bound[p] <= best:          # sorted: no later pair can come closer
                     break
@@ -405,22 +371,11 @@ class CollisionModel:
         if len(rows) == 0:
             return out
         W = self.placements([Q[rows] for Q in Qs], X[rows])
-        p = pair[rows]
-        slot = np.full(len(self.pairs), -1)
-        slot[self._analytic] = np.arange(len(self._analytic))
-        analytic = slot[p] >= 0
-        if analytic.any():
-            E = self._segment_ends(W[analytic])
-            ends = self._analytic_ends[slot[p[analytic]]]
-            m = np.arange(len(E))
-            radii = self._segments[2]
-            out[rows[analytic]] = (segment_distances(E[m, ends[:, 0], 0], E[m, ends[:, 0], 1], E[m, ends[:, 1], 0],
-                                                     E[m, ends[:, 1], 1]) - radii[ends[:, 0]] - radii[ends[:, 1]])
-        for m in np.flatnonzero(~analytic).tolist():
-            n, q = int(rows[m]), int(p[m])
-            i, k = self.pairs[q]
+        for m, n in enumerate(rows.tolist()):
+            p = int(pair[n])
+            i, k = self.pairs[p]
             of = self._transforms(W[m])
-            out[n] = self._measure(q, of(i), of(k))
+            out[n] = self._measure(p, of(i), of(k))
         return out
 
     def closest(self, Qs: list[np.ndarray], X: np.ndarray, pairs=None) -> list[Closest]:
@@ -441,34 +396,11 @@ class CollisionModel:
             out.append(best)
         return out
 
-    def all_distances(self, Qs: list[np.ndarray], X: np.ndarray, coal_only: bool = False) -> np.ndarray:
-        """(N, P) signed distances of every checked pair (m): the capsule
-        and sphere pairs' as ``clearance`` measures them, the others by coal
-        (``coal_only``: every pair by coal, the reference)."""
+    def all_distances(self, Qs: list[np.ndarray], X: np.ndarray) -> np.ndarray:
+        """(N, P) signed distances of every checked pair (m)."""
         W = self.placements(Qs, X)
-        D = np.array([[self._distance(i, k, W[n, i], W[n, k]) for i, k in self.pairs]
-                      for n in range(len(X))]).reshape(len(X), len(self.pairs))
-        if self._analytic.size and not coal_only:
-            D[:, self._analytic] = self._analytic_distances(W)
-        return D
-
-
-def _segment_bodies(bodies: list[Body]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The capsules and spheres among ``bodies`` as segments: their body
-    indices (S,), their end points in the body's frame (S, 2, 3; a capsule
-    along its z axis, a sphere's both at its centre), their radii (S,), m."""
-    index, ends, radii = [], [], []
-    for b, body in enumerate(bodies):
-        g = body.geometry
-        if isinstance(g, coal.Capsule):
-            ends.append([[0.0, 0.0, -g.halfLength], [0.0, 0.0, g.halfLength]])
-        elif isinstance(g, coal.Sphere):
-            ends.append([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
-        else:
-            continue
-        index.append(b)
-        radii.append(float(g.radius))
-    return np.array(index, dtype=int), np.array(ends, dtype=float).reshape(-1, 2, 3), np.array(radii, dtype=float)
+        return np.array([[self._distance(i, k, W[n, i], W[n, k]) for i, k in self.pairs]
+                         for n in range(len(X))]).reshape(len(X), len(self.pairs))
 
 
 def collision_model(chain: Chain, environment: tuple[Obstacle, ...] = ()) -> CollisionModel | None:

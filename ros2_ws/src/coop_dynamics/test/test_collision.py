@@ -312,27 +312,3 @@ def test_planar_joint_poses_are_pinocchios(config):
                 pin.forwardKinematics(am.model, am.data, Q[k])
                 for j in range(1, am.model.njoints):
                     assert np.abs(M[k, j] - am.data.oMi[j].homogeneous).max() < 1e-12
-
-
-@pytest.mark.parametrize("scenario", ["demo", "seed_example1_around_post"])
-def test_capsule_and_sphere_pairs_are_coals_distances(config, scenario):
-    """The pairs measured as segment distances less the radii (planar
-    links, the spherical object) against coal's own solvers, at random
-    joints and object poses (arms through each other and the obstacles:
-    penetrations too)."""
-    sc = config.scenarios[scenario]
-    chain = build_chain(config.systems[sc.system])
-    cm = CollisionModel(chain, sc.environment)
-    assert len(cm._analytic) >= 5
-    rng = np.random.default_rng(5)
-    N = 200
-    Qs = [rng.uniform(-math.pi, math.pi, (N, am.n)) for am in chain.arms]
-    X = np.repeat(endpoint_pose(chain, sc.start)[None], N, axis=0)
-    X[:, :2, 3] += rng.uniform(-0.3, 0.3, (N, 2))
-    ours, theirs = cm.all_distances(Qs, X), cm.all_distances(Qs, X, coal_only=True)
-    assert (theirs[:, cm._analytic] < 0).any() and (theirs[:, cm._analytic] > 0).any()
-    np.testing.assert_allclose(ours, theirs, rtol=0, atol=1e-12)
-    # the probes' per-pair distances are the same measure
-    pair = rng.integers(-1, len(cm.pairs), N)
-    d = cm.pair_distances(Qs, X, pair, np.full(N, 7.0))
-    np.testing.assert_array_equal(d, np.where(pair >= 0, ours[np.arange(N), pair], 7.0))
