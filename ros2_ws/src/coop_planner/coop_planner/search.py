@@ -228,6 +228,7 @@ class Search:
         s.H = s.H + np.einsum("nji,ni->nj", s.E, v[0])
         s.G = s.G + np.einsum("nji,ni->nj", s.E, v[1])
         s.cache["internal"] = internal
+        s.cache["internal_values"] = v          # (2, N, n_int): nu_H, nu_G at the samples
         return s
 
     def timing(self, s) -> Timing:
@@ -442,9 +443,8 @@ class Search:
         ds = self.p.derivatives(s) if hasattr(self.p, "derivatives") else None
         if ds is None or not all(hasattr(limit, "derivative") for limit in self.limits):
             return None
-        internal = s.cache.get("internal")
-        if internal is not None and s.H is not None:
-            v = np.einsum("nk,pki->pni", self._nu_basis(s.lam), internal)
+        v = s.cache.get("internal_values")
+        if v is not None:
             ds["H"] = ds["H"] + np.einsum("njiz,ni->njz", ds["E"], v[0])
             ds["G"] = ds["G"] + np.einsum("njiz,ni->njz", ds["E"], v[1])
         if s.clearance is not None:
