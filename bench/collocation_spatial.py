@@ -5,7 +5,8 @@ method. The spatial counterpart of ``collocation.py`` (same transcription
 and convergence rule, its own grids: ``collocation.converged(...,
 grids=GRIDS, transcription=solve)``).
 
-Model (``SpatialArm``): each arm's kinematics and recursive Newton-Euler
+Model (``coop_dynamics.symbolic_spatial.SpatialArm``, the one the planner's
+compiled evaluator uses): each arm's kinematics and recursive Newton-Euler
 dynamics written in casadi from its pinocchio model (joint placements,
 revolute axes, link inertias, gravity; the locked joints of the URDF
 reduction are in the placements already); ``check_against_pinocchio`` holds
@@ -38,7 +39,7 @@ import casadi as ca
 import numpy as np
 
 import collocation
-from coop_dynamics.model import joint_axis
+from coop_dynamics.symbolic_spatial import SpatialArm, vee_skew
 
 
 # Grids: the torque- and acceleration-limited spatial optimum converges fast
@@ -46,94 +47,6 @@ from coop_dynamics.model import joint_axis
 # N = 60 -> 120 by 0.02 % on the UR5 pair (31 s a solve; Baxter's N = 120
 # takes minutes): the finest grid N = 60 is the reference.
 GRIDS = (30, 60)
-
-
-def _rotation(axis: np.ndarray, q):
-    """Rotation matrix (casadi) by angle q about a unit axis (Rodrigues)."""
-    k = ca.DM(axis)
-    K = ca.vertcat(ca.horzcat(0, -k[2], k[1]), ca.horzcat(k[2], 0, -k[0]), ca.horzcat(-k[1], k[0], 0))
-    return ca.DM.eye(3) + ca.sin(q) * K + (1 - ca.cos(q)) * ca.mtimes(K, K)
-
-
-def _vee_skew(R):
-    """The skew part of R as a 3-vector: zero iff R is a rotation by 0 (or pi)."""
-    return 0.5 * ca.vertcat(R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1])
-
-
-class SpatialArm:
-    """Symbolic kinematics and dynamics of one arm (casadi SX) from its
-    pinocchio model, by recursions over its joints (world coordinates):
-
-    motion(q, qd, qdd) -> (p (3,), R (3, 3), V (6,), A (6,)): the tool
-    frame's position and rotation, its twist (linear velocity of the tool
-    origin, angular velocity) and classical acceleration, world axes
-    (pinocchio's LOCAL_WORLD_ALIGNED; J = dV/dqd, drift = A at qdd = 0);
-    rnea(q, qd, qdd) -> (n,) N.m, gravity included."""
-
-    def __init__(self, am):
-        self.am, self.n = am, am.n
-        q, qd, qdd = (ca.SX.sym(s, self.n) for s in ("q", "qd", "qdd"))
-        m, f = am.model, am.model.frames[am.tool]
-        self.R, self.p, self.z = self._placements(m, q)
-        w, dw, v, a = self._forward(m, qd, qdd, ca.DM.zeros(3))
-        j = f.parentJoint
-        R = ca.mtimes(self.R[j], ca.DM(f.placement.rotation))
-        d = ca.mtimes(self.R[j], ca.DM(f.placement.translation))
-        V = ca.vertcat(v[j] + ca.cross(w[j], d), w[j])
-        A = ca.vertcat(a[j] + ca.cross(dw[j], d) + ca.cross(w[j], ca.cross(w[j], d)), dw[j])
-        self.motion = ca.Function("motion", [q, qd, qdd], [self.p[j] + d, R, V, A])
-        self.J = ca.Function("J", [q], [ca.jacobian(V, qd)])
-        self.rnea = ca.Function("rnea", [q, qd, qdd], [self._rnea(m, qd, qdd)])
-
-    def _placements(self, m, q):
-        """Per joint j: world rotation R[j] and origin p[j] of its frame, and
-        its axis z[j] (world)."""
-        R, p, z = {0: ca.DM.eye(3)}, {0: ca.DM.zeros(3)}, {}
-        for j in range(1, m.njoints):
-            lam, Mj = m.parents[j], m.jointPlacements[j]
-            Rj = ca.mtimes(R[lam], ca.DM(Mj.rotation))
-            p[j] = p[lam] + ca.mtimes(R[lam], ca.DM(Mj.translation))
-            axis = joint_axis(m.joints[j])
-            z[j] = ca.mtimes(Rj, ca.DM(axis))
-            R[j] = ca.mtimes(Rj, _rotation(axis, q[m.joints[j].idx_v]))
-        return R, p, z
-
-    def _forward(self, m, qd, qdd, base_acc):
-        """Forward pass: per joint the angular velocity w and acceleration dw
-        of its body, the velocity v and acceleration a of its origin (on the
-        axis), the base accelerating at ``base_acc`` (-g for dynamics)."""
-        w, dw, v, a = {0: ca.DM.zeros(3)}, {0: ca.DM.zeros(3)}, {0: ca.DM.zeros(3)}, {0: base_acc}
-        for j in range(1, m.njoints):
-            lam, k = m.parents[j], m.joints[j].idx_v
-            d = self.p[j] - self.p[lam]
-            v[j] = v[lam] + ca.cross(w[lam], d)
-            a[j] = a[lam] + ca.cross(dw[lam], d) + ca.cross(w[lam], ca.cross(w[lam], d))
-            w[j] = w[lam] + self.z[j] * qd[k]
-            dw[j] = dw[lam] + self.z[j] * qdd[k] + ca.cross(w[lam], self.z[j] * qd[k])
-        return w, dw, v, a
-
-    def _rnea(self, m, qd, qdd):
-        """Recursive Newton-Euler: the forward pass with gravity as the base's
-        acceleration -g, each body's force and moment about its COM, the
-        backward pass of forces f and moments n about each joint origin;
-        tau_j = z_j . n_j (+ the rotor's armature)."""
-        w, dw, _, a = self._forward(m, qd, qdd, -ca.DM(np.asarray(m.gravity.linear)))
-        f, n = {}, {}
-        tau = ca.SX.zeros(self.n)
-        for j in range(m.njoints - 1, 0, -1):
-            I, R = m.inertias[j], self.R[j]
-            r = ca.mtimes(R, ca.DM(I.lever))                                 # origin -> COM
-            Iw = ca.mtimes(ca.mtimes(R, ca.DM(I.inertia)), R.T)              # about the COM, world axes
-            F = I.mass * (a[j] + ca.cross(dw[j], r) + ca.cross(w[j], ca.cross(w[j], r)))
-            f[j] = F
-            n[j] = ca.mtimes(Iw, dw[j]) + ca.cross(w[j], ca.mtimes(Iw, w[j])) + ca.cross(r, F)
-            for c in range(j + 1, m.njoints):                                # children, done already
-                if m.parents[c] == j:
-                    f[j] = f[j] + f[c]
-                    n[j] = n[j] + n[c] + ca.cross(self.p[c] - self.p[j], f[c])
-            k = m.joints[j].idx_v
-            tau[k] = ca.dot(self.z[j], n[j]) + m.armature[k] * qdd[k]
-        return tau
 
 
 def check_against_pinocchio(chain, rng=np.random.default_rng(0), samples=5) -> dict:
@@ -196,7 +109,7 @@ def node_function(chain, arms, held_values):
     (vt, at), (_, ao) = carried(r_t), carried(r_c)
     Rt = ca.mtimes(Ro, ca.DM(T_OE[other][:3, :3]))
     p2, R2, V2, A2 = kin[other]
-    closure = ca.vertcat(p2 - (p1 + r_t), _vee_skew(ca.mtimes(Rt.T, R2)), V2 - ca.vertcat(vt, wo),
+    closure = ca.vertcat(p2 - (p1 + r_t), vee_skew(ca.mtimes(Rt.T, R2)), V2 - ca.vertcat(vt, wo),
                          A2 - ca.vertcat(at, dwo))
     # the object's Newton-Euler equations about C, grasp wrenches w_a = (f_a, n_a) at the tool points
     obj = system.object

@@ -71,4 +71,11 @@ colcon --log-base log build --event-handlers console_cohesion- summary+ \
   --cmake-args -DPython3_EXECUTABLE="$VENV/bin/python" -DBUILD_TESTING=OFF \
   > build.log 2>&1 || { tail -n 60 build.log >&2; die "colcon build failed (full log: ros2_ws/build.log)"; }
 tail -n 3 build.log
+say "compiling the planner's evaluators (first run: about a minute; cached after)"
+cd "$ROOT"
+set +u                                    # ROS's setup scripts read unset variables
+# shellcheck source=/dev/null
+source "$ROOT/env.sh"
+set -u
+python -m coop_planner.prepare "$ROOT/config" || die "python -m coop_planner.prepare failed"
 say "ready: source env.sh"

@@ -228,6 +228,9 @@ def scenario_branches(chain: Chain, scenario) -> list[int]:
     return out
 
 
+MAX_STEP = 0.5     # rad: the most a joint of a continuous IK path moves between consecutive samples
+
+
 def _newton_step(J: np.ndarray, e: np.ndarray) -> np.ndarray | None:
     """J^-1 e for a square Jacobian by LAPACK's gesv (numpy's solve costs
     5x more per call on these 6x6 systems); None where J is singular."""
@@ -236,7 +239,7 @@ def _newton_step(J: np.ndarray, e: np.ndarray) -> np.ndarray | None:
 
 
 def ik_numeric(am: ArmModel, grasp_type: str, T_W_E: np.ndarray, q0: np.ndarray, planar: bool = True,
-               tol: float = 1e-12, max_iter: int = 100, max_step: float = 0.5) -> np.ndarray:
+               tol: float = 1e-12, max_iter: int = 100, max_step: float = MAX_STEP) -> np.ndarray:
     """Joint angles (N, n) putting the tool at T_W_E (N, 4, 4) for any arm, by
     damped least squares on pinocchio's kinematics. Along a path each sample
     starts from the previous solutions (linear extrapolation; q0 for the

@@ -278,14 +278,14 @@ class Evaluator:
     over a multiple of PAD samples (the last chunk padded with its last
     sample): the same values as one call per sample."""
 
-    def __init__(self, f: ca.Function):
-        self.f = f
+    def __init__(self, f: ca.Function, mapped: int = 1):
+        self.f, self.mapped = f, mapped             # the first ``mapped`` inputs are per sample
         self._maps: dict[int, tuple] = {}
 
     def _map(self, N: int):
         """The map over N samples and its buffers (built once per N: ~0.08 ms per sample)."""
         if N not in self._maps:
-            fm = self.f.map(f"{self.f.name()}_{N}", "serial", N, [1, 2, 3], [])
+            fm = self.f.map(f"{self.f.name()}_{N}", "serial", N, list(range(self.mapped, self.f.n_in())), [])
             buf, run = fm.buffer()
             outs = [np.empty(fm.size_out(i)[::-1]) for i in range(fm.n_out())]
             for i, o in enumerate(outs):
@@ -293,26 +293,33 @@ class Evaluator:
             self._maps[N] = (buf, run, outs)
         return self._maps[N]
 
-    def _chunk(self, z: np.ndarray, fixed: list[np.ndarray]) -> list[np.ndarray]:
-        """The outputs of at most CHUNK samples z, sample-major (copies)."""
-        N = len(z)
+    def _chunk(self, per_sample: list[np.ndarray], fixed: list[np.ndarray]) -> list[np.ndarray]:
+        """The outputs of at most CHUNK samples (per-sample inputs (N, ...)), sample-major (copies)."""
+        N = len(per_sample[0])
         size = -(-N // PAD) * PAD
         buf, run, outs = self._map(size)
-        if size > N:
-            z = np.vstack([z, np.repeat(z[-1:], size - N, axis=0)])
-        z = np.ascontiguousarray(z, dtype=float)            # alive until run(): the buffer reads it
-        buf.set_arg(0, memoryview(z))
-        for i, a in enumerate(fixed, start=1):
+        alive = []                                          # alive until run(): the buffer reads them
+        for i, x in enumerate(per_sample):
+            if size > N:
+                x = np.vstack([x, np.repeat(x[-1:], size - N, axis=0)])
+            alive.append(np.ascontiguousarray(x, dtype=float))
+            buf.set_arg(i, memoryview(alive[-1]))
+        for i, a in enumerate(fixed, start=len(per_sample)):
             buf.set_arg(i, memoryview(a))
         run()
         return [o[:N * len(o) // size].copy() for o in outs]
 
+    def run(self, *args) -> list[np.ndarray]:
+        """The raw outputs (N, size) of N samples: the first ``mapped``
+        arguments per sample (N, ...), the others the same for all."""
+        per_sample, N = args[:self.mapped], len(args[0])
+        fixed = [np.ascontiguousarray(a, dtype=float) for a in args[self.mapped:]]
+        parts = [self._chunk([x[i:i + CHUNK] for x in per_sample], fixed) for i in range(0, N, CHUNK)]
+        return parts[0] if len(parts) == 1 else [np.concatenate(o) for o in zip(*parts)]
+
     def __call__(self, z: np.ndarray, branches: np.ndarray, N0: np.ndarray, p: np.ndarray):
         N = len(z)
-        fixed = [np.ascontiguousarray(a, dtype=float) for a in (branches, N0, p)]
-        parts = [self._chunk(z[i:i + CHUNK], fixed) for i in range(0, N, CHUNK)]
-        out = parts[0] if len(parts) == 1 else [np.concatenate(o) for o in zip(*parts)]
-        q, qp, qpp, H, G, E, elbow, Jr, D = out
+        q, qp, qpp, H, G, E, elbow, Jr, D = self.run(z, branches, N0, p)
         n_int = E.shape[1] // q.shape[1]
         return (q, qp, qpp, H, G, E.reshape(N, n_int, -1).transpose(0, 2, 1), elbow, Jr,
                 D.reshape(N, z.shape[1], -1).transpose(0, 2, 1))
@@ -376,23 +383,24 @@ def compiled(chain, rule: str) -> Evaluator | None:
     with _LOCK:
         if key not in _LOADED:
             name = _name(key)
-            lib = _library(key, name)
+            lib = _library(name, lambda: chain_function(key))
             if lib is None:
                 return None
             _LOADED[key] = Evaluator(ca.external(name, str(lib)))
         return _LOADED[key]
 
 
-def _library(key: tuple, name: str) -> pathlib.Path | None:
-    """The compiled library of a structure: the cached file, or a new build."""
+def _library(name: str, build) -> pathlib.Path | None:
+    """The compiled library ``name``: the cached file, or a new build of
+    the function ``build()`` returns."""
     lib = cache_dir() / f"{name}.so"
     if lib.is_file():
         return lib
     compiler = shutil.which(os.environ.get("CC", "gcc")) or shutil.which("cc")
     if compiler is None:
-        warnings.warn("coop: no C compiler (gcc or cc) found: planar chains are evaluated numerically (slower)")
+        warnings.warn("coop: no C compiler (gcc or cc) found: chains are evaluated numerically (slower)")
         return None
-    f = chain_function(key)
+    f = build()
     try:
         _build(f, lib, compiler)
     except OSError:                                     # an unwritable cache: this process's own copy
@@ -400,7 +408,7 @@ def _library(key: tuple, name: str) -> pathlib.Path | None:
         _build(f, lib, compiler)
     except subprocess.CalledProcessError as e:
         warnings.warn(f"coop: compiling {name} failed ({e.stderr.decode(errors='replace')[:200]}): "
-                      "planar chains are evaluated numerically (slower)")
+                      "chains are evaluated numerically (slower)")
         return None
     return lib
 

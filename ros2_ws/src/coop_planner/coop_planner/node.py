@@ -107,9 +107,7 @@ class PlannerNode(Node):
         self.action = ActionServer(self, PlanTransferAction, service, self.on_goal_execute,
                                    goal_callback=lambda _: GoalResponse.ACCEPT,
                                    cancel_callback=lambda _: CancelResponse.ACCEPT, callback_group=group)
-        for name in sorted(self.config.systems):    # build the models (and load or compile their
-            self.planner.chain(name)                # evaluators) now, not on the first request
-            self.planner.compiled(name)
+        self.planner.prepare()
         self.get_logger().info(f"ready: service and action {self.resolve_service_name(service)}, default scenario "
                                f"{d.scenario}, scenarios {sorted(self.config.scenarios)}")
 

@@ -22,7 +22,7 @@ import time
 import numpy as np
 import pinocchio as pin
 
-from coop_dynamics import symbolic
+from coop_dynamics import symbolic, symbolic_spatial
 from coop_dynamics.closed_chain import inverse_dynamics
 from coop_dynamics.closure import closure_residual, endpoint_pose, scenario_branches
 from coop_dynamics.collision import collision_model
@@ -243,10 +243,22 @@ class Planner:
         return self._chains[system]
 
     def compiled(self, system: str):
-        """The system's compiled evaluator (``coop_dynamics.symbolic``;
-        built or loaded from the disk cache on first use), None where there
-        is none (spatial arms, no C compiler, ``compiled=False``)."""
-        return symbolic.compiled(self.chain(system), PLANNING_RULE) if self.use_compiled else None
+        """The system's compiled evaluator (``coop_dynamics.symbolic``, for
+        URDF arms ``symbolic_spatial``; built or loaded from the disk cache
+        on first use), None where there is none (a chain neither models, no
+        C compiler, ``compiled=False``)."""
+        if not self.use_compiled:
+            return None
+        chain = self.chain(system)
+        return (symbolic if chain.system.planar else symbolic_spatial).compiled(chain, PLANNING_RULE)
+
+    def prepare(self) -> None:
+        """Build every configured system's models and compiled evaluator
+        now, not on its first request (a cold disk cache compiles them: a
+        few seconds per planar system, 20-30 s per URDF arm pair)."""
+        for name in sorted(self.config.systems):
+            self.chain(name)
+            self.compiled(name)
 
     # -- request -> settings ----------------------------------------------------
     def settings(self, req: PlanRequest) -> Settings:

@@ -26,7 +26,7 @@ import numpy as np
 
 from coop_dynamics.closed_chain import start_internal_directions, torque_split
 from coop_dynamics import symbolic
-from coop_dynamics.closure import IKError, fit_range, object_pose, solve_ik
+from coop_dynamics.closure import MAX_STEP, IKError, fit_range, object_pose, solve_ik
 from coop_dynamics.coordinates import Coordinates
 from coop_dynamics.kinematics import SingularError, check_rank, joint_rates
 from coop_dynamics.model import ArmTerms, Chain, tool_pose
@@ -34,6 +34,7 @@ from coop_dynamics.model import ArmTerms, Chain, tool_pose
 
 CLEARANCE_MARGIN = 0.05    # m: pairs farther apart than clearance + this do not shape a plan
 CLEARANCE_PADDING = 1e-4   # m: the search keeps this much more (its grid's samples; the final grid checks between)
+STEP_FROM_START = 0.5      # rad: URDF arms' Newton joints this close to their start are the same branch
 
 
 class PlanningError(ValueError):
@@ -109,13 +110,18 @@ class ClosedChainProblem:
         for am in arms:
             self.arm_slices.append(slice(i, i + am.n))
             i += am.n
+        self.lower_q = np.concatenate([am.spec.limits("lower") for am in arms])
+        self.upper_q = np.concatenate([am.spec.limits("upper") for am in arms])
         self.qd_max = np.concatenate([am.spec.limits("velocity") for am in arms])
         self.qdd_max = np.concatenate([am.spec.limits("acceleration") for am in arms])
         self.lower, self.upper = self._knot_box()
         self.N0 = start_internal_directions(chain, np.asarray(start, float))
         self.n_internal = self.N0.shape[1]
-        if compiled is not None:
+        if compiled is not None and self.planar:
             self._inputs = (np.array(self.branches, float), self.N0.ravel(order="F"), symbolic.numbers(chain))
+        elif compiled is not None:
+            self._inputs = (self.coordinates.R0.ravel(order="F"), self.N0.ravel(order="F"))
+        self._last = None       # URDF arms, compiled: the last shape's (lambda, joints), where Newton starts
 
     # -- coordinates -> joints ------------------------------------------------
     def poses(self, c: np.ndarray) -> np.ndarray:
@@ -167,21 +173,25 @@ class ClosedChainProblem:
         sample, from which ``probe_samples`` builds its probes. Where the
         function finds no joints (out of reach) the numeric IK says why."""
         z = np.hstack([c, cp, cpp])
-        raw, new = self._evaluate(lam, z, known)
-        q, qp, qpp, H, G, E, elbow, Jr, D = raw
-        N = len(lam)
         try:
-            if not np.isfinite(q).all():
-                solve_ik(self.chain, self.poses(c), self.branches)         # raises IKError: why
-                raise IKError(self.chain.arms[0].spec.name, None, "unreachable", "no joints for this pose")
-            Qs = [fit_range(am, q[:, sl]) for am, sl in zip(self.chain.arms, self.arm_slices)]
+            if self.planar:
+                raw, new = self._evaluate(lam, z, known)
+                q = raw[0]
+                if not np.isfinite(q).all():
+                    solve_ik(self.chain, self.poses(c), self.branches)         # raises IKError: why
+                    raise IKError(self.chain.arms[0].spec.name, None, "unreachable", "no joints for this pose")
+                Qs = [fit_range(am, q[:, sl]) for am, sl in zip(self.chain.arms, self.arm_slices)]
+            else:
+                raw, new = self._evaluate_spatial(lam, z, known)
+                Qs = self.arm_joints(raw[0])
+            q, qp, qpp, H, G, E, elbow, Jr, D = raw
             self._check_ranks(Jr, new)
         except IKError as e:
             raise ShapeError(e.kind, str(e)) from None
         except SingularError as e:
             raise ShapeError("singular", str(e)) from None
         X = self.poses(c)
-        out = JointSamples(lam, c, X, np.hstack(Qs), qp, qpp, elbow=elbow)
+        out = JointSamples(lam, c, X, np.hstack(Qs), qp, qpp, elbow=elbow if self.planar else None)
         if dynamic:
             out.H, out.G = H, G
             out.E = E if internal else None
@@ -203,8 +213,8 @@ class ClosedChainProblem:
         if not at.size:
             return
         k = 0
-        for am, rows, sl in zip(self.chain.arms, self.chain.grasp_rows, self.arm_slices):
-            n, r = sl.stop - sl.start, len(rows)
+        for am, rows in zip(self.chain.arms, self.chain.grasp_rows):
+            n, r = int((~am.spec.held).sum()), len(rows)          # the free joints' columns
             J = Jr[:, k:k + r * n] if every else Jr[at, k:k + r * n]           # a view where every sample is new
             try:
                 check_rank(am.spec.name, J.reshape(len(at), n, r).transpose(0, 2, 1))
@@ -232,10 +242,69 @@ class ClosedChainProblem:
             out.append(m)
         return out, ~old
 
+    def _evaluate_spatial(self, lam, z, known: JointSamples | None) -> tuple[list[np.ndarray], np.ndarray]:
+        """``_evaluate`` for URDF arms, whose joints are the compiled
+        function's input: at the samples ``known`` holds with the same z its
+        joints and values, at the others the joints by ``_spatial_joints``
+        (from known's joints there, else from the last shape's) and the
+        function's values."""
+        raw0 = known.cache.get("raw") if known is not None else None
+        if raw0 is None:
+            Q = self._spatial_joints(lam, z, self._last)
+            self._last = (lam, Q)
+            return list(self.compiled(z, Q, *self._inputs)), np.ones(len(lam), bool)
+        z0, raw0 = raw0
+        old, k = _held(known.lam, z0, lam, z)
+        Q = np.empty((len(lam), raw0[0].shape[1]))
+        Q[old] = raw0[0][k[old]]
+        Q[~old] = self._spatial_joints(lam[~old], z[~old], (known.lam, raw0[0]), fixed=(lam[old], Q[old]))
+        self._last = (lam, Q)
+        fresh = self.compiled(z[~old], Q[~old], *self._inputs)
+        out = []
+        for a, b in zip(raw0, fresh):
+            m = np.empty((len(lam),) + a.shape[1:])
+            m[old], m[~old] = a[k[old]], b
+            out.append(m)
+        return out, ~old
+
+    def _spatial_joints(self, lam, z, start, fixed=None) -> np.ndarray:
+        """Both URDF arms' joints (N, n_total) holding the object at c (z's
+        first d columns) on grid lam: Newton's method on all samples at once
+        (``symbolic_spatial.Evaluator.newton``) from ``start``, a nearby
+        shape's (lambda, joints) interpolated to lam, accepted where it
+        converges within STEP_FROM_START rad of the start, inside the joint
+        ranges and continuous (no joint moves more than
+        ``closure.MAX_STEP`` between samples, counting the
+        ``fixed`` (lambda, joints) of the same grid); else the numeric IK
+        from the posture, continuous along the path (``solve_ik``: raises
+        IKError where no joints hold the object)."""
+        Q = None
+        if start is not None:
+            lam0, Q0 = start
+            guess = np.stack([np.interp(lam, lam0, col) for col in Q0.T], axis=1)
+            Q = self.compiled.newton(z, guess, self._inputs[0])
+            if Q is not None and not self._acceptable(lam, Q, guess, fixed):
+                Q = None
+        if Q is None:
+            Q = np.hstack(solve_ik(self.chain, self.poses(z[:, :self.dim]), self.branches))
+        return Q
+
+    def _acceptable(self, lam, Q, guess, fixed) -> bool:
+        """Newton's joints Q stay within STEP_FROM_START of the guess, inside
+        every joint range (1e-9 rad) and continuous along lambda."""
+        if not np.abs(Q - guess).max() <= STEP_FROM_START:
+            return False
+        if not ((Q >= self.lower_q - 1e-9) & (Q <= self.upper_q + 1e-9)).all():
+            return False
+        if fixed is not None and len(fixed[0]):
+            order = np.argsort(np.concatenate([fixed[0], lam]), kind="stable")
+            Q = np.vstack([fixed[1], Q])[order]
+        return len(Q) < 2 or bool(np.abs(np.diff(Q, axis=0)).max() <= MAX_STEP)
+
     def _parts(self, base: JointSamples, a: np.ndarray) -> list[np.ndarray]:
         """The compiled derivatives' rows (``a``: (N, outputs, ...), their
         order) per field: q', q'', H, G, E, elbow, q."""
-        n, n_arms = base.Q.shape[1], base.elbow.shape[1]
+        n, n_arms = base.Q.shape[1], 0 if base.elbow is None else base.elbow.shape[1]
         cut = np.cumsum([0, n, n, n, n, n * self.n_internal, n_arms, n])
         return [a[:, cut[i]:cut[i + 1]] for i in range(7)]
 
@@ -265,7 +334,7 @@ class ClosedChainProblem:
             c = pr[0]
             same_c = np.array_equal(c, base.c)
             moved = JointSamples(base.lam, c, base.X if same_c else self.poses(c), base.Q + part[6],
-                                 base.Qp + part[0], base.Qpp + part[1], elbow=base.elbow + part[5])
+                                 base.Qp + part[0], base.Qpp + part[1], elbow=None if base.elbow is None else base.elbow + part[5])
             H, G = base.cache["HG"]
             if dynamic and H is not None:
                 moved.H, moved.G = H + part[2], G + part[3]
