@@ -188,8 +188,9 @@ class CollisionModel:
     """Every collision body of a chain in its environment and the pairs
     that are checked. ``pairs``: (P, 2) body indices."""
 
-    def __init__(self, chain: Chain, environment: tuple[Obstacle, ...] = ()):
+    def __init__(self, chain: Chain, environment: tuple[Obstacle, ...] = (), joint_poses=None):
         self.chain = chain
+        self.joint_poses = joint_poses      # URDF arms' kinematics: Qs -> per arm (N, njoints, 4, 4) oMi (None: pinocchio)
         system = chain.system
         bodies: list[Body] = []
         for a in range(len(chain.arms)):
@@ -204,6 +205,9 @@ class CollisionModel:
         self.obstacles = obstacles
         self.pairs = self._checked_pairs(obstacles)
         self._box_pairs = self._boxes_in_pairs()
+        self._groups = self._body_groups()
+        self._centers = np.array([b.center for b in self.bodies]).reshape(-1, 3)   # bounding spheres (body frames)
+        self._radii = np.array([b.radius for b in self.bodies], dtype=float)
         self._request = coal.DistanceRequest()
         self._request.gjk_tolerance = GJK_TOLERANCE
         self._result = coal.DistanceResult()
@@ -252,6 +256,9 @@ class CollisionModel:
         """World poses (N, B, 4, 4) of every body for the arms' joints Qs
         (per arm (N, n_a), rad) and the object poses X (N, 4, 4)."""
         N = len(X)
+        if self.joint_poses is not None:
+            joint_pose = self.joint_poses(Qs)
+            return self._bodies_at(joint_pose, X)
         joint_pose = []
         for a, am in enumerate(self.chain.arms):
             Q = np.ascontiguousarray(Qs[a], dtype=float)
@@ -264,14 +271,29 @@ class CollisionModel:
                 for j in self._joints[a]:
                     J[k, j] = am.data.oMi[j].homogeneous
             joint_pose.append(J)
-        out = np.empty((N, len(self.bodies), 4, 4))
-        for b, body in enumerate(self.bodies):
-            if body.arm >= 0:
-                out[:, b] = joint_pose[body.arm][:, body.joint] @ body.placement
-            elif body.arm == OBJECT:
-                out[:, b] = X @ body.placement
+        return self._bodies_at(joint_pose, X)
+
+    def _bodies_at(self, joint_pose: list[np.ndarray], X: np.ndarray) -> np.ndarray:
+        """Every body's world pose (N, B, 4, 4) from the arms' joint poses
+        (per arm (N, njoints, 4, 4)) and the object poses X."""
+        out = np.empty((len(X), len(self.bodies), 4, 4))
+        for owner, (rows, joints, placement) in self._groups.items():
+            if owner >= 0:
+                out[:, rows] = joint_pose[owner][:, joints] @ placement
+            elif owner == OBJECT:
+                out[:, rows] = X[:, None] @ placement
             else:
-                out[:, b] = body.placement
+                out[:, rows] = placement
+        return out
+
+    def _body_groups(self) -> dict:
+        """The bodies by what carries them (an arm's index, OBJECT, FIXED):
+        their rows in ``bodies``, joints and placements (m, 4, 4)."""
+        out = {}
+        for owner in sorted({b.arm for b in self.bodies}):
+            rows = np.array([i for i, b in enumerate(self.bodies) if b.arm == owner])
+            out[owner] = (rows, np.array([self.bodies[i].joint for i in rows]),
+                          np.array([self.bodies[i].placement for i in rows], dtype=float))
         return out
 
     # -- distances ----------------------------------------------------------------
@@ -310,29 +332,34 @@ class CollisionModel:
         pair is a box, also from the other's sphere against the box itself
         (the signed distance of the sphere's centre to the box less its
         radius: a table's bounding sphere alone says little)."""
-        c = np.array([b.center for b in self.bodies])
-        r = np.array([b.radius for b in self.bodies])
-        centers = np.einsum("nbij,bj->nbi", W[..., :3, :3], c) + W[..., :3, 3]
+        c, r = self._centers, self._radii
+        R = np.ascontiguousarray(W[..., :3, :3].transpose(1, 0, 2, 3))     # body-major (B, N, ...): the
+        t = np.ascontiguousarray(W[..., :3, 3].transpose(1, 0, 2))         # gathers by pair are 5x cheaper
+        centers = np.einsum("bnij,bj->bni", R, c) + t
         i, k = self.pairs[:, 0], self.pairs[:, 1]
-        lb = np.linalg.norm(centers[:, i] - centers[:, k], axis=2) - r[i] - r[k]
-        for b, half, cols, other in self._box_pairs:
-            local = np.einsum("nji,nmj->nmi", W[:, b, :3, :3], centers[:, other] - W[:, b, None, :3, 3])
-            excess = np.abs(local) - half
-            outside = np.linalg.norm(np.maximum(excess, 0.0), axis=2)
-            signed = outside + np.minimum(excess.max(axis=2), 0.0)
-            lb[:, cols] = np.maximum(lb[:, cols], signed - r[other])
-        return lb
+        d = centers[i] - centers[k]
+        lb = np.sqrt(np.einsum("pni,pni->pn", d, d)) - (r[i] + r[k])[:, None]
+        for box, half, cols, other in self._box_pairs:       # at most two groups: a pair has two bodies
+            local = np.einsum("mnji,mnj->mni", R[box], centers[other] - t[box])
+            excess = np.abs(local) - half[:, None]
+            out = np.maximum(excess, 0.0)
+            signed = np.sqrt(np.einsum("mni,mni->mn", out, out)) + np.minimum(excess.max(axis=2), 0.0)
+            lb[cols] = np.maximum(lb[cols], signed - r[other][:, None])
+        return lb.T
 
-    def _boxes_in_pairs(self) -> list[tuple[int, np.ndarray, np.ndarray, np.ndarray]]:
-        """Per box body: its index, half sides (m), the pairs it is in and
-        the other body of each."""
+    def _boxes_in_pairs(self) -> list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+        """The pairs with a box body, as arrays over them: the box's index,
+        its half sides (m), the pair's index and the pair's other body; one
+        group for the pairs' first bodies that are boxes, one for their
+        second (a pair's column appears once per group)."""
+        boxes = np.array([isinstance(b.geometry, coal.Box) for b in self.bodies], bool)
         out = []
-        for b, body in enumerate(self.bodies):
-            if isinstance(body.geometry, coal.Box):
-                cols = np.flatnonzero((self.pairs == b).any(axis=1))
-                if len(cols):
-                    other = np.where(self.pairs[cols, 0] == b, self.pairs[cols, 1], self.pairs[cols, 0])
-                    out.append((b, np.asarray(body.geometry.halfSide, float), cols, other))
+        for side in (0, 1):
+            cols = np.flatnonzero(boxes[self.pairs[:, side]]) if len(self.pairs) else np.zeros(0, int)
+            if len(cols):
+                box, other = self.pairs[cols, side], self.pairs[cols, 1 - side]
+                half = np.array([self.bodies[b].geometry.halfSide for b in box], float)
+                out.append((box, half, cols, other))
         return out
 
     def clearance(self, Qs: list[np.ndarray], X: np.ndarray, up_to: float) -> tuple[np.ndarray, np.ndarray]:
@@ -403,8 +430,8 @@ class CollisionModel:
                          for n in range(len(X))]).reshape(len(X), len(self.pairs))
 
 
-def collision_model(chain: Chain, environment: tuple[Obstacle, ...] = ()) -> CollisionModel | None:
+def collision_model(chain: Chain, environment: tuple[Obstacle, ...] = (), joint_poses=None) -> CollisionModel | None:
     """The chain's collision model, or None when it checks no pair (no
-    geometry given)."""
-    model = CollisionModel(chain, environment)
+    geometry given). ``joint_poses``: ``CollisionModel``'s."""
+    model = CollisionModel(chain, environment, joint_poses)
     return model if model else None

@@ -313,6 +313,8 @@ class Evaluator:
         """The raw outputs (N, size) of N samples: the first ``mapped``
         arguments per sample (N, ...), the others the same for all."""
         per_sample, N = args[:self.mapped], len(args[0])
+        if N == 0:
+            return [np.empty((0, self.f.numel_out(i))) for i in range(self.f.n_out())]
         fixed = [np.ascontiguousarray(a, dtype=float) for a in args[self.mapped:]]
         parts = [self._chunk([x[i:i + CHUNK] for x in per_sample], fixed) for i in range(0, N, CHUNK)]
         return parts[0] if len(parts) == 1 else [np.concatenate(o) for o in zip(*parts)]

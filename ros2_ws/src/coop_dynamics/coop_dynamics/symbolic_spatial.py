@@ -244,6 +244,18 @@ def ik_function(chain, name: str = "ik") -> ca.Function:
                        ["z", "q", "R0"], ["e", "K"])
 
 
+def frames_function(chain, name: str = "frames") -> ca.Function:
+    """q (n_total) -> every joint's world pose after its motion (pinocchio's
+    oMi for joints 1..), per arm in order, each as its rotation
+    (column-major) and origin: 12 numbers a joint."""
+    M = _Model(chain)
+    out = []
+    for a, arm in enumerate(M.arms):
+        R, p, _ = arm._placements(chain.arms[a].model, M.q[M.slices[a]])
+        out += [ca.vertcat(ca.vec(R[j]), p[j]) for j in range(1, chain.arms[a].model.njoints)]
+    return ca.Function(name, [M.q], [ca.densify(ca.vertcat(*out))], ["q"], ["frames"])
+
+
 def chain_function(chain, rule: str, name: str = "spatial") -> ca.Function:
     """(z, q, R0, N0) -> ``symbolic.OUTPUTS`` but q and elbow: q', q'' (n_total,),
     H, G (n_total,), E (n_total x n_int, column-major), Jr (each arm's 6 x
@@ -308,10 +320,32 @@ class Evaluator:
     H, G, E (N, n_total, n_int), elbow, Jr (N, per-arm 6 x free
     column-major), D (N, outputs, 18)."""
 
-    def __init__(self, chain_f: ca.Function, ik_f: ca.Function, free: list[np.ndarray]):
+    def __init__(self, chain_f: ca.Function, ik_f: ca.Function, frames_f: ca.Function, chain):
         self._chain = symbolic.Evaluator(chain_f, mapped=2)
         self._ik = symbolic.Evaluator(ik_f, mapped=2)
-        self.free = free              # each arm's free joints as columns of the stacked joints
+        self._frames = symbolic.Evaluator(frames_f, mapped=1)
+        self.free, self._joints, i = [], [], 0       # per arm: free joints' columns, joint count (oMi 1..)
+        for am in chain.arms:
+            self.free.append(i + np.flatnonzero(~am.spec.held))
+            self._joints.append(am.model.njoints - 1)
+            i += am.n
+
+    def joint_poses(self, Qs: list[np.ndarray]) -> list[np.ndarray]:
+        """Every arm's joint poses (N, njoints, 4, 4), world frame (pinocchio's
+        oMi, the universe first) at its joints Qs (per arm (N, n_a), rad):
+        ``collision.CollisionModel``'s kinematics."""
+        N = len(Qs[0])
+        f = self._frames.run(np.hstack(Qs))[0].reshape(N, sum(self._joints), 12)
+        out, k = [], 0
+        for n in self._joints:
+            M = np.zeros((N, n + 1, 4, 4))
+            M[:, :, 3, 3] = 1.0
+            M[:, 0, :3, :3] = np.eye(3)
+            M[:, 1:, :3, :3] = f[:, k:k + n, :9].reshape(N, n, 3, 3).transpose(0, 1, 3, 2)
+            M[:, 1:, :3, 3] = f[:, k:k + n, 9:]
+            out.append(M)
+            k += n
+        return out
 
     def ik(self, z: np.ndarray, Q: np.ndarray, R0: np.ndarray):
         e, K = self._ik.run(z, Q, R0)
@@ -355,8 +389,8 @@ def _name(kind: str, key: tuple) -> str:
 
 
 def compiled(chain, rule: str) -> Evaluator | None:
-    """The chain's compiled functions (``chain_function``, ``ik_function``)
-    as an ``Evaluator``, built and compiled on first use (the chain function
+    """The chain's compiled functions (``chain_function``, ``ik_function``,
+    ``frames_function``) as an ``Evaluator``, built and compiled on first use (the chain function
     of a 6- or 7-joint arm pair: 20-30 s with gcc -O1, once per system and
     rule) and loaded from ``symbolic.cache_dir()`` after. None where the
     chain is not ``supported`` or, with a warning, where no C compiler is
@@ -367,16 +401,13 @@ def compiled(chain, rule: str) -> Evaluator | None:
     with _LOCK:
         if k not in _LOADED:
             libs = {}
-            for kind, build in (("ik", lambda n: ik_function(chain, n)), ("chain", lambda n: chain_function(chain, rule, n))):
+            for kind, build in (("ik", lambda n: ik_function(chain, n)), ("frames", lambda n: frames_function(chain, n)),
+                                ("chain", lambda n: chain_function(chain, rule, n))):
                 name = _name(kind, k)
                 lib = symbolic._library(name, lambda: build(name))
                 if lib is None:
                     return None
                 libs[kind] = ca.external(name, str(lib))
-            free, i = [], 0
-            for am in chain.arms:
-                free.append(i + np.flatnonzero(~am.spec.held))
-                i += am.n
-            _LOADED[k] = Evaluator(libs["chain"], libs["ik"], free)
+            _LOADED[k] = Evaluator(libs["chain"], libs["ik"], libs["frames"], chain)
         return _LOADED[k]
 

@@ -416,7 +416,9 @@ class Planner:
         if not self.check_collisions:
             return None
         if scenario.name not in self._collisions:
-            self._collisions[scenario.name] = collision_model(self.chain(scenario.system), scenario.environment)
+            compiled = self.compiled(scenario.system)
+            self._collisions[scenario.name] = collision_model(self.chain(scenario.system), scenario.environment,
+                                                              getattr(compiled, "joint_poses", None))
         return self._collisions[scenario.name]
 
     def _search(self, s: Settings, progress=None) -> Search:
