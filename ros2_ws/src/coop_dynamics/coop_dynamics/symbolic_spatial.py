@@ -256,11 +256,14 @@ def frames_function(chain, name: str = "frames") -> ca.Function:
     return ca.Function(name, [M.q], [ca.densify(ca.vertcat(*out))], ["q"], ["frames"])
 
 
-def chain_function(chain, rule: str, name: str = "spatial") -> ca.Function:
-    """(z, q, R0, N0) -> ``symbolic.OUTPUTS`` but q and elbow: q', q'' (n_total,),
-    H, G (n_total,), E (n_total x n_int, column-major), Jr (each arm's 6 x
-    free grasp Jacobian, column-major) and D = d(q', q'', H, G, E, q) / dz,
-    q's dependence on c included (implicit-function theorem)."""
+def chain_function(chain, rule: str, part: str = "values", name: str = "spatial") -> ca.Function:
+    """(z, q, R0, N0) -> ``part`` "values": ``symbolic.OUTPUTS`` but q,
+    elbow and D: q', q'' (n_total,), H, G (n_total,), E (n_total x n_int,
+    column-major), Jr (each arm's 6 x free grasp Jacobian, column-major);
+    "derivatives": D = d(q', q'', H, G, E, q) / dz, q's dependence on c
+    included (implicit-function theorem). Two functions: a shape's values
+    are needed at every evaluation, its derivatives only where the search
+    takes a gradient (the derivatives cost ~15x the values)."""
     M = _Model(chain)
     s = chain.system
     n_total = M.q.shape[0]
@@ -302,11 +305,13 @@ def chain_function(chain, rule: str, name: str = "spatial") -> ca.Function:
     psi = symbolic._distribute(rule, A, ca.horzcat(ca.vertcat(*tau_h), ca.vertcat(*tau_g)), W, G_blocks,
                                [6, 6], weights)
     E = symbolic._internal_torques(A, ca.horzcat(*G_blocks), weights, ca.reshape(N0, m, 6))
+    if part == "values":
+        out = [ca.densify(o) for o in (qp, qpp, psi[:, 0], psi[:, 1], E, ca.vertcat(*Jrs))]
+        return ca.Function(name, [M.z, M.q, M.R0, N0], out, ["z", "q", "R0", "N0"],
+                           ["qp", "qpp", "H", "G", "E", "Jr"])
     rows = ca.vertcat(qp, qpp, psi[:, 0], psi[:, 1], E)
     D = ca.vertcat(ca.jacobian(rows, M.z) + ca.mtimes(ca.jacobian(rows, M.q), dq), dq)
-    out = [ca.densify(o) for o in (qp, qpp, psi[:, 0], psi[:, 1], E, ca.vertcat(*Jrs), D)]
-    return ca.Function(name, [M.z, M.q, M.R0, N0], out, ["z", "q", "R0", "N0"],
-                       ["qp", "qpp", "H", "G", "E", "Jr", "D"])
+    return ca.Function(name, [M.z, M.q, M.R0, N0], [ca.densify(D)], ["z", "q", "R0", "N0"], ["D"])
 
 
 # -- compiled, cached ------------------------------------------------------------------------------
@@ -316,14 +321,16 @@ class Evaluator:
     ``ik(z, Q, R0)``: e (N, 12) and K (N, 2, 6, 6), each arm's residual
     and its Jacobian in the arm's free joints. ``__call__(z, Q, R0, N0)``:
     what ``symbolic.Evaluator`` returns for a planar chain, with the given
-    joints Q (N, n_total) as q and no elbow columns (N, 0): q, q', q'',
-    H, G, E (N, n_total, n_int), elbow, Jr (N, per-arm 6 x free
-    column-major), D (N, outputs, 18)."""
+    joints Q (N, n_total) as q, no elbow columns (N, 0) and D None: q, q',
+    q'', H, G, E (N, n_total, n_int), elbow, Jr (N, per-arm 6 x free
+    column-major), None; ``derivatives(z, Q, R0, N0)``: D (N, outputs, 18),
+    evaluated only where asked."""
 
-    def __init__(self, chain_f: ca.Function, ik_f: ca.Function, frames_f: ca.Function, chain):
-        self._chain = symbolic.Evaluator(chain_f, mapped=2)
-        self._ik = symbolic.Evaluator(ik_f, mapped=2)
-        self._frames = symbolic.Evaluator(frames_f, mapped=1)
+    def __init__(self, functions: dict, chain):
+        self._values = symbolic.Evaluator(functions["values"], mapped=2)
+        self._derivatives = symbolic.Evaluator(functions["derivatives"], mapped=2)
+        self._ik = symbolic.Evaluator(functions["ik"], mapped=2)
+        self._frames = symbolic.Evaluator(functions["frames"], mapped=1)
         self.free, self._joints, i = [], [], 0       # per arm: free joints' columns, joint count (oMi 1..)
         for am in chain.arms:
             self.free.append(i + np.flatnonzero(~am.spec.held))
@@ -353,10 +360,14 @@ class Evaluator:
 
     def __call__(self, z: np.ndarray, Q: np.ndarray, R0: np.ndarray, N0: np.ndarray):
         N = len(z)
-        qp, qpp, H, G, E, Jr, D = self._chain.run(z, Q, R0, N0)
+        qp, qpp, H, G, E, Jr = self._values.run(z, Q, R0, N0)
         n_int = E.shape[1] // Q.shape[1]
-        return (Q, qp, qpp, H, G, E.reshape(N, n_int, -1).transpose(0, 2, 1), np.zeros((N, 0)), Jr,
-                D.reshape(N, z.shape[1], -1).transpose(0, 2, 1))
+        return (Q, qp, qpp, H, G, E.reshape(N, n_int, -1).transpose(0, 2, 1), np.zeros((N, 0)), Jr, None)
+
+    def derivatives(self, z: np.ndarray, Q: np.ndarray, R0: np.ndarray, N0: np.ndarray) -> np.ndarray:
+        """D (N, outputs, 18) of the samples (``chain_function``'s "derivatives")."""
+        D = self._derivatives.run(z, Q, R0, N0)[0]
+        return D.reshape(len(z), z.shape[1], -1).transpose(0, 2, 1)
 
     def newton(self, z: np.ndarray, Q0: np.ndarray, R0: np.ndarray, tol: float = 1e-12,
                max_iter: int = 10) -> np.ndarray | None:
@@ -402,12 +413,13 @@ def compiled(chain, rule: str) -> Evaluator | None:
         if k not in _LOADED:
             libs = {}
             for kind, build in (("ik", lambda n: ik_function(chain, n)), ("frames", lambda n: frames_function(chain, n)),
-                                ("chain", lambda n: chain_function(chain, rule, n))):
+                                ("values", lambda n: chain_function(chain, rule, "values", n)),
+                                ("derivatives", lambda n: chain_function(chain, rule, "derivatives", n))):
                 name = _name(kind, k)
                 lib = symbolic._library(name, lambda: build(name))
                 if lib is None:
                     return None
                 libs[kind] = ca.external(name, str(lib))
-            _LOADED[k] = Evaluator(libs["chain"], libs["ik"], libs["frames"], chain)
+            _LOADED[k] = Evaluator(libs, chain)
         return _LOADED[k]
 

@@ -195,7 +195,10 @@ class ClosedChainProblem:
         if dynamic:
             out.H, out.G = H, G
             out.E = E if internal else None
-        out.cache["D"] = D                      # (N, outputs, 3 d)
+        if D is not None:
+            out.cache["D"] = D                  # (N, outputs, 3 d)
+        else:                                   # URDF arms: on first use (``_derivatives``)
+            out.cache["D_inputs"] = (z, out.Q)
         out.cache["HG"] = (out.H, out.G)        # unsqueezed: the search's squeeze replaces H and G, and the
                                                 # probes start from these (the search squeezes them itself)
         out.cache["raw"] = (z, raw)             # per sample: what a refined grid's samples take (``_evaluate``)
@@ -262,6 +265,9 @@ class ClosedChainProblem:
         fresh = self.compiled(z[~old], Q[~old], *self._inputs)
         out = []
         for a, b in zip(raw0, fresh):
+            if a is None:
+                out.append(None)
+                continue
             m = np.empty((len(lam),) + a.shape[1:])
             m[old], m[~old] = a[k[old]], b
             out.append(m)
@@ -314,17 +320,26 @@ class ClosedChainProblem:
         own): field name -> (N, columns, 3 d) for Qp, Qpp, H, G, elbow (H, G
         unsqueezed), E -> (N, n_total, n_int, 3 d). None for a shape the
         numeric path evaluated (no derivatives)."""
-        if "D" not in base.cache:
+        D = self._derivatives(base)
+        if D is None:
             return None
         N, n = len(base.lam), base.Q.shape[1]
-        qp, qpp, H, G, E, elbow, _ = self._parts(base, base.cache["D"])
+        qp, qpp, H, G, E, elbow, _ = self._parts(base, D)
         return {"Qp": qp, "Qpp": qpp, "H": H, "G": G, "elbow": elbow,
                 "E": E.reshape(N, self.n_internal, n, -1).transpose(0, 2, 1, 3)}
+
+    def _derivatives(self, base: JointSamples) -> np.ndarray | None:
+        """A compiled shape's D (N, outputs, 3 d), evaluated on first use
+        where the function gives it apart (URDF arms); None for a shape the
+        numeric path evaluated."""
+        if "D" not in base.cache and "D_inputs" in base.cache:
+            base.cache["D"] = self.compiled.derivatives(*base.cache.pop("D_inputs"), *self._inputs)
+        return base.cache.get("D")
 
     def _linear_probes(self, base: JointSamples, probes: list, dynamic: bool, internal: bool) -> list[JointSamples]:
         """Probes of a compiled shape, to first order from its exact
         derivatives (each probe moves one column of c, c' or c'')."""
-        D = base.cache["D"]
+        D = self._derivatives(base)
         n, N = base.Q.shape[1], len(base.lam)
         base_z = np.hstack(base.coords)
         out = []
@@ -394,7 +409,7 @@ class ClosedChainProblem:
         of them (then base's joints and geometry are reused). Raises
         ShapeError if any probe fails. Compiled shapes: to first order from
         their exact derivatives (no new evaluation)."""
-        if "D" in base.cache:
+        if "D" in base.cache or "D_inputs" in base.cache:
             return self._linear_probes(base, probes, dynamic, internal)
         P, N = len(probes), len(base.lam)
         coords = [np.concatenate([pr[i] for pr in probes]) for i in range(3)]

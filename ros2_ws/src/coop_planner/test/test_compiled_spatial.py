@@ -82,7 +82,7 @@ def test_derivatives_equal_central_differences(planner, name):
     central differences of the numeric path, column by column."""
     fast, ref, s = _problems(planner, name)
     lam, c, cp, cpp = next(_paths(planner, s, ref))
-    D = fast.samples(lam, c, cp, cpp, internal=True).cache["D"]
+    D = fast._derivatives(fast.samples(lam, c, cp, cpp, internal=True))
     z = [c, cp, cpp]
     col = 0
     for o in range(3):
