@@ -1,10 +1,12 @@
-"""Benchmark of the compiled evaluator (issue 16): per planar preset, the
+"""Benchmark of the compiled evaluators (issue 16): per preset (planar:
+``coop_dynamics.symbolic``; URDF arm pairs: ``symbolic_spatial``), the
 default plan with the compiled closed chain and with the numeric path
 (pinocchio per sample, finite-difference probes), planned alternately in
 one run (medians of REPEATS): T both ways and the planning times with
 their ratio; one shape's evaluation with its derivatives both ways (what a
 search iteration costs outside the solver); and the one-off cost of each chain
-structure's function: built and compiled into an empty cache, then loaded
+structure's function (planar; per system for URDF arms, whose numbers are
+constants of theirs): built and compiled into an empty cache, then loaded
 from it. Writes bench/results/compiled.json.
 
     python bench/bench_compiled.py
@@ -19,7 +21,7 @@ import time
 
 import numpy as np
 
-from coop_dynamics import symbolic
+from coop_dynamics import symbolic, symbolic_spatial
 from coop_dynamics.loading import load_config
 from coop_planner.planner import PLANNING_RULE, Planner, PlanRequest
 
@@ -28,7 +30,8 @@ from benchio import write_results
 REPEATS = 5
 CASES = [("demo", {}), ("vertical_3r_time_torque", {}), ("seed_example1", {}), ("seed_example1_dynamic", {}),
          ("seed_example2", {}), ("seed_example2", {"mode": "dynamic"}), ("seed_example3", {}),
-         ("seed_example3", {"mode": "dynamic"}), ("seed_example1_around_post", {})]
+         ("seed_example3", {"mode": "dynamic"}), ("seed_example1_around_post", {}),
+         ("ur5_box_lift_turn", {}), ("ur5_over_barrier", {}), ("baxter_box_transfer", {})]
 
 
 def timed(planner: Planner, req: PlanRequest):
@@ -65,25 +68,25 @@ def build_costs(config) -> list[dict]:
         try:
             planner = Planner(config)
             for name, system in config.systems.items():
-                if not system.planar:
-                    continue
                 chain = planner.chain(name)
-                key = symbolic.structure(chain, PLANNING_RULE)
+                module = symbolic if system.planar else symbolic_spatial
+                key = (symbolic.structure if system.planar else symbolic_spatial.key)(chain, PLANNING_RULE)
                 if key in seen:
                     continue
                 seen.add(key)
-                symbolic._LOADED.clear()
+                module._LOADED.clear()
                 t0 = time.perf_counter()
-                symbolic.compiled(chain, PLANNING_RULE)
+                module.compiled(chain, PLANNING_RULE)
                 build = time.perf_counter() - t0
-                symbolic._LOADED.clear()
+                module._LOADED.clear()
                 t0 = time.perf_counter()
-                symbolic.compiled(chain, PLANNING_RULE)
+                module.compiled(chain, PLANNING_RULE)
                 load = time.perf_counter() - t0
                 out.append({"system": name, "structure": repr(key), "build_s": build, "load_s": load})
                 print(f"{name}: build {build:.2f} s, load {load * 1e3:.1f} ms", flush=True)
         finally:
             symbolic._LOADED.clear()
+            symbolic_spatial._LOADED.clear()
             if old is None:
                 os.environ.pop("COOP_CACHE_DIR")
             else:
