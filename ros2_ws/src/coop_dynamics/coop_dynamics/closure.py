@@ -53,21 +53,44 @@ def _two_link(arm: str, px, py, a1: float, a2: float, delta: float, branch: int)
 def fit_range(am: ArmModel, Q: np.ndarray, sample_offset: int = 0) -> np.ndarray:
     """Unwrap each joint along the samples, shift it by a multiple of 2 pi into
     its position range if that is possible, and check the range."""
-    Q = np.unwrap(Q, axis=0)
-    lo, hi = am.spec.limits("lower"), am.spec.limits("upper")
-    mid = 0.5 * (lo + hi)
-    shift = np.round((mid - Q[0]) / (2 * math.pi)) * 2 * math.pi
-    # only shift when it brings the joint into range (do not move an in-range start)
+    return fit_ranges([am], Q, sample_offset)
+
+
+def fit_ranges(arms: list[ArmModel], Q: np.ndarray, sample_offset: int = 0, lo: np.ndarray | None = None,
+               hi: np.ndarray | None = None) -> np.ndarray:
+    """``fit_range`` of every arm's columns of the stacked joints Q
+    (N, n_total; arms in order) at once; lo, hi: their ranges stacked
+    (computed when not given). Raises IKError naming the arm and joint."""
+    if lo is None:
+        lo = np.concatenate([am.spec.limits("lower") for am in arms])
+        hi = np.concatenate([am.spec.limits("upper") for am in arms])
+    Q = unwrap(Q)
     inside = (Q[0] >= lo) & (Q[0] <= hi)
-    Q = Q + np.where(inside, 0.0, shift)
+    if not inside.all():         # shift a joint only where that brings it into range (an in-range start stays)
+        shift = np.round((0.5 * (lo + hi) - Q[0]) / (2 * math.pi)) * 2 * math.pi
+        Q = Q + np.where(inside, 0.0, shift)
     tol = 1e-9
     bad = (Q < lo - tol) | (Q > hi + tol)
     if bad.any():
         k, j = np.argwhere(bad)[0]
-        name = am.spec.joints[j].name
+        a = int(np.searchsorted(np.cumsum([am.n for am in arms]), j, side="right"))
+        am, col = arms[a], j - sum(x.n for x in arms[:a])
         raise IKError(am.spec.name, int(k) + sample_offset, "joint_limit",
-                      f"joint {name} needs {Q[k, j]:.4f} rad, its range is [{lo[j]:.4f}, {hi[j]:.4f}] rad")
+                      f"joint {am.spec.joints[col].name} needs {Q[k, j]:.4f} rad, its range is "
+                      f"[{lo[j]:.4f}, {hi[j]:.4f}] rad")
     return Q
+
+
+def unwrap(Q: np.ndarray) -> np.ndarray:
+    """Q (N, n) with each column's jumps of more than pi between consecutive
+    rows taken out by whole turns (numpy's unwrap, its corrections exact
+    multiples of 2 pi; a copy only where some column wraps)."""
+    turns = np.round(np.diff(Q, axis=0) / (2 * math.pi))
+    if not turns.any():
+        return Q
+    out = np.array(Q, dtype=float)
+    out[1:] -= 2 * math.pi * np.cumsum(turns, axis=0)
+    return out
 
 
 def ik_arm(am: ArmModel, grasp_type: str, T_W_E: np.ndarray, branch: int = 1) -> np.ndarray:

@@ -36,14 +36,19 @@ class SingularError(ValueError):
         self.arm, self.sample, self.rcond = arm, sample, rcond
 
 
+def rank_conditions(Jr: np.ndarray) -> np.ndarray:
+    """Reciprocal condition numbers s_min / s_max (N,) of Jr (N, r, n), r <= n."""
+    s = np.linalg.svd(Jr, compute_uv=False)
+    return s[:, Jr.shape[1] - 1] / np.maximum(s[:, 0], 1e-300)
+
+
 def check_rank(arm: str, Jr: np.ndarray) -> None:
     """Raise SingularError at the first sample where Jr (N, r, n) has a
     reciprocal condition number below SINGULAR_RCOND (or is not full row rank)."""
-    s = np.linalg.svd(Jr, compute_uv=False)
     r = Jr.shape[1]
     if Jr.shape[2] < r:
         raise SingularError(arm, 0, 0.0, f": {Jr.shape[2]} joints cannot realise {r} grasp constraints")
-    rcond = s[:, r - 1] / np.maximum(s[:, 0], 1e-300)
+    rcond = rank_conditions(Jr)
     bad = np.flatnonzero(~(rcond > SINGULAR_RCOND))
     if bad.size:
         raise SingularError(arm, int(bad[0]), float(rcond[bad[0]]))

@@ -26,9 +26,9 @@ import numpy as np
 
 from coop_dynamics.closed_chain import start_internal_directions, torque_split
 from coop_dynamics import symbolic
-from coop_dynamics.closure import MAX_STEP, IKError, fit_range, object_pose, solve_ik
+from coop_dynamics.closure import MAX_STEP, IKError, fit_ranges, object_pose, solve_ik
 from coop_dynamics.coordinates import Coordinates
-from coop_dynamics.kinematics import SingularError, check_rank, joint_rates
+from coop_dynamics.kinematics import SINGULAR_RCOND, SingularError, joint_rates, rank_conditions
 from coop_dynamics.model import ArmTerms, Chain, tool_pose
 
 
@@ -110,6 +110,11 @@ class ClosedChainProblem:
         for am in arms:
             self.arm_slices.append(slice(i, i + am.n))
             i += am.n
+        self._rank_blocks, k = [], 0              # per arm: (column, rows, free joints) in the compiled Jr
+        for am, rows in zip(arms, chain.grasp_rows):
+            n = int((~am.spec.held).sum())
+            self._rank_blocks.append((k, len(rows), n))
+            k += len(rows) * n
         self.lower_q = np.concatenate([am.spec.limits("lower") for am in arms])
         self.upper_q = np.concatenate([am.spec.limits("upper") for am in arms])
         self.qd_max = np.concatenate([am.spec.limits("velocity") for am in arms])
@@ -180,7 +185,7 @@ class ClosedChainProblem:
                 if not np.isfinite(q).all():
                     solve_ik(self.chain, self.poses(c), self.branches)         # raises IKError: why
                     raise IKError(self.chain.arms[0].spec.name, None, "unreachable", "no joints for this pose")
-                Qs = [fit_range(am, q[:, sl]) for am, sl in zip(self.chain.arms, self.arm_slices)]
+                Qs = self.arm_joints(fit_ranges(self.chain.arms, q, lo=self.lower_q, hi=self.upper_q))
             else:
                 raw, new = self._evaluate_spatial(lam, z, known)
                 Qs = self.arm_joints(raw[0])
@@ -209,23 +214,22 @@ class ClosedChainProblem:
     def _check_ranks(self, Jr: np.ndarray, new: np.ndarray) -> None:
         """Each arm's grasp Jacobian (``Jr``, the compiled function's) at the
         samples ``new`` (the others passed where they were evaluated) has
-        full rank (``check_rank``; raises SingularError naming the sample of
-        this grid)."""
-        every = bool(new.all())
+        full rank (``check_rank``; raises SingularError naming the arm and
+        the sample of this grid, the first arm first). Arms whose grasp
+        Jacobians have one shape share one SVD call."""
         at = np.flatnonzero(new)
         if not at.size:
             return
-        k = 0
-        for am, rows in zip(self.chain.arms, self.chain.grasp_rows):
-            n, r = int((~am.spec.held).sum()), len(rows)          # the free joints' columns
-            J = Jr[:, k:k + r * n] if every else Jr[at, k:k + r * n]           # a view where every sample is new
-            try:
-                check_rank(am.spec.name, J.reshape(len(at), n, r).transpose(0, 2, 1))
-            except SingularError as e:
-                if every:
-                    raise
-                raise SingularError(e.arm, int(at[e.sample]), e.rcond) from None
-            k += r * n
+        rows = Jr if len(at) == len(new) else Jr[at]
+        blocks = [rows[:, k:k + r * n].reshape(len(at), n, r).transpose(0, 2, 1) for k, r, n in self._rank_blocks]
+        if len({b.shape for b in blocks}) == 1:
+            rcond = np.split(rank_conditions(np.concatenate(blocks)), len(blocks))
+        else:
+            rcond = [rank_conditions(b) for b in blocks]
+        for am, rc in zip(self.chain.arms, rcond):
+            bad = np.flatnonzero(~(rc > SINGULAR_RCOND))
+            if bad.size:
+                raise SingularError(am.spec.name, int(at[bad[0]]), float(rc[bad[0]]))
 
     def _evaluate(self, lam, z, known: JointSamples | None) -> tuple[list[np.ndarray], np.ndarray]:
         """The compiled function's outputs on the samples z (N, 3 d) at
