@@ -420,3 +420,33 @@ def test_the_published_wrenches_balance(config, scenario):
         assert np.abs(F[:, 2]).max() == 0.0
     if not chain.system.planar:
         assert np.abs(dyn.bearing_wrench).max() == 0.0
+
+
+def test_rank_conditions_equal_the_svd_and_flag_singular_jacobians():
+    """The 2 x 2 closed form against numpy's SVD (1e-14 absolute, 1e-5
+    relative near rank loss), exact zeros where a Jacobian is singular;
+    other shapes by SVD."""
+    from coop_dynamics.kinematics import rank_conditions
+    rng = np.random.default_rng(5)
+    for n in (2, 3):
+        J = rng.normal(size=(2000, n, n))
+        J[:3] = 0.0                                           # no joint moves the tool
+        J[3:6, 1] = 2.5 * J[3:6, 0]                           # rows dependent: singular
+        J[6:1000, 1] = 2.5 * J[6:1000, 0] + 1e-7 * rng.normal(size=(994, n))     # rcond ~1e-8
+        s = np.linalg.svd(J, compute_uv=False)
+        want = s[:, -1] / np.maximum(s[:, 0], 1e-300)
+        got = rank_conditions(J)
+        assert np.abs(got - want).max() <= 1e-14
+        assert np.all(got[:3] == 0.0) and np.all(got[3:6] <= 1e-15)
+        assert np.abs(got[6:] / want[6:] - 1).max() <= 1e-5
+
+
+def test_unwrap_takes_whole_turns_out_like_numpy():
+    from coop_dynamics.closure import unwrap
+    rng = np.random.default_rng(6)
+    smooth = np.cumsum(rng.normal(0.0, 0.4, size=(400, 3)), axis=0)
+    wrapped = np.arctan2(np.sin(smooth), np.cos(smooth))
+    assert np.abs(unwrap(wrapped) - np.unwrap(wrapped, axis=0)).max() <= 1e-12
+    assert np.abs(unwrap(wrapped) - (smooth - (smooth[0] - wrapped[0]))).max() <= 1e-12
+    calm = wrapped[:5] * 0.01
+    assert unwrap(calm) is calm                               # nothing wraps: no copy
