@@ -186,11 +186,15 @@ def planar_joint_poses(spec, Q: np.ndarray) -> np.ndarray:
 
 class CollisionModel:
     """Every collision body of a chain in its environment and the pairs
-    that are checked. ``pairs``: (P, 2) body indices."""
+    that are checked. ``pairs``: (P, 2) body indices. ``joint_poses``: the
+    URDF arms' kinematics for the bodies' placements, a function of the
+    arms' joints (per arm (N, n_a)) giving each arm's joint poses (N,
+    njoints, 4, 4; pinocchio's oMi), e.g. ``symbolic_spatial.Evaluator.
+    joint_poses``; None: pinocchio's forward kinematics per sample."""
 
     def __init__(self, chain: Chain, environment: tuple[Obstacle, ...] = (), joint_poses=None):
         self.chain = chain
-        self.joint_poses = joint_poses      # URDF arms' kinematics: Qs -> per arm (N, njoints, 4, 4) oMi (None: pinocchio)
+        self.joint_poses = joint_poses      # URDF arms: Qs -> per arm (N, njoints, 4, 4) oMi; None: pinocchio
         system = chain.system
         bodies: list[Body] = []
         for a in range(len(chain.arms)):

@@ -178,8 +178,9 @@ def _numbers(chain) -> bytes:
         parts += [np.asarray(M.homogeneous) for M in m.jointPlacements]
         parts += [np.asarray(joint_axis(m.joints[j])) for j in range(1, m.njoints)]
         parts += [np.r_[I.mass, I.lever, I.inertia.ravel()] for I in m.inertias]
-        parts += [np.asarray(m.armature), np.asarray(m.gravity.linear), np.asarray(m.frames[am.tool].placement.homogeneous),
-                  np.array([m.frames[am.tool].parentJoint, *m.parents], float),
+        tool = m.frames[am.tool]
+        parts += [np.asarray(m.armature), np.asarray(m.gravity.linear), np.asarray(tool.placement.homogeneous),
+                  np.array([tool.parentJoint, *m.parents], float),
                   am.spec.limits("effort"), am.spec.held.astype(float)]
     s = chain.system
     parts += [np.asarray(g.pose) for g in s.grasps]
@@ -412,9 +413,10 @@ def compiled(chain, rule: str) -> Evaluator | None:
     with _LOCK:
         if k not in _LOADED:
             libs = {}
-            for kind, build in (("ik", lambda n: ik_function(chain, n)), ("frames", lambda n: frames_function(chain, n)),
-                                ("values", lambda n: chain_function(chain, rule, "values", n)),
-                                ("derivatives", lambda n: chain_function(chain, rule, "derivatives", n))):
+            builders = {"ik": lambda n: ik_function(chain, n), "frames": lambda n: frames_function(chain, n),
+                        "values": lambda n: chain_function(chain, rule, "values", n),
+                        "derivatives": lambda n: chain_function(chain, rule, "derivatives", n)}
+            for kind, build in builders.items():
                 name = _name(kind, k)
                 lib = symbolic._library(name, lambda: build(name))
                 if lib is None:

@@ -7,7 +7,8 @@ or (x, y) for a point-mass object (a sphere held at its centre, whose spin is
 free); spatial (x, y, z, r) with r the rotation vector relative to the
 start's orientation. A shape c(lambda) of them gives both arms' joints by IK
 on every grid sample (closed forms with one elbow branch per planar arm;
-numeric IK continuous along the path for URDF arms), their
+for URDF arms Newton's method from a nearby shape's joints, else numeric IK
+continuous along the path from the posture), their
 lambda-derivatives by the grasp Jacobians, and with the closed-chain dynamics
 the normalised torques psi = H / T^2 + G. Why the object pose and not one
 arm's joints (the thesis's choice): it treats the arms alike, fixes the
@@ -174,9 +175,10 @@ class ClosedChainProblem:
 
     def _compiled_samples(self, lam, c, cp, cpp, dynamic, near, internal, clearance, known) -> JointSamples:
         """``samples`` by the compiled function: the same values (to rounding)
-        and, in cache["D"], their exact derivatives in (c, c', c'') per
-        sample, from which ``probe_samples`` builds its probes. Where the
-        function finds no joints (out of reach) the numeric IK says why."""
+        and their exact derivatives in (c, c', c'') per sample (cache["D"];
+        URDF arms: evaluated on first use, ``_derivatives``), from which
+        ``probe_samples`` builds its probes. Where the function finds no
+        joints (out of reach) the numeric IK says why."""
         z = np.hstack([c, cp, cpp])
         try:
             if self.planar:
@@ -352,8 +354,9 @@ class ClosedChainProblem:
             part = self._parts(base, np.einsum("nok,nk->no", D, dz))
             c = pr[0]
             same_c = np.array_equal(c, base.c)
+            elbow = None if base.elbow is None else base.elbow + part[5]
             moved = JointSamples(base.lam, c, base.X if same_c else self.poses(c), base.Q + part[6],
-                                 base.Qp + part[0], base.Qpp + part[1], elbow=None if base.elbow is None else base.elbow + part[5])
+                                 base.Qp + part[0], base.Qpp + part[1], elbow=elbow)
             H, G = base.cache["HG"]
             if dynamic and H is not None:
                 moved.H, moved.G = H + part[2], G + part[3]
