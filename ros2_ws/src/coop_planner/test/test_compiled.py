@@ -9,35 +9,15 @@ import numpy as np
 import pytest
 
 from coop_dynamics import symbolic
-from coop_dynamics.closure import scenario_branches
 from coop_dynamics.kinematics import SingularError
-from coop_dynamics.loading import load_config
 from coop_dynamics.system import Config
 from coop_planner.planner import PLANNING_RULE, Planner, PlanRequest
-from coop_planner.problem import ClosedChainProblem, ShapeError
+from coop_planner.problem import ShapeError
 from coop_planner.spline import basis
 
-CONFIG = load_config(pathlib.Path(__file__).resolve().parents[4] / "config")
+from evaluators import CONFIG, initial_paths, problems, values_checked
+
 PLANAR = [n for n, sc in CONFIG.scenarios.items() if CONFIG.systems[sc.system].planar]
-
-
-def _problems(planner, name: str):
-    """The scenario's problem evaluated by the compiled function and numerically."""
-    s = planner.settings(PlanRequest(scenario=name))
-    chain = planner.chain(s.scenario.system)
-    args = (chain, s.start, s.goal, scenario_branches(chain, s.scenario), PLANNING_RULE)
-    return (ClosedChainProblem(*args, compiled=planner.compiled(s.scenario.system)),
-            ClosedChainProblem(*args), s)
-
-
-def _random_paths(planner, settings, problem, count: int = 8):
-    """Object paths of the search's initial shapes (the straight path, each
-    arm's joint interpolation, seeded random perturbations): (lambda, c,
-    c', c'') on its grid."""
-    search = planner._search(settings)
-    for x in search.candidates()[:count]:
-        y = np.vstack([problem.start, search.knots_of(x), problem.goal])
-        yield (search.lam, *(B @ y for B in search.basis))
 
 
 @pytest.fixture(scope="module")
@@ -47,31 +27,15 @@ def planner():
 
 @pytest.mark.parametrize("name", PLANAR)
 def test_values_equal_the_numeric_path(planner, name):
-    fast, ref, s = _problems(planner, name)
-    assert fast.compiled is not None
-    checked = 0
-    for lam, c, cp, cpp in _random_paths(planner, s, ref):
-        try:
-            want = ref.samples(lam, c, cp, cpp, dynamic=True, internal=True)
-        except ShapeError as e:
-            with pytest.raises(ShapeError) as got:
-                fast.samples(lam, c, cp, cpp, dynamic=True, internal=True)
-            assert got.value.kind == e.kind
-            continue
-        got = fast.samples(lam, c, cp, cpp, dynamic=True, internal=True)
-        for field in ("Q", "Qp", "Qpp", "H", "G", "E", "elbow"):
-            a, b = getattr(got, field), getattr(want, field)
-            assert np.abs(a - b).max() <= 1e-9 * max(1.0, np.abs(b).max()), (name, field)
-        checked += 1
-    assert checked >= 3, name
+    assert values_checked(planner, name, ("Q", "Qp", "Qpp", "H", "G", "E", "elbow")) >= 3, name
 
 
 @pytest.mark.parametrize("name", PLANAR)
 def test_derivatives_equal_central_differences(planner, name):
     """D (the derivatives of q', q'', H, G, E, elbow and q in c, c', c'')
     against central differences of the numeric path, column by column."""
-    fast, ref, s = _problems(planner, name)
-    for lam, c, cp, cpp in _random_paths(planner, s, ref):
+    fast, ref, s = problems(planner, name)
+    for lam, c, cp, cpp in initial_paths(planner, s, ref):
         try:
             ref.samples(lam, c, cp, cpp)
         except ShapeError:
@@ -112,7 +76,7 @@ def test_chunks_and_padding_give_each_sample_its_own_values(planner):
     """More samples than a chunk, not a multiple of the padding: every
     output equals the function evaluated on each sample alone, bitwise
     (a sample's values do not depend on the others evaluated with it)."""
-    fast, _, s = _problems(planner, "demo")
+    fast, _, s = problems(planner, "demo")
     search = planner._search(s)
     lam = np.linspace(0.0, 1.0, 2 * symbolic.CHUNK + symbolic.PAD // 2 + 1)
     y = np.vstack([fast.start, search.knots_of(search.candidates()[1]), fast.goal])
@@ -154,7 +118,7 @@ def test_a_refined_grid_reuses_the_samples_it_holds(planner, name):
 def test_a_refined_grid_checks_the_rank_of_its_new_samples_and_names_them(planner):
     """The rank check of a refinement round sees only the new samples and
     names a singular one by its index on the whole grid."""
-    fast, _, _ = _problems(planner, "demo")
+    fast, _, _ = problems(planner, "demo")
     width = sum(len(rows) * am.n for am, rows in zip(fast.chain.arms, fast.chain.grasp_rows))
     Jr = np.random.default_rng(3).normal(size=(12, width))
     Jr[7] = 0.0                                               # singular at sample 7
@@ -176,10 +140,10 @@ def test_physical_numbers_are_inputs(planner):
     heavy = dataclasses.replace(system, object=dataclasses.replace(system.object, mass=5.0))
     changed = Planner(Config({**CONFIG.systems, system.name: heavy}, CONFIG.scenarios))
     assert changed.compiled(system.name) is planner.compiled(system.name)
-    fast, ref, s = _problems(changed, name)
-    lam, c, cp, cpp = next(_random_paths(changed, s, ref))
+    fast, ref, s = problems(changed, name)
+    lam, c, cp, cpp = next(initial_paths(changed, s, ref))
     got, want = fast.samples(lam, c, cp, cpp), ref.samples(lam, c, cp, cpp)
-    base = _problems(planner, name)[1].samples(lam, c, cp, cpp)
+    base = problems(planner, name)[1].samples(lam, c, cp, cpp)
     assert np.abs(want.G - base.G).max() > 1e-3                       # the mass shows
     assert np.abs(got.G - want.G).max() <= 1e-9 * np.abs(want.G).max()
 

@@ -5,38 +5,18 @@ exact derivatives (q's by the implicit-function theorem) against central
 differences of the numeric path, the Newton joints against the numeric IK,
 a refined grid's reuse, the same plans, and the cache key."""
 import dataclasses
-import pathlib
 
 import numpy as np
 import pytest
 
 from coop_dynamics import symbolic_spatial
-from coop_dynamics.closure import scenario_branches
-from coop_dynamics.loading import load_config
 from coop_dynamics.system import Config
 from coop_planner.planner import PLANNING_RULE, Planner, PlanRequest
-from coop_planner.problem import ClosedChainProblem, ShapeError
 
-CONFIG = load_config(pathlib.Path(__file__).resolve().parents[4] / "config")
+from evaluators import CONFIG, initial_paths, problems, values_checked
+
 SPATIAL = [n for n, sc in CONFIG.scenarios.items() if not CONFIG.systems[sc.system].planar]
 FIELDS = ("Q", "Qp", "Qpp", "H", "G", "E")
-
-
-def _problems(planner, name: str):
-    """The scenario's problem evaluated by the compiled functions and numerically."""
-    s = planner.settings(PlanRequest(scenario=name))
-    chain = planner.chain(s.scenario.system)
-    args = (chain, s.start, s.goal, scenario_branches(chain, s.scenario), PLANNING_RULE)
-    return (ClosedChainProblem(*args, compiled=planner.compiled(s.scenario.system)),
-            ClosedChainProblem(*args), s)
-
-
-def _paths(planner, settings, problem, count: int = 6):
-    """(lambda, c, c', c'') of the search's initial shapes on its grid."""
-    search = planner._search(settings)
-    for x in search.candidates()[:count]:
-        y = np.vstack([problem.start, search.knots_of(x), problem.goal])
-        yield (search.lam, *(B @ y for B in search.basis))
 
 
 def _close(a, b, rtol=1e-9) -> bool:
@@ -58,30 +38,16 @@ def test_both_presets_are_modelled(planner):
 
 @pytest.mark.parametrize("name", SPATIAL)
 def test_values_equal_the_numeric_path(planner, name):
-    fast, ref, s = _problems(planner, name)
-    checked = 0
-    for lam, c, cp, cpp in _paths(planner, s, ref):
-        try:
-            want = ref.samples(lam, c, cp, cpp, dynamic=True, internal=True)
-        except ShapeError as e:
-            with pytest.raises(ShapeError) as got:
-                fast.samples(lam, c, cp, cpp, dynamic=True, internal=True)
-            assert got.value.kind == e.kind
-            continue
-        got = fast.samples(lam, c, cp, cpp, dynamic=True, internal=True)
-        for field in FIELDS:
-            assert _close(getattr(got, field), getattr(want, field)), (name, field)
-        assert got.elbow is None
-        checked += 1
-    assert checked >= 3, name
+    """Joints, rates, torque split and internal torques; no elbow (URDF arms)."""
+    assert values_checked(planner, name, FIELDS + ("elbow",)) >= 3, name
 
 
 @pytest.mark.parametrize("name", SPATIAL)
 def test_derivatives_equal_central_differences(planner, name):
     """D (q', q'', H, G, E and q in c, c', c''; q's through the IK) against
     central differences of the numeric path, column by column."""
-    fast, ref, s = _problems(planner, name)
-    lam, c, cp, cpp = next(_paths(planner, s, ref))
+    fast, ref, s = problems(planner, name)
+    lam, c, cp, cpp = next(initial_paths(planner, s, ref))
     D = fast._derivatives(fast.samples(lam, c, cp, cpp, internal=True))
     z = [c, cp, cpp]
     col = 0
@@ -104,8 +70,8 @@ def test_newton_joints_equal_the_numeric_ik_and_a_far_start_falls_back(planner, 
     """Joints by Newton from another shape's joints equal the numeric IK's
     from the posture (1e-10 rad); from joints that are not near (another
     branch's distance) the numeric IK answers, the same joints."""
-    fast, ref, s = _problems(planner, name)
-    paths = list(_paths(planner, s, ref))
+    fast, ref, s = problems(planner, name)
+    paths = list(initial_paths(planner, s, ref))
     first = fast.samples(*paths[0])
     lam, c, cp, cpp = paths[1]
     want = ref.samples(lam, c, cp, cpp)
