@@ -1,4 +1,4 @@
-"""The planar closed chain as one compiled function with exact derivatives.
+"""The planar closed chain as compiled functions with exact derivatives.
 
 Per sample, from the object's coordinates and their path derivatives
 z = (c, c', c'') (``coordinates``: c = (x, y[, yaw]) m and rad, world frame)
@@ -17,14 +17,16 @@ on every planar preset.
 The function depends on the chain's structure only (joints per arm, grasp
 types, whether the object turns, the rule): the physical numbers (link
 lengths, masses, inertias, the base and tool placements, grasp offsets,
-effort limits, gravity), the elbow branches and N0 are inputs. So one
-compiled function serves every system of that structure; it is generated
-as C, compiled (gcc -O1, ~15 s once) and cached on disk under
+effort limits, gravity), the elbow branches and N0 are inputs. So the
+compiled functions serve every system of that structure. There are two:
+the values, and D (evaluated only where asked: it costs about 4x the
+values). They are generated as C, compiled (gcc -O1, 1-4 s once) and
+cached on disk under
 ``cache_dir()`` by a key of the structure, this module's source and
 casadi's version: a changed module or casadi builds anew, a stale file is
 never loaded. Without a C compiler ``compiled`` returns None (the numeric
 path is used). Called with (len(z), N) inputs a function evaluates all N
-samples at once. Angles are atan2's, in (-pi, pi]: ``closure.fit_range``
+samples at once. Angles are atan2's, in (-pi, pi]: ``closure.fit_ranges``
 unwraps and shifts them into the joints' ranges, as the numeric IK does.
 """
 from __future__ import annotations
@@ -44,7 +46,7 @@ import numpy as np
 from . import load_distribution as ld
 
 _LOCK = threading.Lock()
-_LOADED: dict[tuple, "Evaluator"] = {}           # structure -> its loaded function
+_LOADED: dict[tuple, "ChainEvaluator"] = {}      # structure -> its loaded functions
 _SOURCE = pathlib.Path(__file__).read_bytes()    # what the cache key's digest covers, with casadi's version
 OUTPUTS = ("q", "qp", "qpp", "H", "G", "E", "elbow", "Jr", "D")
 PAD = 16              # sample counts are padded to a multiple of this (few maps to build)
@@ -231,13 +233,15 @@ def _internal_torques(A, G, weights, N0m):
     return ca.vec(ca.mtimes(A, Nk))
 
 
-def chain_function(key: tuple) -> ca.Function:
-    """The per-sample function of a chain structure (``structure``): inputs
+def chain_function(key: tuple, part: str = "values") -> ca.Function:
+    """A per-sample function of a chain structure (``structure``): inputs
     z = (c, c', c''), branches (arms,), N0 (m x n_int, column-major), the
-    chain's numbers (``numbers``); outputs ``OUTPUTS``: q, q', q'', H, G
-    (n_total,), E (n_total x n_int, column-major), elbow (arms,), Jr (each
-    arm's grasp rows of its Jacobian, column-major) and D = d(q', q'', H, G,
-    E, elbow, q) / dz."""
+    chain's numbers (``numbers``); ``part`` "values": outputs ``OUTPUTS``
+    but D: q, q', q'', H, G (n_total,), E (n_total x n_int, column-major),
+    elbow (arms,), Jr (each arm's grasp rows of its Jacobian, column-major);
+    "derivatives": D = d(q', q'', H, G, E, elbow, q) / dz (about 4x the
+    values' instructions: a shape's values are needed at every evaluation,
+    its derivatives only where the search takes a gradient)."""
     arms, rotates, rule = key
     if rule not in ld.LINEAR_RULES:
         raise ValueError(f"rule {rule!r} is not linear (use {' or '.join(ld.LINEAR_RULES)})")
@@ -262,21 +266,22 @@ def chain_function(key: tuple) -> ca.Function:
                    ca.vertcat(-mass * gravity[0], -mass * gravity[1], *([0.0] if rotates else [])))
     psi = _distribute(rule, A, ca.horzcat(cat["tau_h"], cat["tau_g"]), W, G_blocks, sizes, weights)
     E = _internal_torques(A, ca.horzcat(*G_blocks), weights, ca.reshape(N0, m, m - dim))
-    out = [cat["q"], cat["qp"], cat["qpp"], psi[:, 0], psi[:, 1], E, cat["elbow"], cat["Jr"]]
-    out.append(ca.jacobian(ca.vertcat(cat["qp"], cat["qpp"], psi[:, 0], psi[:, 1], E, cat["elbow"], cat["q"]), z))
+    if part == "values":
+        out = [cat["q"], cat["qp"], cat["qpp"], psi[:, 0], psi[:, 1], E, cat["elbow"], cat["Jr"]]
+    else:
+        out = [ca.jacobian(ca.vertcat(cat["qp"], cat["qpp"], psi[:, 0], psi[:, 1], E, cat["elbow"], cat["q"]), z)]
     out = [ca.densify(o) for o in out]            # dense: buffers hold every entry (``Evaluator``)
-    return ca.Function(_name(key), [z, branches, N0, p], out, ["z", "branches", "N0", "p"], list(OUTPUTS))
+    names = list(OUTPUTS[:-1]) if part == "values" else ["D"]
+    return ca.Function(_name(key, part), [z, branches, N0, p], out, ["z", "branches", "N0", "p"], names)
 
 
 class Evaluator:
-    """A compiled chain function evaluated on N samples at once straight
-    into numpy arrays (casadi's buffer interface: no conversion per call).
-    ``__call__(z, branches, N0, p)`` with z (N, len(z)) returns the
-    ``OUTPUTS`` as (N, ...) arrays: q, q', q'', H, G (N, n_total), E
-    (N, n_total, n_int), elbow (N, arms), Jr (N, per-arm r*n column-major),
-    D (N, outputs, len(z)). Samples are evaluated CHUNK at a time by maps
-    over a multiple of PAD samples (the last chunk padded with its last
-    sample): the same values as one call per sample."""
+    """A compiled per-sample function evaluated on N samples at once
+    straight into numpy arrays (casadi's buffer interface: no conversion
+    per call): ``run(*args)``, the first ``mapped`` arguments per sample.
+    Samples are evaluated CHUNK at a time by maps over a multiple of PAD
+    samples (the last chunk padded with its last sample): the same values
+    as one call per sample."""
 
     def __init__(self, f: ca.Function, mapped: int = 1):
         self.f, self.mapped = f, mapped             # the first ``mapped`` inputs are per sample
@@ -319,12 +324,28 @@ class Evaluator:
         parts = [self._chunk([x[i:i + CHUNK] for x in per_sample], fixed) for i in range(0, N, CHUNK)]
         return parts[0] if len(parts) == 1 else [np.concatenate(o) for o in zip(*parts)]
 
+
+
+class ChainEvaluator:
+    """A planar chain structure's two compiled functions (``chain_function``).
+    ``__call__(z, branches, N0, p)`` with z (N, len(z)) returns the
+    ``OUTPUTS`` as (N, ...) arrays: q, q', q'', H, G (N, n_total), E
+    (N, n_total, n_int), elbow (N, arms), Jr (N, per-arm r*n column-major),
+    and None for D, which ``derivatives(z, branches, N0, p)`` gives:
+    (N, outputs, len(z))."""
+
+    def __init__(self, values: ca.Function, derivatives: ca.Function):
+        self._values, self._derivatives = Evaluator(values), Evaluator(derivatives)
+
     def __call__(self, z: np.ndarray, branches: np.ndarray, N0: np.ndarray, p: np.ndarray):
         N = len(z)
-        q, qp, qpp, H, G, E, elbow, Jr, D = self.run(z, branches, N0, p)
+        q, qp, qpp, H, G, E, elbow, Jr = self._values.run(z, branches, N0, p)
         n_int = E.shape[1] // q.shape[1]
-        return (q, qp, qpp, H, G, E.reshape(N, n_int, -1).transpose(0, 2, 1), elbow, Jr,
-                D.reshape(N, z.shape[1], -1).transpose(0, 2, 1))
+        return q, qp, qpp, H, G, E.reshape(N, n_int, -1).transpose(0, 2, 1), elbow, Jr, None
+
+    def derivatives(self, z: np.ndarray, branches: np.ndarray, N0: np.ndarray, p: np.ndarray) -> np.ndarray:
+        D = self._derivatives.run(z, branches, N0, p)[0]
+        return D.reshape(len(z), z.shape[1], -1).transpose(0, 2, 1)
 
 
 def _particular_and_null(blocks, sizes, dim, W):
@@ -351,8 +372,8 @@ def _particular_and_null(blocks, sizes, dim, W):
 
 
 # -- compiled, cached -------------------------------------------------------------------
-def _name(key: tuple) -> str:
-    return "planar_chain_" + _digest(key)[:16]
+def _name(key: tuple, part: str = "values") -> str:
+    return f"planar_{part}_" + _digest(key)[:16]
 
 
 def _digest(key: tuple) -> str:
@@ -368,9 +389,9 @@ def cache_dir() -> pathlib.Path:
     return pathlib.Path(base) / "coop"
 
 
-def compiled(chain, rule: str) -> Evaluator | None:
-    """The chain's compiled function (``chain_function``) as an
-    ``Evaluator``: built and compiled on first use (1-3 s), loaded from the
+def compiled(chain, rule: str) -> ChainEvaluator | None:
+    """The chain's compiled functions (``chain_function``) as a
+    ``ChainEvaluator``: built and compiled on first use (1-3 s), loaded from the
     cache after (under a millisecond). Where the cache directory cannot be
     written the function is built into a temporary directory for this
     process (and built again by the next). None where the chain is not
@@ -384,11 +405,14 @@ def compiled(chain, rule: str) -> Evaluator | None:
         return None
     with _LOCK:
         if key not in _LOADED:
-            name = _name(key)
-            lib = _library(name, lambda: chain_function(key))
-            if lib is None:
-                return None
-            _LOADED[key] = Evaluator(ca.external(name, str(lib)))
+            libs = {}
+            for part in ("values", "derivatives"):
+                name = _name(key, part)
+                lib = _library(name, lambda: chain_function(key, part))
+                if lib is None:
+                    return None
+                libs[part] = ca.external(name, str(lib))
+            _LOADED[key] = ChainEvaluator(libs["values"], libs["derivatives"])
         return _LOADED[key]
 
 

@@ -36,6 +36,7 @@ from coop_dynamics.model import ArmTerms, Chain, tool_pose
 CLEARANCE_MARGIN = 0.05    # m: pairs farther apart than clearance + this do not shape a plan
 CLEARANCE_PADDING = 1e-4   # m: the search keeps this much more (its grid's samples; the final grid checks between)
 STEP_FROM_START = 0.5      # rad: URDF arms' Newton joints this close to their start are the same branch
+CONTINUATION_STEPS = 4     # URDF arms: steps from a nearby shape's path to a new one where Newton alone is not enough
 
 
 class PlanningError(ValueError):
@@ -127,7 +128,7 @@ class ClosedChainProblem:
             self._inputs = (np.array(self.branches, float), self.N0.ravel(order="F"), symbolic.numbers(chain))
         elif compiled is not None:
             self._inputs = (self.coordinates.R0.ravel(order="F"), self.N0.ravel(order="F"))
-        self._last = None       # URDF arms, compiled: the last shape's (lambda, joints), where Newton starts
+        self._last = None       # URDF arms, compiled: the last shape's (lambda, joints, c), where Newton starts
 
     # -- coordinates -> joints ------------------------------------------------
     def poses(self, c: np.ndarray) -> np.ndarray:
@@ -175,8 +176,8 @@ class ClosedChainProblem:
 
     def _compiled_samples(self, lam, c, cp, cpp, dynamic, near, internal, clearance, known) -> JointSamples:
         """``samples`` by the compiled function: the same values (to rounding)
-        and their exact derivatives in (c, c', c'') per sample (cache["D"];
-        URDF arms: evaluated on first use, ``_derivatives``), from which
+        and their exact derivatives in (c, c', c'') per sample (cache["D"],
+        evaluated on first use: ``_derivatives``), from which
         ``probe_samples`` builds its probes. Where the function finds no
         joints (out of reach) the numeric IK says why."""
         z = np.hstack([c, cp, cpp])
@@ -202,10 +203,7 @@ class ClosedChainProblem:
         if dynamic:
             out.H, out.G = H, G
             out.E = E if internal else None
-        if D is not None:
-            out.cache["D"] = D                  # (N, outputs, 3 d)
-        else:                                   # URDF arms: on first use (``_derivatives``)
-            out.cache["D_inputs"] = (z, out.Q)
+        out.cache["D_inputs"] = (z,) if self.planar else (z, out.Q)        # D on first use (``_derivatives``)
         out.cache["HG"] = (out.H, out.G)        # unsqueezed: the search's squeeze replaces H and G, and the
                                                 # probes start from these (the search squeezes them itself)
         out.cache["raw"] = (z, raw)             # per sample: what a refined grid's samples take (``_evaluate``)
@@ -243,13 +241,9 @@ class ClosedChainProblem:
             return list(self.compiled(z, *self._inputs)), np.ones(len(lam), bool)
         z0, raw0 = known.cache["raw"]
         old, k = _held(known.lam, z0, lam, z)
-        fresh = self.compiled(z[~old], *self._inputs) if not old.all() else [a[:0] for a in raw0]
-        out = []
-        for a, b in zip(raw0, fresh):
-            m = np.empty((len(lam),) + a.shape[1:])
-            m[old], m[~old] = a[k[old]], b
-            out.append(m)
-        return out, ~old
+        if old.all():
+            return [None if a is None else a[k] for a in raw0], ~old
+        return _merged(raw0, k, old, self.compiled(z[~old], *self._inputs)), ~old
 
     def _evaluate_spatial(self, lam, z, known: JointSamples | None) -> tuple[list[np.ndarray], np.ndarray]:
         """``_evaluate`` for URDF arms, whose joints are the compiled
@@ -260,45 +254,58 @@ class ClosedChainProblem:
         raw0 = known.cache.get("raw") if known is not None else None
         if raw0 is None:
             Q = self._spatial_joints(lam, z, self._last)
-            self._last = (lam, Q)
+            self._last = (lam, Q, z[:, :self.dim])
             return list(self.compiled(z, Q, *self._inputs)), np.ones(len(lam), bool)
         z0, raw0 = raw0
         old, k = _held(known.lam, z0, lam, z)
         Q = np.empty((len(lam), raw0[0].shape[1]))
         Q[old] = raw0[0][k[old]]
-        Q[~old] = self._spatial_joints(lam[~old], z[~old], (known.lam, raw0[0]), fixed=(lam[old], Q[old]))
-        self._last = (lam, Q)
-        fresh = self.compiled(z[~old], Q[~old], *self._inputs)
-        out = []
-        for a, b in zip(raw0, fresh):
-            if a is None:
-                out.append(None)
-                continue
-            m = np.empty((len(lam),) + a.shape[1:])
-            m[old], m[~old] = a[k[old]], b
-            out.append(m)
-        return out, ~old
+        Q[~old] = self._spatial_joints(lam[~old], z[~old], (known.lam, raw0[0], known.c), fixed=(lam[old], Q[old]))
+        self._last = (lam, Q, z[:, :self.dim])
+        return _merged(raw0, k, old, self.compiled(z[~old], Q[~old], *self._inputs)), ~old
 
     def _spatial_joints(self, lam, z, start, fixed=None) -> np.ndarray:
         """Both URDF arms' joints (N, n_total) holding the object at c (z's
-        first d columns) on grid lam: Newton's method on all samples at once
-        (``symbolic_spatial.Evaluator.newton``) from ``start``, a nearby
-        shape's (lambda, joints) interpolated to lam, accepted where it
-        converges within STEP_FROM_START rad of the start, inside the joint
-        ranges and continuous (no joint moves more than
-        ``closure.MAX_STEP`` between samples, counting the
-        ``fixed`` (lambda, joints) of the same grid); else the numeric IK
-        from the posture, continuous along the path (``solve_ik``: raises
-        IKError where no joints hold the object)."""
+        first d columns) on grid lam, from ``start``, a nearby shape's
+        (lambda, joints, c) interpolated to lam: Newton's method on all
+        samples at once (``_newton``); where that does not converge close
+        by, a continuation from the nearby shape's c to this one in
+        CONTINUATION_STEPS steps, Newton at each (the numeric IK's own
+        principle, continuity, applied across shapes instead of along the
+        path); else the numeric IK from the posture, continuous along the
+        path (``solve_ik``: raises IKError where no joints hold the object).
+        ``fixed``: (lambda, joints) of the same grid held already (their
+        continuity with the new samples is checked)."""
         Q = None
         if start is not None:
-            lam0, Q0 = start
+            lam0, Q0, c0 = start
             guess = np.stack([np.interp(lam, lam0, col) for col in Q0.T], axis=1)
-            Q = self.compiled.newton(z, guess, self._inputs[0])
-            if Q is not None and not self._acceptable(lam, Q, guess, fixed):
-                Q = None
+            Q = self._newton(lam, z, guess, fixed)
+            if Q is None:
+                Q = self._continued(lam, z, np.stack([np.interp(lam, lam0, col) for col in c0.T], axis=1),
+                                    guess, fixed)
         if Q is None:
             Q = np.hstack(solve_ik(self.chain, self.poses(z[:, :self.dim]), self.branches))
+        return Q
+
+    def _newton(self, lam, z, guess, fixed=None) -> np.ndarray | None:
+        """Newton's joints from ``guess`` (``symbolic_spatial.Evaluator.
+        newton``) where they converge and are ``_acceptable``, else None."""
+        Q = self.compiled.newton(z, guess, self._inputs[0])
+        return Q if Q is not None and self._acceptable(lam, Q, guess, fixed) else None
+
+    def _continued(self, lam, z, c0, Q0, fixed) -> np.ndarray | None:
+        """Joints at z's c by continuation from c0 (N, d) with joints near
+        Q0: c moved to z's in CONTINUATION_STEPS equal steps (the first
+        solves at c0 itself), each by ``_newton`` from the step before; None
+        where a step fails."""
+        d = self.dim
+        zt, Q = np.array(z, dtype=float), Q0
+        for t in np.linspace(0.0, 1.0, CONTINUATION_STEPS + 1):
+            zt[:, :d] = c0 + t * (z[:, :d] - c0) if t < 1.0 else z[:, :d]
+            Q = self._newton(lam, zt, Q, fixed if t == 1.0 else None)
+            if Q is None:
+                return None
         return Q
 
     def _acceptable(self, lam, Q, guess, fixed) -> bool:
@@ -335,9 +342,8 @@ class ClosedChainProblem:
                 "E": E.reshape(N, self.n_internal, n, -1).transpose(0, 2, 1, 3)}
 
     def _derivatives(self, base: JointSamples) -> np.ndarray | None:
-        """A compiled shape's D (N, outputs, 3 d), evaluated on first use
-        where the function gives it apart (URDF arms); None for a shape the
-        numeric path evaluated."""
+        """A compiled shape's D (N, outputs, 3 d), evaluated on first use;
+        None for a shape the numeric path evaluated."""
         if "D" not in base.cache and "D_inputs" in base.cache:
             base.cache["D"] = self.compiled.derivatives(*base.cache.pop("D_inputs"), *self._inputs)
         return base.cache.get("D")
@@ -416,7 +422,7 @@ class ClosedChainProblem:
         of them (then base's joints and geometry are reused). Raises
         ShapeError if any probe fails. Compiled shapes: to first order from
         their exact derivatives (no new evaluation)."""
-        if "D" in base.cache or "D_inputs" in base.cache:
+        if "D" in base.cache or "D_inputs" in base.cache:                # compiled
             return self._linear_probes(base, probes, dynamic, internal)
         P, N = len(probes), len(base.lam)
         coords = [np.concatenate([pr[i] for pr in probes]) for i in range(3)]
@@ -562,6 +568,20 @@ def _held(lam0: np.ndarray, x0: np.ndarray, lam: np.ndarray, x: np.ndarray) -> t
     k = np.minimum(np.searchsorted(lam0, lam), len(lam0) - 1)
     same = (lam0[k] == lam) & (x0[k] == x).reshape(len(lam), -1).all(axis=1)
     return same, k
+
+
+def _merged(raw0: list, k: np.ndarray, old: np.ndarray, fresh: list) -> list:
+    """Outputs on a grid from a coarser grid's (``raw0``, rows k where
+    ``old``) and fresh ones at the other samples; None stays None."""
+    out = []
+    for a, b in zip(raw0, fresh):
+        if a is None:
+            out.append(None)
+            continue
+        m = np.empty((len(old),) + a.shape[1:])
+        m[old], m[~old] = a[k[old]], b
+        out.append(m)
+    return out
 
 
 def _rows(s: JointSamples, rows: slice) -> JointSamples:

@@ -41,7 +41,7 @@ def test_derivatives_equal_central_differences(planner, name):
         except ShapeError:
             continue
         got = fast.samples(lam, c, cp, cpp, internal=True)
-        D = got.cache["D"]
+        D = fast._derivatives(got)
         z = [c, cp, cpp]
         col = 0
         for o in range(3):
@@ -82,9 +82,11 @@ def test_chunks_and_padding_give_each_sample_its_own_values(planner):
     y = np.vstack([fast.start, search.knots_of(search.candidates()[1]), fast.goal])
     B = basis(search.o.knots, lam, search.o.zero_end_acceleration, search.o.knot_spacing)
     z = np.hstack([b @ y for b in B])
-    together = fast.compiled(z, *fast._inputs)
+    def outputs(x):
+        return list(fast.compiled(x, *fast._inputs))[:-1] + [fast.compiled.derivatives(x, *fast._inputs)]
+    together = outputs(z)
     for n in (0, symbolic.CHUNK - 1, symbolic.CHUNK, len(lam) - 1):
-        alone = fast.compiled(z[n:n + 1], *fast._inputs)
+        alone = outputs(z[n:n + 1])
         for name, a, b in zip(symbolic.OUTPUTS, together, alone):
             assert np.array_equal(a[n], b[0]), (name, n)
     assert len(together[0]) == len(lam)
@@ -102,17 +104,25 @@ def test_a_refined_grid_reuses_the_samples_it_holds(planner, name):
     lam = np.unique(np.concatenate([coarse.lam, np.linspace(0.0, 1.0, 97)]))
     fresh = search.shape(a, lam)
     evaluated, compiled = [], search.p.compiled
+
+    class Counting:                                     # counts the samples whose values are evaluated
+        def __getattr__(self, attr):
+            return getattr(compiled, attr)
+
+        def __call__(self, z, *args):
+            evaluated.append(len(z))
+            return compiled(z, *args)
     cases = ((a, coarse, len(lam) - len(coarse.lam)), (b, coarse, len(lam)), (a, fresh, 0))
     for knots, known, count in cases:                    # a refinement, another shape, the same grid
         want = search.shape(knots, lam)
-        search.p.compiled = lambda z, *args: evaluated.append(len(z)) or compiled(z, *args)
+        search.p.compiled = Counting()
         got = search.shape(knots, lam, known=known)
         search.p.compiled = compiled
         assert sum(evaluated) == count, (name, evaluated)       # samples the function evaluated
         evaluated.clear()
         for field in ("Q", "Qp", "Qpp", "H", "G", "elbow", "clearance", "pair"):
             assert np.array_equal(getattr(got, field), getattr(want, field)), (name, field)
-        assert np.array_equal(got.cache["D"], want.cache["D"])
+        assert np.array_equal(search.p._derivatives(got), search.p._derivatives(want))
 
 
 def test_a_refined_grid_checks_the_rank_of_its_new_samples_and_names_them(planner):
@@ -156,12 +166,12 @@ def test_the_cache_is_keyed_and_never_stale(tmp_path, monkeypatch):
     monkeypatch.setattr(symbolic, "_LOADED", {})
     chain = Planner(CONFIG).chain(CONFIG.scenarios["seed_example2"].system)
     ev = symbolic.compiled(chain, PLANNING_RULE)
-    files = list(tmp_path.glob("*.so"))
-    assert ev is not None and len(files) == 1
+    files = sorted(tmp_path.glob("*.so"))
+    assert ev is not None and len(files) == 2                          # the values and the derivatives
     monkeypatch.setattr(symbolic, "_LOADED", {})
-    mtime = files[0].stat().st_mtime_ns
+    mtimes = [f.stat().st_mtime_ns for f in files]
     assert symbolic.compiled(chain, PLANNING_RULE) is not None
-    assert files[0].stat().st_mtime_ns == mtime                        # loaded, not rebuilt
+    assert [f.stat().st_mtime_ns for f in files] == mtimes             # loaded, not rebuilt
     key = symbolic.structure(chain, PLANNING_RULE)
     before = symbolic._name(key)
     source = symbolic._SOURCE

@@ -175,7 +175,7 @@ def test_the_exact_constraint_jacobian_is_the_probes_differences(config, scenari
         search.nu_parts, search.nu_scale = 2, np.array([0.3, 2.0])
         x = np.concatenate([x, rng.normal(0, 0.2, 2 * (search.o.knots + 2) * search.p.n_internal)])
     s0 = search.evaluate(x)[0]
-    assert s0 is not None and "D" in s0.cache
+    assert s0 is not None and search.p.derivatives(s0) is not None          # compiled: exact derivatives
     assert (s0.clearance is not None) == (scenario != "seed_example2")      # demo, seed_example1: geometry
     if scenario == "seed_example1_around_post":             # the straight line meets the post: rows in use
         assert (s0.clearance < search.p.target + search.p.margin).sum() >= 5
