@@ -36,7 +36,6 @@ from coop_dynamics.model import ArmTerms, Chain, tool_pose
 CLEARANCE_MARGIN = 0.05    # m: pairs farther apart than clearance + this do not shape a plan
 CLEARANCE_PADDING = 1e-4   # m: the search keeps this much more (its grid's samples; the final grid checks between)
 STEP_FROM_START = 0.5      # rad: URDF arms' Newton joints this close to their start are the same branch
-CONTINUATION_STEPS = 4     # URDF arms: steps from a nearby shape's path to a new one where Newton alone is not enough
 
 
 class PlanningError(ValueError):
@@ -128,7 +127,7 @@ class ClosedChainProblem:
             self._inputs = (np.array(self.branches, float), self.N0.ravel(order="F"), symbolic.numbers(chain))
         elif compiled is not None:
             self._inputs = (self.coordinates.R0.ravel(order="F"), self.N0.ravel(order="F"))
-        self._last = None       # URDF arms, compiled: the last shape's (lambda, joints, c), where Newton starts
+        self._last = None       # URDF arms, compiled: the last shape's (lambda, joints), where Newton starts
 
     # -- coordinates -> joints ------------------------------------------------
     def poses(self, c: np.ndarray) -> np.ndarray:
@@ -254,58 +253,36 @@ class ClosedChainProblem:
         raw0 = known.cache.get("raw") if known is not None else None
         if raw0 is None:
             Q = self._spatial_joints(lam, z, self._last)
-            self._last = (lam, Q, z[:, :self.dim])
+            self._last = (lam, Q)
             return list(self.compiled(z, Q, *self._inputs)), np.ones(len(lam), bool)
         z0, raw0 = raw0
         old, k = _held(known.lam, z0, lam, z)
         Q = np.empty((len(lam), raw0[0].shape[1]))
         Q[old] = raw0[0][k[old]]
-        Q[~old] = self._spatial_joints(lam[~old], z[~old], (known.lam, raw0[0], known.c), fixed=(lam[old], Q[old]))
-        self._last = (lam, Q, z[:, :self.dim])
+        Q[~old] = self._spatial_joints(lam[~old], z[~old], (known.lam, raw0[0]), fixed=(lam[old], Q[old]))
+        self._last = (lam, Q)
         return _merged(raw0, k, old, self.compiled(z[~old], Q[~old], *self._inputs)), ~old
 
     def _spatial_joints(self, lam, z, start, fixed=None) -> np.ndarray:
         """Both URDF arms' joints (N, n_total) holding the object at c (z's
-        first d columns) on grid lam, from ``start``, a nearby shape's
-        (lambda, joints, c) interpolated to lam: Newton's method on all
-        samples at once (``_newton``); where that does not converge close
-        by, a continuation from the nearby shape's c to this one in
-        CONTINUATION_STEPS steps, Newton at each (the numeric IK's own
-        principle, continuity, applied across shapes instead of along the
-        path); else the numeric IK from the posture, continuous along the
-        path (``solve_ik``: raises IKError where no joints hold the object).
-        ``fixed``: (lambda, joints) of the same grid held already (their
-        continuity with the new samples is checked)."""
+        first d columns) on grid lam: Newton's method on all samples at once
+        (``symbolic_spatial.Evaluator.newton``) from ``start``, a nearby
+        shape's (lambda, joints) interpolated to lam, accepted where it
+        converges within STEP_FROM_START rad of the start, inside the joint
+        ranges and continuous (no joint moves more than
+        ``closure.MAX_STEP`` between samples, counting the
+        ``fixed`` (lambda, joints) of the same grid); else the numeric IK
+        from the posture, continuous along the path (``solve_ik``: raises
+        IKError where no joints hold the object)."""
         Q = None
         if start is not None:
-            lam0, Q0, c0 = start
+            lam0, Q0 = start
             guess = np.stack([np.interp(lam, lam0, col) for col in Q0.T], axis=1)
-            Q = self._newton(lam, z, guess, fixed)
-            if Q is None:
-                Q = self._continued(lam, z, np.stack([np.interp(lam, lam0, col) for col in c0.T], axis=1),
-                                    guess, fixed)
+            Q = self.compiled.newton(z, guess, self._inputs[0])
+            if Q is not None and not self._acceptable(lam, Q, guess, fixed):
+                Q = None
         if Q is None:
             Q = np.hstack(solve_ik(self.chain, self.poses(z[:, :self.dim]), self.branches))
-        return Q
-
-    def _newton(self, lam, z, guess, fixed=None) -> np.ndarray | None:
-        """Newton's joints from ``guess`` (``symbolic_spatial.Evaluator.
-        newton``) where they converge and are ``_acceptable``, else None."""
-        Q = self.compiled.newton(z, guess, self._inputs[0])
-        return Q if Q is not None and self._acceptable(lam, Q, guess, fixed) else None
-
-    def _continued(self, lam, z, c0, Q0, fixed) -> np.ndarray | None:
-        """Joints at z's c by continuation from c0 (N, d) with joints near
-        Q0: c moved to z's in CONTINUATION_STEPS equal steps (the first
-        solves at c0 itself), each by ``_newton`` from the step before; None
-        where a step fails."""
-        d = self.dim
-        zt, Q = np.array(z, dtype=float), Q0
-        for t in np.linspace(0.0, 1.0, CONTINUATION_STEPS + 1):
-            zt[:, :d] = c0 + t * (z[:, :d] - c0) if t < 1.0 else z[:, :d]
-            Q = self._newton(lam, zt, Q, fixed if t == 1.0 else None)
-            if Q is None:
-                return None
         return Q
 
     def _acceptable(self, lam, Q, guess, fixed) -> bool:

@@ -13,8 +13,6 @@ from coop_dynamics import symbolic_spatial
 from coop_dynamics.system import Config
 from coop_planner.planner import PLANNING_RULE, Planner, PlanRequest
 
-from coop_planner.problem import ShapeError
-
 from evaluators import CONFIG, initial_paths, problems, values_checked
 
 SPATIAL = [n for n, sc in CONFIG.scenarios.items() if not CONFIG.systems[sc.system].planar]
@@ -82,44 +80,10 @@ def test_newton_joints_equal_the_numeric_ik_and_a_far_start_falls_back(planner, 
     z = np.hstack([c, cp, cpp])
     newton = fast.compiled.newton(z, first.Q, fast._inputs[0])
     assert newton is not None and np.abs(newton - want.Q).max() <= 1e-10
-    far = (lam, first.Q + 1.0, first.c)                                   # a start 1 rad away
+    far = (lam, first.Q + 1.0)                                            # a start 1 rad away
     assert np.abs(fast._spatial_joints(lam, z, far) - want.Q).max() <= 1e-10
     start = fast.samples(lam[:1], c[:1], cp[:1], cpp[:1])
     assert np.array_equal(start.Q[0], got.Q[0])                          # converged joints stay bitwise
-
-
-@pytest.mark.parametrize("name", SPATIAL)
-def test_a_far_shape_is_reached_by_continuation_with_the_numeric_iks_joints(planner, name, monkeypatch):
-    """Between the search's initial shapes, where Newton from one shape's
-    joints does not converge close by, the continuation from that shape
-    reaches the other's joints: those of the numeric IK from the posture
-    (1e-10 rad), without calling it."""
-    from coop_planner import problem as problem_module
-    fast, ref, s = problems(planner, name)
-    paths = [p for p in initial_paths(planner, s, ref)]
-    solved = {}
-    for i, (lam, c, cp, cpp) in enumerate(paths):
-        try:
-            solved[i] = ref.samples(lam, c, cp, cpp, dynamic=False)
-        except ShapeError:
-            pass
-    pairs = [(i, k) for i in solved for k in solved if i != k]
-    far = []
-    for i, k in pairs:
-        lam, c, cp, cpp = paths[k]
-        z = np.hstack([c, cp, cpp])
-        if fast._newton(lam, z, solved[i].Q) is None:
-            far.append((i, k, z))
-    assert far, name                                        # some initial shapes are that far apart
-    monkeypatch.setattr(problem_module, "solve_ik", lambda *a, **k: pytest.fail("numeric IK called"))
-    reached = 0
-    for i, k, z in far:
-        lam = paths[k][0]
-        Q = fast._continued(lam, z, solved[i].c, solved[i].Q, None)
-        if Q is not None:
-            assert np.abs(Q - solved[k].Q).max() <= 1e-10, (name, i, k)
-            reached += 1
-    assert reached >= 1, name
 
 
 def test_a_refined_grid_reuses_the_samples_it_holds(planner):
