@@ -3,8 +3,9 @@ as compiled functions with exact derivatives: the spatial counterpart of
 ``symbolic`` (whose cache, compiler and evaluator it shares).
 
 URDF arms have no closed-form IK, so the joints are an input: ``ik_function``
-gives the closure residual e(c, q) of both arms and its Jacobian in the free
-joints, for a Newton iteration of all samples at once (``newton_ik``), and
+gives the closure residual e(c, q) of both arms and their Newton steps in
+the free joints, for a Newton iteration of all samples at once
+(``Evaluator.newton``), and
 ``chain_function`` maps each sample's object coordinates and their path
 derivatives z = (c, c', c'') (``coordinates``: c = (x, y, z, r), m, and the
 rotation vector r relative to the start's orientation R0) with the joints q
@@ -235,14 +236,13 @@ class _Model:
 
 def ik_function(chain, name: str = "ik") -> ca.Function:
     """(z, q, R0) -> e (12,): both arms' residuals (``_Model.residual``;
-    only c of z is read), K (6 x 6 per arm, column-major): de/dq of the
-    free joints."""
+    only c of z is read), step (12,): each arm's Newton step in its free
+    joints, (de/dq)^-1 e (the solve inside: one call an iteration)."""
     M = _Model(chain)
     e = [M.residual(a) for a in range(2)]
-    K = [ca.jacobian(e[a], M.q[M.free_columns(a)]) for a in range(2)]
-    return ca.Function(name, [M.z, M.q, M.R0], [ca.densify(ca.vertcat(*e)),
-                                                ca.densify(ca.vertcat(ca.vec(K[0]), ca.vec(K[1])))],
-                       ["z", "q", "R0"], ["e", "K"])
+    step = [ca.solve(ca.jacobian(e[a], M.q[M.free_columns(a)]), e[a]) for a in range(2)]
+    return ca.Function(name, [M.z, M.q, M.R0], [ca.densify(ca.vertcat(*e)), ca.densify(ca.vertcat(*step))],
+                       ["z", "q", "R0"], ["e", "step"])
 
 
 def frames_function(chain, name: str = "frames") -> ca.Function:
@@ -319,8 +319,8 @@ def chain_function(chain, rule: str, part: str = "values", name: str = "spatial"
 class Evaluator:
     """A spatial chain's two compiled functions on N samples at once.
 
-    ``ik(z, Q, R0)``: e (N, 12) and K (N, 2, 6, 6), each arm's residual
-    and its Jacobian in the arm's free joints. ``__call__(z, Q, R0, N0)``:
+    ``ik(z, Q, R0)``: e (N, 12) and step (N, 12), each arm's residual
+    and its Newton step in the arm's free joints. ``__call__(z, Q, R0, N0)``:
     what ``symbolic.Evaluator`` returns for a planar chain, with the given
     joints Q (N, n_total) as q, no elbow columns (N, 0) and D None: q, q',
     q'', H, G, E (N, n_total, n_int), elbow, Jr (N, per-arm 6 x free
@@ -356,8 +356,7 @@ class Evaluator:
         return out
 
     def ik(self, z: np.ndarray, Q: np.ndarray, R0: np.ndarray):
-        e, K = self._ik.run(z, Q, R0)
-        return e, K.reshape(len(z), 2, 6, 6).transpose(0, 1, 3, 2)
+        return self._ik.run(z, Q, R0)
 
     def __call__(self, z: np.ndarray, Q: np.ndarray, R0: np.ndarray, N0: np.ndarray):
         N = len(z)
@@ -380,7 +379,7 @@ class Evaluator:
         Q = np.array(Q0, dtype=float)
         todo = np.arange(len(z))
         for _ in range(max_iter + 1):
-            e, K = self.ik(z[todo], Q[todo], R0)
+            e, step = self.ik(z[todo], Q[todo], R0)
             err = np.sqrt((e.reshape(-1, 2, 6) ** 2).sum(axis=2)) >= tol        # (n, arms): not yet
             keep = err.any(axis=1)
             if not keep.any():
@@ -390,8 +389,7 @@ class Evaluator:
             for a, cols in enumerate(self.free):
                 at = np.flatnonzero(err[:, a])
                 if at.size:
-                    step = np.linalg.solve(K[at, a], e[at, 6 * a:6 * a + 6, None])[..., 0]
-                    Q[todo[at][:, None], cols] -= step
+                    Q[todo[at][:, None], cols] -= step[at, 6 * a:6 * a + 6]
             todo = todo[keep]
         return None
 
