@@ -359,7 +359,7 @@ class CollisionModel:
         boxes = np.array([isinstance(b.geometry, coal.Box) for b in self.bodies], bool)
         out = []
         for side in (0, 1):
-            cols = np.flatnonzero(boxes[self.pairs[:, side]]) if len(self.pairs) else np.zeros(0, int)
+            cols = np.flatnonzero(boxes[self.pairs[:, side]])
             if len(cols):
                 box, other = self.pairs[cols, side], self.pairs[cols, 1 - side]
                 half = np.array([self.bodies[b].geometry.halfSide for b in box], float)

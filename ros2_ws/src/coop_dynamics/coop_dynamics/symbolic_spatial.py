@@ -151,8 +151,9 @@ def _so3(r):
 
 
 def _object_motion(c, cp, cpp, R0):
-    """Object position p, rotation R, angular velocity w and acceleration al
-    (world frame, per unit lambda) and linear acceleration of its centre."""
+    """The object's position p (m) and rotation R at c = (p, r), and its
+    angular velocity w and acceleration al (world frame, per unit lambda and
+    per unit lambda squared) from c', c'' (``coordinates.Coordinates.motion``)."""
     r, rp, rpp = c[3:], cp[3:], cpp[3:]
     E, Jr = _so3(r)
     R = ca.mtimes(R0, E)

@@ -255,7 +255,7 @@ class Planner:
     def prepare(self) -> None:
         """Build every configured system's models and compiled evaluator
         now, not on its first request (a cold disk cache compiles them: a
-        few seconds per planar system, 20-30 s per URDF arm pair)."""
+        few seconds per planar system, 20-40 s per URDF arm pair)."""
         for name in sorted(self.config.systems):
             self.chain(name)
             self.compiled(name)
