@@ -325,6 +325,16 @@ class Evaluator:
         return parts[0] if len(parts) == 1 else [np.concatenate(o) for o in zip(*parts)]
 
 
+def per_sample_E(E: np.ndarray, n_total: int) -> np.ndarray:
+    """A function's raw E (N, n_total * n_int, column-major) as (N, n_total, n_int)."""
+    return E.reshape(len(E), -1, n_total).transpose(0, 2, 1)
+
+
+def per_sample_D(D: np.ndarray, N: int, width: int) -> np.ndarray:
+    """A function's raw D on N samples (each an outputs x width matrix,
+    column-major) as (N, outputs, width)."""
+    return D.reshape(N, width, -1).transpose(0, 2, 1)
+
 
 class ChainEvaluator:
     """A planar chain structure's two compiled functions (``chain_function``).
@@ -338,14 +348,12 @@ class ChainEvaluator:
         self._values, self._derivatives = Evaluator(values), Evaluator(derivatives)
 
     def __call__(self, z: np.ndarray, branches: np.ndarray, N0: np.ndarray, p: np.ndarray):
-        N = len(z)
         q, qp, qpp, H, G, E, elbow, Jr = self._values.run(z, branches, N0, p)
-        n_int = E.shape[1] // q.shape[1]
-        return q, qp, qpp, H, G, E.reshape(N, n_int, -1).transpose(0, 2, 1), elbow, Jr, None
+        return q, qp, qpp, H, G, per_sample_E(E, q.shape[1]), elbow, Jr, None
 
     def derivatives(self, z: np.ndarray, branches: np.ndarray, N0: np.ndarray, p: np.ndarray) -> np.ndarray:
         D = self._derivatives.run(z, branches, N0, p)[0]
-        return D.reshape(len(z), z.shape[1], -1).transpose(0, 2, 1)
+        return per_sample_D(D, len(z), z.shape[1])
 
 
 def _particular_and_null(blocks, sizes, dim, W):

@@ -43,8 +43,7 @@ _SOURCE = hashlib.sha256(open(__file__, "rb").read()).hexdigest()
 
 def _rotation(axis: np.ndarray, q):
     """Rotation matrix (casadi) by angle q about a unit axis (Rodrigues)."""
-    k = ca.DM(axis)
-    K = ca.vertcat(ca.horzcat(0, -k[2], k[1]), ca.horzcat(k[2], 0, -k[0]), ca.horzcat(-k[1], k[0], 0))
+    K = _skew(ca.DM(axis))
     return ca.DM.eye(3) + ca.sin(q) * K + (1 - ca.cos(q)) * ca.mtimes(K, K)
 
 
@@ -362,13 +361,12 @@ class Evaluator:
     def __call__(self, z: np.ndarray, Q: np.ndarray, R0: np.ndarray, N0: np.ndarray):
         N = len(z)
         qp, qpp, H, G, E, Jr = self._values.run(z, Q, R0, N0)
-        n_int = E.shape[1] // Q.shape[1]
-        return (Q, qp, qpp, H, G, E.reshape(N, n_int, -1).transpose(0, 2, 1), np.zeros((N, 0)), Jr, None)
+        return Q, qp, qpp, H, G, symbolic.per_sample_E(E, Q.shape[1]), np.zeros((N, 0)), Jr, None
 
     def derivatives(self, z: np.ndarray, Q: np.ndarray, R0: np.ndarray, N0: np.ndarray) -> np.ndarray:
         """D (N, outputs, 18) of the samples (``chain_function``'s "derivatives")."""
         D = self._derivatives.run(z, Q, R0, N0)[0]
-        return D.reshape(len(z), z.shape[1], -1).transpose(0, 2, 1)
+        return symbolic.per_sample_D(D, len(z), z.shape[1])
 
     def newton(self, z: np.ndarray, Q0: np.ndarray, R0: np.ndarray, tol: float = 1e-12,
                max_iter: int = 10) -> np.ndarray | None:
@@ -379,13 +377,13 @@ class Evaluator:
         in ``max_iter`` steps."""
         Q = np.array(Q0, dtype=float)
         todo = np.arange(len(z))
-        for _ in range(max_iter + 1):
+        for it in range(max_iter + 1):
             e, step = self.ik(z[todo], Q[todo], R0)
             err = np.sqrt((e.reshape(-1, 2, 6) ** 2).sum(axis=2)) >= tol        # (n, arms): not yet
             keep = err.any(axis=1)
             if not keep.any():
                 return Q
-            if _ == max_iter:
+            if it == max_iter:
                 return None
             for a, cols in enumerate(self.free):
                 at = np.flatnonzero(err[:, a])
