@@ -13,8 +13,9 @@ obstacles centred on it), so 3D distances are the in-plane ones.
 
 Distances are signed: negative is a penetration depth (coal's GJK / EPA on
 convex shapes). The hot path (``CollisionModel.clearance``) prunes pairs by
-bounding spheres, vectorised over samples, and asks coal only for the pairs
-that may be closer than a given distance.
+lower bounds, vectorised over samples (bounding spheres, and the bounds of
+the last calls' samples carried over by how far the bodies can have moved),
+and asks coal only for the pairs that may be closer than a given distance.
 """
 from __future__ import annotations
 
@@ -47,6 +48,80 @@ class Body:
 
 OBJECT, FIXED = -1, -2
 GJK_TOLERANCE = 1e-9     # m: coal's distances this close to exact (its default 1e-6 m; no slower here)
+MEASURE_SLACK = 1e-6     # m: a measured distance, as a bound carried to other poses, less this (coal's error: 1e-9)
+POOL = 512               # samples of the last clearance calls whose bounds the next calls carry
+POSE_SCALE = 0.1         # m: an object rotation's weight, against its origin's, in "the nearest pooled sample"
+_REVOLUTE = {"JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned"}
+_PRISMATIC = {"JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned"}
+
+
+class _Pool:
+    """Every pair's lower bound of its signed distance (m) at the last
+    ``size`` samples the clearance was asked for (a ring): their object
+    poses (origin and rotation entries, (M, 12)), all arms' joints (M, n)
+    and the bounds (M, P)."""
+
+    def __init__(self, joints: int, pairs: int, size: int = POOL):
+        self.pose = np.zeros((size, 12))
+        self.q = np.zeros((size, joints))
+        self.bounds = np.zeros((size, pairs))
+        self.filled, self.next = 0, 0
+
+    def nearest(self, pose: np.ndarray) -> np.ndarray:
+        """Per sample (object poses (N, 12)) the pooled sample of the nearest
+        object pose (rotation entries weighed by POSE_SCALE)."""
+        w = np.r_[np.ones(3), np.full(9, POSE_SCALE)]
+        pool, key = self.pose[:self.filled] * w, pose * w
+        gap = np.einsum("mk,mk->m", pool, pool)[None, :] - 2.0 * key @ pool.T
+        return np.argmin(gap, axis=1)
+
+    def add(self, pose: np.ndarray, q: np.ndarray, bounds: np.ndarray) -> None:
+        """Pool these samples (their last ``size`` at most) in place of the oldest."""
+        size = len(self.pose)
+        m = min(len(pose), size)
+        rows = (self.next + np.arange(m)) % size
+        self.pose[rows], self.q[rows], self.bounds[rows] = pose[-m:], q[-m:], bounds[-m:]
+        self.next, self.filled = (self.next + m) % size, min(self.filled + m, size)
+
+
+def _levers(chain: Chain, bodies: list[Body]) -> np.ndarray | None:
+    """(n + 2, B): how far (m) a point of each body can move per unit of
+    |dq_i| (all arms' joints, rad or m), of the object origin's |dt| (m)
+    and of |dR|_F of its rotation: for a revolute joint the largest
+    distance of the body's bounding sphere from the joint's origin along
+    the chain (the joint placements' lengths from it to the body's joint,
+    plus the sphere's centre from that joint and its radius), for a
+    prismatic one 1; for the object's bodies 1 and their spheres' reach
+    from its origin. None if an arm has another kind of joint."""
+    offsets = np.cumsum([0] + [am.n for am in chain.arms])
+    out = np.zeros((offsets[-1] + 2, len(bodies)))
+    for b, body in enumerate(bodies):
+        reach = float(np.linalg.norm(body.placement[:3, :3] @ body.center + body.placement[:3, 3])) + body.radius
+        if body.arm == OBJECT:
+            out[-2, b], out[-1, b] = 1.0, reach
+        if body.arm < 0:
+            continue
+        m = chain.arms[body.arm].model
+        if m.nq != m.nv:
+            return None
+        i, along = body.joint, 0.0
+        while i > 0:
+            kind = m.joints[i].shortname()
+            if kind not in _REVOLUTE | _PRISMATIC:
+                return None
+            out[offsets[body.arm] + m.joints[i].idx_q, b] = reach + along if kind in _REVOLUTE else 1.0
+            along += float(np.linalg.norm(m.jointPlacements[i].translation))
+            i = m.parents[i]
+    return out
+
+
+def _body_major(W: np.ndarray, centers: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The bodies' poses W (N, B, 4, 4) as rotations (B, N, 3, 3), origins
+    (B, N, 3) and bounding-sphere centres (B, N, 3; ``centers`` in the body
+    frames): body-major, so the gathers by pair are 5x cheaper."""
+    R = np.ascontiguousarray(W[..., :3, :3].transpose(1, 0, 2, 3))
+    t = np.ascontiguousarray(W[..., :3, 3].transpose(1, 0, 2))
+    return R, t, np.einsum("bnij,bj->bni", R, centers) + t
 
 
 @dataclasses.dataclass
@@ -190,7 +265,9 @@ class CollisionModel:
     URDF arms' kinematics for the bodies' placements, a function of the
     arms' joints (per arm (N, n_a)) giving each arm's joint poses (N,
     njoints, 4, 4; pinocchio's oMi), e.g. ``symbolic_spatial.Evaluator.
-    joint_poses``; None: pinocchio's forward kinematics per sample."""
+    joint_poses``; None: pinocchio's forward kinematics per sample. One
+    model per thread: its coal result and its pool of bounds (``_Pool``)
+    are state of the model."""
 
     def __init__(self, chain: Chain, environment: tuple[Obstacle, ...] = (), joint_poses=None):
         self.chain = chain
@@ -221,6 +298,8 @@ class CollisionModel:
         self._fixed = {b: coal.Transform3s(body.placement[:3, :3], body.placement[:3, 3])
                        for b, body in enumerate(bodies) if body.arm == FIXED}
         self._joints = [sorted({b.joint for b in bodies if b.arm == a}) for a in range(len(chain.arms))]
+        self._levers = _levers(chain, bodies)                  # (``_carried_bounds``; None: nothing is carried)
+        self._pool = _Pool(sum(am.n for am in chain.arms), len(self.pairs))   # the last clearance calls' bounds
 
     def __bool__(self) -> bool:
         return len(self.pairs) > 0
@@ -319,10 +398,11 @@ class CollisionModel:
         self._functors[p](Ti, Tk, self._request, res)
         return res.min_distance
 
-    def _transforms(self, W: np.ndarray):
-        """Lazily built coal transforms of one sample's body poses W (B, 4, 4)
-        (the fixed bodies' built once, with the model)."""
-        R, t, made = W[:, :3, :3], W[:, :3, 3], dict(self._fixed)
+    def _transforms(self, R: np.ndarray, t: np.ndarray):
+        """Lazily built coal transforms of one sample's body poses (rotations
+        R (B, 3, 3), origins t (B, 3); the fixed bodies' built once, with
+        the model)."""
+        made = dict(self._fixed)
 
         def of(b: int):
             if b not in made:
@@ -336,10 +416,12 @@ class CollisionModel:
         pair is a box, also from the other's sphere against the box itself
         (the signed distance of the sphere's centre to the box less its
         radius: a table's bounding sphere alone says little)."""
-        c, r = self._centers, self._radii
-        R = np.ascontiguousarray(W[..., :3, :3].transpose(1, 0, 2, 3))     # body-major (B, N, ...): the
-        t = np.ascontiguousarray(W[..., :3, 3].transpose(1, 0, 2))         # gathers by pair are 5x cheaper
-        centers = np.einsum("bnij,bj->bni", R, c) + t
+        return self._sphere_bounds(*_body_major(W, self._centers))
+
+    def _sphere_bounds(self, R: np.ndarray, t: np.ndarray, centers: np.ndarray) -> np.ndarray:
+        """``lower_bounds`` from the bodies' rotations R (B, N, 3, 3),
+        origins t and bounding-sphere centres (B, N, 3), world frame."""
+        r = self._radii
         i, k = self.pairs[:, 0], self.pairs[:, 1]
         d = centers[i] - centers[k]
         lb = np.sqrt(np.einsum("pni,pni->pn", d, d)) - (r[i] + r[k])[:, None]
@@ -350,6 +432,21 @@ class CollisionModel:
             signed = np.sqrt(np.einsum("mni,mni->mn", out, out)) + np.minimum(excess.max(axis=2), 0.0)
             lb[cols] = np.maximum(lb[cols], signed - r[other][:, None])
         return lb.T
+
+    def _carried_bounds(self, q: np.ndarray, pose: np.ndarray) -> np.ndarray:
+        """(N, P) lower bounds carried from the pool (``_Pool``: bounds at the
+        last calls' samples) to all arms' joints q (N, n) and object poses
+        (N, 12), each sample's from the pooled sample of the nearest object
+        pose: a signed distance falls by at most the two bodies' largest
+        point displacement, which the joint and object moves bound through
+        ``_levers`` (no placements needed: a sample they clear costs none)."""
+        pool = self._pool
+        m = pool.nearest(pose)
+        dX = pose - pool.pose[m]
+        moves = np.hstack([np.abs(q - pool.q[m]), np.linalg.norm(dX[:, :3], axis=1, keepdims=True),
+                           np.linalg.norm(dX[:, 3:], axis=1, keepdims=True)])
+        move = moves @ self._levers
+        return pool.bounds[m] - move[:, self.pairs[:, 0]] - move[:, self.pairs[:, 1]]
 
     def _boxes_in_pairs(self) -> list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
         """The pairs with a box body, as arrays over them: the box's index,
@@ -371,25 +468,43 @@ class CollisionModel:
         and that pair's index, exact where below ``up_to`` (m); where no pair
         comes that close the value is ``up_to`` and the pair -1 (ties: the
         lower pair index). Pairs are measured in the order of their lower
-        bounds (``lower_bounds``), and a sample stops at the first bound
-        above its closest distance so far."""
-        W = self.placements(Qs, X)
-        lb = self.lower_bounds(W)
+        bounds, and a sample stops at the first bound above its closest
+        distance so far. The bounds: the bounding spheres' (``lower_bounds``)
+        and every pair's bound or measured distance at the nearest sample of
+        the last calls less how far its bodies can have moved since
+        (``_carried_bounds``: a search's next shape, close to its last one,
+        or a finer grid of one measures little more than its closest pairs,
+        and a sample whose carried bounds all exceed ``up_to`` needs no
+        placements). Either way the values are the minima over every pair
+        measured exactly: the pool changes what a call costs, never what
+        it returns."""
         N = len(X)
+        q, pose = np.hstack(Qs), np.hstack([X[:, :3, 3], X[:, :3, :3].reshape(N, 9)])
+        carried = self._carried_bounds(q, pose) if self._pool.filled else np.full((N, len(self.pairs)), -np.inf)
+        bounds = carried.copy()                        # what the next calls carry: measured where measured
         value, pair = np.full(N, float(up_to)), np.full(N, -1)
-        lb = np.where(lb < up_to, lb, np.inf)
-        order = np.argsort(lb, axis=1, kind="stable")
-        pairs = self.pairs.tolist()
-        for n in np.flatnonzero(np.isfinite(lb).any(axis=1)):
-            best, arg, bound, of = value[n], -1, lb[n].tolist(), self._transforms(W[n])
-            for p in order[n].tolist():
-                if not bound[p] <= best:          # sorted: no later pair can come closer
-                    break
-                i, k = pairs[p]
-                d = self._measure(p, of(i), of(k))
-                if d < best or (d == best and arg >= 0 and p < arg):
-                    best, arg = d, p
-            value[n], pair[n] = best, arg
+        at = np.flatnonzero((carried < up_to).any(axis=1))          # the samples the carried bounds leave open
+        if at.size:
+            R, t, centers = _body_major(self.placements([Q[at] for Q in Qs], X[at]), self._centers)
+            lb = np.maximum(self._sphere_bounds(R, t, centers), carried[at])
+            bounds[at] = lb
+            near = np.where(lb < up_to, lb, np.inf)
+            order = np.argsort(near, axis=1, kind="stable")
+            pairs = self.pairs.tolist()
+            for u in np.flatnonzero(np.isfinite(near).any(axis=1)).tolist():
+                n = int(at[u])
+                best, arg, bound, of = value[n], -1, near[u].tolist(), self._transforms(R[:, u], t[:, u])
+                for p in order[u].tolist():
+                    if not bound[p] <= best:          # sorted: no later pair can come closer
+                        break
+                    i, k = pairs[p]
+                    d = self._measure(p, of(i), of(k))
+                    bounds[n, p] = d - MEASURE_SLACK
+                    if d < best or (d == best and arg >= 0 and p < arg):
+                        best, arg = d, p
+                value[n], pair[n] = best, arg
+        if self._levers is not None:
+            self._pool.add(pose, q, bounds)
         return value, pair
 
     def pair_distances(self, Qs: list[np.ndarray], X: np.ndarray, pair: np.ndarray,
@@ -405,7 +520,7 @@ class CollisionModel:
         for m, n in enumerate(rows.tolist()):
             p = int(pair[n])
             i, k = self.pairs[p]
-            of = self._transforms(W[m])
+            of = self._transforms(W[m, :, :3, :3], W[m, :, :3, 3])
             out[n] = self._measure(p, of(i), of(k))
         return out
 

@@ -234,6 +234,49 @@ def test_lower_bounds_hold_and_pruning_keeps_every_minimum(config, scenario):
         assert np.array_equal(pair, np.where(closest < up_to, D.argmin(axis=1), -1))
 
 
+@pytest.mark.parametrize("scenario", ["ur5_over_barrier", "seed_example1_around_post"])
+def test_carried_bounds_hold_and_keep_every_minimum(config, scenario):
+    """Bounds carried from earlier calls (``_carried_bounds``): along a walk
+    of small and large steps from random joints, on grids of one and of
+    other sizes, each call's clearance is, sample by sample, the minimum
+    over every pair measured (same value, same pair), every pooled bound is
+    at most its pair's distance, and a small step measures fewer pairs
+    than the first call."""
+    sc = config.scenarios[scenario]
+    chain = build_chain(config.systems[sc.system])
+    cm = CollisionModel(chain, sc.environment)
+    measured = []
+    measure = cm._measure
+    cm._measure = lambda p, Ti, Tk: measured.append(p) or measure(p, Ti, Tk)
+    rng = np.random.default_rng(12)
+    N = 60
+    Qs = [rng.uniform(am.spec.limits("lower"), am.spec.limits("upper"), (N, am.n)) for am in chain.arms]
+    X = np.repeat(endpoint_pose(chain, sc.start)[None], N, axis=0)
+    X[:, :3, 3] += rng.uniform(-0.3, 0.3, (N, 3)) * (1.0 if chain.arms[0].spec.spatial else [1.0, 1.0, 0.0])
+    counts = []
+    for step, rows in ((0.0, N), (1e-3, N), (3e-2, N), (0.3, N), (1e-3, 25), (1e-4, N)):
+        Qs = [Q + rng.normal(0.0, step, Q.shape) for Q in Qs]
+        X = X.copy()
+        X[:, :2, 3] += rng.normal(0.0, step / 10, (N, 2))
+        turn = rng.normal(0.0, step, N)                      # about z: planar objects stay in their plane
+        Rz = np.zeros((N, 3, 3))
+        Rz[:, 0, 0] = Rz[:, 1, 1] = np.cos(turn)
+        Rz[:, 1, 0], Rz[:, 0, 1], Rz[:, 2, 2] = np.sin(turn), -np.sin(turn), 1.0
+        X[:, :3, :3] = Rz @ X[:, :3, :3]
+        part = slice(0, rows)
+        D = cm.all_distances([Q[part] for Q in Qs], X[part])
+        del measured[:]
+        d, pair = cm.clearance([Q[part] for Q in Qs], X[part], 0.2)
+        counts.append(len(measured))
+        closest = D.min(axis=1)
+        assert np.array_equal(d, np.minimum(closest, 0.2))
+        assert np.array_equal(pair, np.where(closest < 0.2, D.argmin(axis=1), -1))
+        pool = cm._pool
+        latest = (pool.next - rows + np.arange(rows)) % len(pool.pose)
+        assert (pool.bounds[latest] <= D + 1e-9).all()
+    assert counts[1] < counts[0] / 2 and counts[5] < counts[0] / 2
+
+
 def test_unchecked_pairs(config):
     """Adjacent links, one link's own bodies, each grasping link with the
     object and the allowed contacts are not checked; the rest are."""
