@@ -52,16 +52,34 @@ def rank_conditions(Jr: np.ndarray) -> np.ndarray:
     return s[:, Jr.shape[1] - 1] / np.maximum(s[:, 0], 1e-300)
 
 
+def singular_samples(Jr: np.ndarray, floor: float = SINGULAR_RCOND) -> tuple[np.ndarray, np.ndarray]:
+    """The samples (indices, ascending) where Jr (N, r, n) has a reciprocal
+    condition number s_min / s_max not above floor, and those numbers
+    (``rank_conditions``). Square Jacobians larger than 2 x 2 are first
+    cleared by |det| / |J|_F^r, a lower bound of s_min / s_max (|det| =
+    prod s <= s_min s_max^(r - 1), s_max <= |J|_F): only the samples it
+    does not clear take the SVD (the determinant is 4-7x cheaper)."""
+    N, r, n = Jr.shape
+    if r != n or r <= 2:
+        rcond = rank_conditions(Jr)
+        bad = np.flatnonzero(~(rcond > floor))
+        return bad, rcond[bad]
+    F = np.einsum("nij,nij->n", Jr, Jr)
+    open_ = np.flatnonzero(~(np.abs(np.linalg.det(Jr)) > floor * F ** (r / 2)))
+    rcond = rank_conditions(Jr[open_])
+    bad = ~(rcond > floor)
+    return open_[bad], rcond[bad]
+
+
 def check_rank(arm: str, Jr: np.ndarray) -> None:
     """Raise SingularError at the first sample where Jr (N, r, n) has a
     reciprocal condition number below SINGULAR_RCOND (or is not full row rank)."""
     r = Jr.shape[1]
     if Jr.shape[2] < r:
         raise SingularError(arm, 0, 0.0, f": {Jr.shape[2]} joints cannot realise {r} grasp constraints")
-    rcond = rank_conditions(Jr)
-    bad = np.flatnonzero(~(rcond > SINGULAR_RCOND))
+    bad, rcond = singular_samples(Jr)
     if bad.size:
-        raise SingularError(arm, int(bad[0]), float(rcond[bad[0]]))
+        raise SingularError(arm, int(bad[0]), float(rcond[0]))
 
 
 def object_motion(chain: Chain, terms: ArmTerms, Qd: np.ndarray, Qdd: np.ndarray):

@@ -441,6 +441,28 @@ def test_rank_conditions_equal_the_svd_and_flag_singular_jacobians():
         assert np.abs(got[6:] / want[6:] - 1).max() <= 1e-5
 
 
+def test_singular_samples_are_those_the_svd_finds():
+    """The determinant pre-check clears only samples the SVD clears too:
+    on Jacobians whose reciprocal condition numbers straddle the floor
+    (1e-9 .. 1e-3, and exact rank loss), the samples flagged and their
+    numbers are the SVD's, on square 2 x 2 .. 6 x 6 and wide ones."""
+    from coop_dynamics.kinematics import SINGULAR_RCOND, singular_samples
+    rng = np.random.default_rng(8)
+    for r, n in ((2, 2), (3, 3), (6, 6), (3, 4)):
+        U = np.linalg.qr(rng.normal(size=(3000, r, r)))[0]
+        V = np.linalg.qr(rng.normal(size=(3000, n, n)))[0][..., :r]
+        s = np.sort(rng.uniform(0.2, 3.0, size=(3000, r)), axis=1)[:, ::-1].copy()
+        s[:, -1] = s[:, 0] * 10.0 ** rng.uniform(-9, -3, size=3000)
+        s[:10, -1] = 0.0
+        J = U @ (s[:, :, None] * V.transpose(0, 2, 1))
+        sv = np.linalg.svd(J, compute_uv=False)
+        want = sv[:, -1] / sv[:, 0]
+        bad, rcond = singular_samples(J)
+        assert np.array_equal(bad, np.flatnonzero(~(want > SINGULAR_RCOND)))
+        assert 50 < bad.size < 2950
+        assert np.abs(rcond - want[bad]).max() <= 1e-12
+
+
 def test_unwrap_takes_whole_turns_out_like_numpy():
     from coop_dynamics.closure import unwrap
     rng = np.random.default_rng(6)

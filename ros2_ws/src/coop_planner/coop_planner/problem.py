@@ -29,7 +29,7 @@ from coop_dynamics.closed_chain import start_internal_directions, torque_split
 from coop_dynamics import symbolic
 from coop_dynamics.closure import MAX_STEP, IKError, fit_ranges, object_pose, solve_ik
 from coop_dynamics.coordinates import Coordinates
-from coop_dynamics.kinematics import SINGULAR_RCOND, SingularError, joint_rates, rank_conditions
+from coop_dynamics.kinematics import SingularError, joint_rates, singular_samples
 from coop_dynamics.model import ArmTerms, Chain, tool_pose
 
 
@@ -215,20 +215,21 @@ class ClosedChainProblem:
         samples ``new`` (the others passed where they were evaluated) has
         full rank (``check_rank``; raises SingularError naming the arm and
         the sample of this grid, the first arm first). Arms whose grasp
-        Jacobians have one shape share one SVD call."""
+        Jacobians have one shape share one call (``singular_samples``)."""
         at = np.flatnonzero(new)
         if not at.size:
             return
         rows = Jr if len(at) == len(new) else Jr[at]
         blocks = [rows[:, k:k + r * n].reshape(len(at), n, r).transpose(0, 2, 1) for k, r, n in self._rank_blocks]
         if len({b.shape for b in blocks}) == 1:
-            rcond = np.split(rank_conditions(np.concatenate(blocks)), len(blocks))
+            bad, rcond = singular_samples(np.concatenate(blocks))
+            arm, sample = np.divmod(bad, len(at))
+            found = [(sample[arm == a], rcond[arm == a]) for a in range(len(blocks))]
         else:
-            rcond = [rank_conditions(b) for b in blocks]
-        for am, rc in zip(self.chain.arms, rcond):
-            bad = np.flatnonzero(~(rc > SINGULAR_RCOND))
+            found = [singular_samples(b) for b in blocks]
+        for am, (bad, rc) in zip(self.chain.arms, found):
             if bad.size:
-                raise SingularError(am.spec.name, int(at[bad[0]]), float(rc[bad[0]]))
+                raise SingularError(am.spec.name, int(at[bad[0]]), float(rc[0]))
 
     def _evaluate(self, lam, z, known: JointSamples | None) -> tuple[list[np.ndarray], np.ndarray]:
         """The compiled function's outputs on the samples z (N, 3 d) at
