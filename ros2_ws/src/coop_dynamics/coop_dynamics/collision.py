@@ -60,20 +60,20 @@ class _Pool:
     ``size`` samples the clearance was asked for (a ring): their object
     poses (origin and rotation entries, (M, 12)), all arms' joints (M, n)
     and the bounds (M, P)."""
+    WEIGHTS = np.r_[np.ones(3), np.full(9, POSE_SCALE)]      # of the pose entries, in ``nearest``
 
     def __init__(self, joints: int, pairs: int, size: int = POOL):
         self.pose = np.zeros((size, 12))
         self.q = np.zeros((size, joints))
         self.bounds = np.zeros((size, pairs))
+        self._key = np.zeros((size, 12))          # -2 x the weighted poses
+        self._norm = np.full(size, np.inf)        # their squared norms (inf: an empty slot)
         self.filled, self.next = 0, 0
 
     def nearest(self, pose: np.ndarray) -> np.ndarray:
         """Per sample (object poses (N, 12)) the pooled sample of the nearest
         object pose (rotation entries weighed by POSE_SCALE)."""
-        w = np.r_[np.ones(3), np.full(9, POSE_SCALE)]
-        pool, key = self.pose[:self.filled] * w, pose * w
-        gap = np.einsum("mk,mk->m", pool, pool)[None, :] - 2.0 * key @ pool.T
-        return np.argmin(gap, axis=1)
+        return np.argmin(self._norm + (pose * self.WEIGHTS) @ self._key.T, axis=1)
 
     def add(self, pose: np.ndarray, q: np.ndarray, bounds: np.ndarray) -> None:
         """Pool these samples (their last ``size`` at most) in place of the oldest."""
@@ -81,6 +81,8 @@ class _Pool:
         m = min(len(pose), size)
         rows = (self.next + np.arange(m)) % size
         self.pose[rows], self.q[rows], self.bounds[rows] = pose[-m:], q[-m:], bounds[-m:]
+        key = pose[-m:] * self.WEIGHTS
+        self._key[rows], self._norm[rows] = -2.0 * key, np.einsum("mk,mk->m", key, key)
         self.next, self.filled = (self.next + m) % size, min(self.filled + m, size)
 
 
