@@ -332,7 +332,7 @@ class ClosedChainProblem:
         D = self._derivatives(base)
         n, N = base.Q.shape[1], len(base.lam)
         base_z = np.hstack(base.coords)
-        out = []
+        out, moving = [], []                  # moving: the probes that move the object (their clearance moves)
         for pr in probes:
             dz = np.hstack(pr) - base_z
             part = self._parts(base, np.einsum("nok,nk->no", D, dz))
@@ -347,14 +347,25 @@ class ClosedChainProblem:
                 if internal and base.E is not None:
                     moved.E = base.E + part[4].reshape(N, self.n_internal, n).transpose(0, 2, 1)
             if base.clearance is not None:
-                if same_c:
-                    moved.clearance, moved.pair = base.clearance, base.pair
-                else:
-                    moved.clearance = self.collision.pair_distances(self.arm_joints(moved.Q), moved.X, base.pair,
-                                                                    base.clearance)
-                    moved.pair = base.pair
+                moved.clearance, moved.pair = base.clearance, base.pair
+                if not same_c:
+                    moving.append(moved)
             out.append(moved)
+        self._probe_clearances(base, moving)
         return out
+
+    def _probe_clearances(self, base: JointSamples, probes: list[JointSamples]) -> None:
+        """The clearance of probes that move the object (in place): base's
+        closest pair per sample measured at each (``_clearance``), all
+        probes in one call."""
+        if not probes:
+            return
+        N = len(base.lam)
+        Q, X = np.vstack([m.Q for m in probes]), np.concatenate([m.X for m in probes])
+        d = self.collision.pair_distances(self.arm_joints(Q), X, np.tile(base.pair, len(probes)),
+                                          np.tile(base.clearance, len(probes)))
+        for i, m in enumerate(probes):
+            m.clearance = d[i * N:(i + 1) * N]
 
     def _clearance(self, s: JointSamples, near, known) -> None:
         """s's clearance and closest pair (in place): a shape's own exactly (up
