@@ -8,6 +8,7 @@ the figures in the README are those of the last run, not typed by hand).
     python bench/readme_tables.py compiled
     python bench/readme_tables.py solver
     python bench/readme_tables.py family
+    python bench/readme_tables.py side_by_side
 """
 import json
 import pathlib
@@ -124,10 +125,17 @@ def family(rows):
                              _pct(r["spline"]["plan_vs_family"], 2), f"{r['plan_time_s']:.2f}"] for r in rows])
 
 
+def side_by_side(data):
+    columns = ["scenario", "criterion", f"{data['base']} s", f"{data['this']} s", "x", "T", "T change"]
+    return _table(columns, [[r["scenario"], r.get("criterion") or "default", f"{r['base_s']:.3f}",
+                             f"{r['this_s']:.3f}", f"{r['ratio']:.2f}", _f(r["T_this"]), f"{r['T_rel']:+.1e}"]
+                            for r in data["rows"]])
+
+
 def main(argv):
     name = argv[1] if len(argv) > 1 else "planner"
     table = {"planner": planner, "spatial": spatial, "first_plan": first_plan, "sim": sim, "compiled": compiled, "solver": solver,
-             "family": family}[name]
+             "family": family, "side_by_side": side_by_side}[name]
     print(table(json.loads((ROOT / "bench" / "results" / f"{FILES.get(name, name)}.json").read_text())))
 
 
