@@ -10,6 +10,8 @@ import numpy as np
 import pytest
 
 from coop_dynamics import symbolic_spatial
+from coop_dynamics.closure import solve_ik
+from coop_planner import problem
 from coop_dynamics.system import Config
 from coop_planner.planner import PLANNING_RULE, Planner, PlanRequest
 
@@ -66,10 +68,12 @@ def test_derivatives_equal_central_differences(planner, name):
 
 
 @pytest.mark.parametrize("name", SPATIAL)
-def test_newton_joints_equal_the_numeric_ik_and_a_far_start_falls_back(planner, name):
+def test_newton_joints_equal_the_numeric_ik_and_a_far_start_falls_back(planner, name, monkeypatch):
     """Joints by Newton from another shape's joints equal the numeric IK's
     from the posture (1e-10 rad); from joints that are not near (another
-    branch's distance) the numeric IK answers, the same joints."""
+    branch's distance) Newton starts from the nearest samples solved
+    before, without the numeric IK, or, where none were, the numeric IK
+    answers: the same joints either way."""
     fast, ref, s = problems(planner, name)
     paths = list(initial_paths(planner, s, ref))
     first = fast.samples(*paths[0])
@@ -81,7 +85,13 @@ def test_newton_joints_equal_the_numeric_ik_and_a_far_start_falls_back(planner, 
     newton = fast.compiled.newton(z, first.Q, fast._inputs[0])
     assert newton is not None and np.abs(newton - want.Q).max() <= 1e-10
     far = (lam, first.Q + 1.0)                                            # a start 1 rad away
+    numeric = []
+    monkeypatch.setattr(problem, "solve_ik", lambda *a: numeric.append(1) or solve_ik(*a))
     assert np.abs(fast._spatial_joints(lam, z, far) - want.Q).max() <= 1e-10
+    assert not numeric                                                    # from the solved samples
+    fast._solved.filled = 0
+    assert np.abs(fast._spatial_joints(lam, z, far) - want.Q).max() <= 1e-10
+    assert numeric                                                        # none solved: the numeric IK
     start = fast.samples(lam[:1], c[:1], cp[:1], cpp[:1])
     assert np.array_equal(start.Q[0], got.Q[0])                          # converged joints stay bitwise
 
