@@ -36,27 +36,40 @@ def skew(r: np.ndarray) -> np.ndarray:
     return K
 
 
+def _powers(t: np.ndarray):
+    """(small, ts, t^2, t^4): where t < 0.1 the coefficients take their
+    series (no cancellation), elsewhere their closed forms at ts (1 where small)."""
+    small = t < 0.1
+    t2 = t * t
+    return small, np.where(small, 1.0, t), t2, t2 * t2
+
+
+def _exp_coefficients(t: np.ndarray):
+    """a = (1 - cos t)/t^2 and sin(t)/t (``_coefficients``' first and last):
+    all that exp_so3 needs."""
+    small, ts, t2, t4 = _powers(t)
+    a = np.where(small, 0.5 - t2 / 24 + t4 / 720 - t4 * t2 / 40320, (1 - np.cos(ts)) / ts**2)
+    s = np.where(small, 1 - t2 / 6 + t4 / 120 - t4 * t2 / 5040, np.sin(ts) / ts)
+    return a, s
+
+
 def _coefficients(t: np.ndarray):
     """a = (1 - cos t)/t^2, b = (t - sin t)/t^3, alpha = a'(t)/t,
     beta = b'(t)/t and sin(t)/t, with series below t = 0.1 (no cancellation)."""
-    small = t < 0.1
-    ts = np.where(small, 1.0, t)
-    t2 = t * t
-    t4 = t2 * t2
-    a = np.where(small, 0.5 - t2 / 24 + t4 / 720 - t4 * t2 / 40320, (1 - np.cos(ts)) / ts**2)
+    small, ts, t2, t4 = _powers(t)
+    a, s = _exp_coefficients(t)
     b = np.where(small, 1 / 6 - t2 / 120 + t4 / 5040 - t4 * t2 / 362880, (ts - np.sin(ts)) / ts**3)
     al = np.where(small, -1 / 12 + t2 / 180 - t4 / 6720 + t4 * t2 / 453600,
                   (ts * np.sin(ts) - 2 * (1 - np.cos(ts))) / ts**4)
     be = np.where(small, -1 / 60 + t2 / 1260 - t4 / 60480 + t4 * t2 / 4989600,
                   ((1 - np.cos(ts)) * ts - 3 * (ts - np.sin(ts))) / ts**5)
-    s = np.where(small, 1 - t2 / 6 + t4 / 120 - t4 * t2 / 5040, np.sin(ts) / ts)
     return a, b, al, be, s
 
 
 def exp_so3(r: np.ndarray) -> np.ndarray:
     """Rotation matrices exp([r]x) (N, 3, 3) of rotation vectors r (N, 3), rad."""
     t = np.linalg.norm(r, axis=-1)
-    a, _, _, _, s = _coefficients(t)
+    a, s = _exp_coefficients(t)
     K = skew(r)
     return np.eye(3) + s[..., None, None] * K + a[..., None, None] * (K @ K)
 

@@ -372,13 +372,13 @@ class ClosedChainProblem:
         n, N = base.Q.shape[1], len(base.lam)
         base_z = np.hstack(base.coords)
         out, moving = [], []                  # moving: the probes that move the object (their clearance moves)
-        for pr in probes:
+        X = self._probe_poses(base, probes)
+        for i, pr in enumerate(probes):
             dz = np.hstack(pr) - base_z
             part = self._parts(base, np.einsum("nok,nk->no", D, dz))
-            c = pr[0]
-            same_c = np.array_equal(c, base.c)
+            c, same_c = pr[0], i not in X
             elbow = None if base.elbow is None else base.elbow + part[5]
-            moved = JointSamples(base.lam, c, base.X if same_c else self.poses(c), base.Q + part[6],
+            moved = JointSamples(base.lam, c, X.get(i, base.X), base.Q + part[6],
                                  base.Qp + part[0], base.Qpp + part[1], elbow=elbow)
             H, G = base.cache["HG"]
             if dynamic and H is not None:
@@ -392,6 +392,15 @@ class ClosedChainProblem:
             out.append(moved)
         self._probe_clearances(base, moving)
         return out
+
+    def _probe_poses(self, base: JointSamples, probes: list) -> dict[int, np.ndarray]:
+        """The object poses (N, 4, 4) of the probes that move c, by their
+        index in ``probes``: one call for all of them."""
+        moved = [i for i, pr in enumerate(probes) if not np.array_equal(pr[0], base.c)]
+        if not moved:
+            return {}
+        X = self.poses(np.concatenate([probes[i][0] for i in moved]))
+        return dict(zip(moved, np.split(X, len(moved))))
 
     def _probe_clearances(self, base: JointSamples, probes: list[JointSamples]) -> None:
         """The clearance of probes that move the object (in place): base's
