@@ -297,8 +297,9 @@ class CollisionModel:
         # coal's per-pair distance functors (the same GJK/EPA as coal.distance, set up once; the request's
         # default initial guess, not a cached one: a distance does not depend on the calls before it)
         self._functors = [coal.ComputeDistance(bodies[i].geometry, bodies[k].geometry) for i, k in self.pairs]
-        self._fixed = {b: coal.Transform3s(body.placement[:3, :3], body.placement[:3, 3])
-                       for b, body in enumerate(bodies) if body.arm == FIXED}
+        self._tf = [coal.Transform3s(body.placement[:3, :3], body.placement[:3, 3]) if body.arm == FIXED
+                    else coal.Transform3s() for body in bodies]    # set in place per sample (``_transforms``)
+        self._fixed = {b for b, body in enumerate(bodies) if body.arm == FIXED}
         self._joints = [sorted({b.joint for b in bodies if b.arm == a}) for a in range(len(chain.arms))]
         self._levers = _levers(chain, bodies)                  # (``_carried_bounds``; None: nothing is carried)
         self._pool = _Pool(sum(am.n for am in chain.arms), len(self.pairs))   # the last clearance calls' bounds
@@ -401,15 +402,18 @@ class CollisionModel:
         return res.min_distance
 
     def _transforms(self, R: np.ndarray, t: np.ndarray):
-        """Lazily built coal transforms of one sample's body poses (rotations
-        R (B, 3, 3), origins t (B, 3); the fixed bodies' built once, with
-        the model)."""
-        made = dict(self._fixed)
+        """The coal transforms of one sample's body poses (rotations R (B, 3,
+        3), origins t (B, 3)), each set on first use in the body's own
+        transform object (3x cheaper than building one; the fixed bodies'
+        set once, with the model): valid until the next sample's."""
+        made, tf = set(self._fixed), self._tf
 
         def of(b: int):
             if b not in made:
-                made[b] = coal.Transform3s(R[b], t[b])
-            return made[b]
+                tf[b].setRotation(R[b])
+                tf[b].setTranslation(t[b])
+                made.add(b)
+            return tf[b]
         return of
 
     def lower_bounds(self, W: np.ndarray) -> np.ndarray:
