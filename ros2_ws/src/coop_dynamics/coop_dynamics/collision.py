@@ -27,6 +27,7 @@ import numpy as np
 import pinocchio as pin
 
 from .model import Chain
+from .ring import NearestRing
 from .loading import collision_names
 from .system import Obstacle
 
@@ -51,39 +52,9 @@ GJK_TOLERANCE = 1e-9     # m: coal's distances this close to exact (its default 
 MEASURE_SLACK = 1e-6     # m: a measured distance, as a bound carried to other poses, less this (coal's error: 1e-9)
 POOL = 512               # samples of the last clearance calls whose bounds the next calls carry
 POSE_SCALE = 0.1         # m: an object rotation's weight, against its origin's, in "the nearest pooled sample"
+POSE_WEIGHTS = np.r_[np.ones(3), np.full(9, POSE_SCALE)]     # of a pose's origin and rotation entries
 _REVOLUTE = {"JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned"}
 _PRISMATIC = {"JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned"}
-
-
-class _Pool:
-    """Every pair's lower bound of its signed distance (m) at the last
-    ``size`` samples the clearance was asked for (a ring): their object
-    poses (origin and rotation entries, (M, 12)), all arms' joints (M, n)
-    and the bounds (M, P)."""
-    WEIGHTS = np.r_[np.ones(3), np.full(9, POSE_SCALE)]      # of the pose entries, in ``nearest``
-
-    def __init__(self, joints: int, pairs: int, size: int = POOL):
-        self.pose = np.zeros((size, 12))
-        self.q = np.zeros((size, joints))
-        self.bounds = np.zeros((size, pairs))
-        self._key = np.zeros((size, 12))          # -2 x the weighted poses
-        self._norm = np.full(size, np.inf)        # their squared norms (inf: an empty slot)
-        self.filled, self.next = 0, 0
-
-    def nearest(self, pose: np.ndarray) -> np.ndarray:
-        """Per sample (object poses (N, 12)) the pooled sample of the nearest
-        object pose (rotation entries weighed by POSE_SCALE)."""
-        return np.argmin(self._norm + (pose * self.WEIGHTS) @ self._key.T, axis=1)
-
-    def add(self, pose: np.ndarray, q: np.ndarray, bounds: np.ndarray) -> None:
-        """Pool these samples (their last ``size`` at most) in place of the oldest."""
-        size = len(self.pose)
-        m = min(len(pose), size)
-        rows = (self.next + np.arange(m)) % size
-        self.pose[rows], self.q[rows], self.bounds[rows] = pose[-m:], q[-m:], bounds[-m:]
-        key = pose[-m:] * self.WEIGHTS
-        self._key[rows], self._norm[rows] = -2.0 * key, np.einsum("mk,mk->m", key, key)
-        self.next, self.filled = (self.next + m) % size, min(self.filled + m, size)
 
 
 def _levers(chain: Chain, bodies: list[Body]) -> np.ndarray | None:
@@ -268,7 +239,7 @@ class CollisionModel:
     arms' joints (per arm (N, n_a)) giving each arm's joint poses (N,
     njoints, 4, 4; pinocchio's oMi), e.g. ``symbolic_spatial.Evaluator.
     joint_poses``; None: pinocchio's forward kinematics per sample. One
-    model per thread: its coal result and its pool of bounds (``_Pool``)
+    model per thread: its coal result and its pool of bounds (``ring.NearestRing``)
     are state of the model."""
 
     def __init__(self, chain: Chain, environment: tuple[Obstacle, ...] = (), joint_poses=None):
@@ -302,7 +273,8 @@ class CollisionModel:
         self._fixed = {b for b, body in enumerate(bodies) if body.arm == FIXED}
         self._joints = [sorted({b.joint for b in bodies if b.arm == a}) for a in range(len(chain.arms))]
         self._levers = _levers(chain, bodies)                  # (``_carried_bounds``; None: nothing is carried)
-        self._pool = _Pool(sum(am.n for am in chain.arms), len(self.pairs))   # the last clearance calls' bounds
+        self._pool = NearestRing(POOL, POSE_WEIGHTS, pose=(12,), q=(sum(am.n for am in chain.arms),),
+                                 bounds=(len(self.pairs),))    # the last clearance calls' samples and bounds
 
     def __bool__(self) -> bool:
         return len(self.pairs) > 0
@@ -440,19 +412,20 @@ class CollisionModel:
         return lb.T
 
     def _carried_bounds(self, q: np.ndarray, pose: np.ndarray) -> np.ndarray:
-        """(N, P) lower bounds carried from the pool (``_Pool``: bounds at the
-        last calls' samples) to all arms' joints q (N, n) and object poses
-        (N, 12), each sample's from the pooled sample of the nearest object
+        """(N, P) lower bounds carried from the pool (every pair's bound at
+        the last calls' samples, with their joints and object poses) to all
+        arms' joints q (N, n) and object poses (N, 12: origin and rotation
+        entries), each sample's from the pooled sample of the nearest object
         pose: a signed distance falls by at most the two bodies' largest
         point displacement, which the joint and object moves bound through
         ``_levers`` (no placements needed: a sample they clear costs none)."""
-        pool = self._pool
-        m = pool.nearest(pose)
-        dX = pose - pool.pose[m]
-        moves = np.hstack([np.abs(q - pool.q[m]), np.linalg.norm(dX[:, :3], axis=1, keepdims=True),
+        rows = self._pool.rows
+        m = self._pool.nearest(pose)
+        dX = pose - rows["pose"][m]
+        moves = np.hstack([np.abs(q - rows["q"][m]), np.linalg.norm(dX[:, :3], axis=1, keepdims=True),
                            np.linalg.norm(dX[:, 3:], axis=1, keepdims=True)])
         move = moves @ self._levers
-        return pool.bounds[m] - move[:, self.pairs[:, 0]] - move[:, self.pairs[:, 1]]
+        return rows["bounds"][m] - move[:, self.pairs[:, 0]] - move[:, self.pairs[:, 1]]
 
     def _boxes_in_pairs(self) -> list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
         """The pairs with a box body, as arrays over them: the box's index,
@@ -486,7 +459,7 @@ class CollisionModel:
         it returns."""
         N = len(X)
         q, pose = np.hstack(Qs), np.hstack([X[:, :3, 3], X[:, :3, :3].reshape(N, 9)])
-        carried = self._carried_bounds(q, pose) if self._pool.filled else np.full((N, len(self.pairs)), -np.inf)
+        carried = self._carried_bounds(q, pose) if len(self._pool) else np.full((N, len(self.pairs)), -np.inf)
         bounds = carried.copy()                        # what the next calls carry: measured where measured
         value, pair = np.full(N, float(up_to)), np.full(N, -1)
         at = np.flatnonzero((carried < up_to).any(axis=1))          # the samples the carried bounds leave open
@@ -510,7 +483,7 @@ class CollisionModel:
                         best, arg = d, p
                 value[n], pair[n] = best, arg
         if self._levers is not None:
-            self._pool.add(pose, q, bounds)
+            self._pool.add(pose, pose=pose, q=q, bounds=bounds)
         return value, pair
 
     def pair_distances(self, Qs: list[np.ndarray], X: np.ndarray, pair: np.ndarray,

@@ -271,9 +271,7 @@ def test_carried_bounds_hold_and_keep_every_minimum(config, scenario):
         closest = D.min(axis=1)
         assert np.array_equal(d, np.minimum(closest, 0.2))
         assert np.array_equal(pair, np.where(closest < 0.2, D.argmin(axis=1), -1))
-        pool = cm._pool
-        latest = (pool.next - rows + np.arange(rows)) % len(pool.pose)
-        assert (pool.bounds[latest] <= D + 1e-9).all()
+        assert (cm._pool.rows["bounds"][cm._pool.latest(rows)] <= D + 1e-9).all()
     assert counts[1] < counts[0] / 2 and counts[5] < counts[0] / 2
 
 

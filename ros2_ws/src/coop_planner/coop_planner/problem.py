@@ -31,6 +31,7 @@ from coop_dynamics.closure import MAX_STEP, IKError, fit_ranges, object_pose, so
 from coop_dynamics.coordinates import Coordinates
 from coop_dynamics.kinematics import SingularError, joint_rates, singular_samples
 from coop_dynamics.model import ArmTerms, Chain, tool_pose
+from coop_dynamics.ring import NearestRing
 
 
 CLEARANCE_MARGIN = 0.05    # m: pairs farther apart than clearance + this do not shape a plan
@@ -56,32 +57,6 @@ class ShapeError(ValueError):
     def __init__(self, kind: str, message: str):
         super().__init__(message)
         self.kind = kind
-
-
-class _Solved:
-    """The samples whose joints this problem has solved (a ring of ``size``):
-    object coordinates (M, d) and both arms' joints (M, n). Each new
-    sample's nearest (coordinates weighed by ``weights``) gives Newton a
-    start where the last shape's joints are too far (a new initial shape,
-    a detour)."""
-
-    def __init__(self, d: int, n: int, weights: np.ndarray, size: int = SOLVED_POOL):
-        self.weights = weights
-        self.key, self.norm = np.zeros((size, d)), np.full(size, np.inf)     # -2 x weighted c; |weighted c|^2
-        self.Q = np.zeros((size, n))
-        self.filled, self.next = 0, 0
-
-    def add(self, c: np.ndarray, Q: np.ndarray) -> None:
-        size = len(self.Q)
-        m = min(len(c), size)
-        rows = (self.next + np.arange(m)) % size
-        w = c[-m:] * self.weights
-        self.key[rows], self.norm[rows], self.Q[rows] = -2.0 * w, np.einsum("mk,mk->m", w, w), Q[-m:]
-        self.next, self.filled = (self.next + m) % size, min(self.filled + m, size)
-
-    def nearest(self, c: np.ndarray) -> np.ndarray:
-        """(N, n) the joints of each sample's nearest solved one."""
-        return self.Q[np.argmin(self.norm + (c * self.weights) @ self.key.T, axis=1)]
 
 
 @dataclasses.dataclass
@@ -156,8 +131,8 @@ class ClosedChainProblem:
         elif compiled is not None:
             self._inputs = (self.coordinates.R0.ravel(order="F"), self.N0.ravel(order="F"))
         self._last = None       # URDF arms, compiled: the last shape's (lambda, joints), where Newton starts
-        weights = np.r_[np.ones(3), np.full(self.dim - 3, ROTATION_WEIGHT)] if not self.planar else None
-        self._solved = None if self.planar else _Solved(self.dim, len(self.lower_q), weights)
+        self._solved = None if self.planar else NearestRing(     # URDF arms: the samples solved (``_starts``)
+            SOLVED_POOL, np.r_[np.ones(3), np.full(self.dim - 3, ROTATION_WEIGHT)], Q=(len(self.lower_q),))
 
     # -- coordinates -> joints ------------------------------------------------
     def poses(self, c: np.ndarray) -> np.ndarray:
@@ -299,7 +274,7 @@ class ClosedChainProblem:
         first d columns) on grid lam: Newton's method on all samples at once
         (``symbolic_spatial.Evaluator.newton``) from ``start``, a nearby
         shape's (lambda, joints) interpolated to lam, else from each
-        sample's nearest solved sample (``_Solved``), accepted where it
+        sample's nearest solved sample (``_starts``), accepted where it
         converges within STEP_FROM_START rad of its start, inside the joint
         ranges and continuous (no joint moves more than
         ``closure.MAX_STEP`` between samples, counting the
@@ -314,16 +289,18 @@ class ClosedChainProblem:
             Q = None
         if Q is None:
             Q = np.hstack(solve_ik(self.chain, self.poses(z[:, :self.dim]), self.branches))
-        self._solved.add(z[:, :self.dim], Q)
+        self._solved.add(z[:, :self.dim], Q=Q)
         return Q
 
     def _starts(self, lam, c, start):
-        """Newton's starts for ``_spatial_joints``, in order (lazily)."""
+        """Newton's starts for ``_spatial_joints``, in order (lazily): the
+        nearby shape's joints, then each sample's nearest solved sample's
+        (the object coordinates c compared; a new initial shape, a detour)."""
         if start is not None:
             lam0, Q0 = start
             yield np.stack([np.interp(lam, lam0, col) for col in Q0.T], axis=1)
-        if self._solved.filled:
-            yield self._solved.nearest(c)
+        if len(self._solved):
+            yield self._solved.rows["Q"][self._solved.nearest(c)]
 
     def _acceptable(self, lam, Q, guess, fixed) -> bool:
         """Newton's joints Q stay within STEP_FROM_START of the guess, inside

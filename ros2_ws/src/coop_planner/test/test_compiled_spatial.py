@@ -11,6 +11,7 @@ import pytest
 
 from coop_dynamics import symbolic_spatial
 from coop_dynamics.closure import solve_ik
+from coop_dynamics.ring import NearestRing
 from coop_planner import problem
 from coop_dynamics.system import Config
 from coop_planner.planner import PLANNING_RULE, Planner, PlanRequest
@@ -89,7 +90,7 @@ def test_newton_joints_equal_the_numeric_ik_and_a_far_start_falls_back(planner, 
     monkeypatch.setattr(problem, "solve_ik", lambda *a: numeric.append(1) or solve_ik(*a))
     assert np.abs(fast._spatial_joints(lam, z, far) - want.Q).max() <= 1e-10
     assert not numeric                                                    # from the solved samples
-    fast._solved.filled = 0
+    fast._solved = NearestRing(8, fast._solved.weights, Q=(want.Q.shape[1],))          # none solved
     assert np.abs(fast._spatial_joints(lam, z, far) - want.Q).max() <= 1e-10
     assert numeric                                                        # none solved: the numeric IK
     start = fast.samples(lam[:1], c[:1], cp[:1], cpp[:1])
