@@ -51,8 +51,8 @@ OBJECT, FIXED = -1, -2
 GJK_TOLERANCE = 1e-9     # m: coal's distances this close to exact (its default 1e-6 m; no slower here)
 MEASURE_SLACK = 1e-6     # m: a measured distance, as a bound carried to other poses, less this (coal's error: 1e-9)
 POOL = 512               # samples of the last clearance calls whose bounds the next calls carry
-POSE_SCALE = 0.1         # m: an object rotation's weight, against its origin's, in "the nearest pooled sample"
-POSE_WEIGHTS = np.r_[np.ones(3), np.full(9, POSE_SCALE)]     # of a pose's origin and rotation entries
+POSE_WEIGHTS = np.r_[np.ones(3), np.full(9, 0.1)]     # an object pose's origin and rotation entries (0.1 m
+                                                      # a unit) in "the nearest pooled sample"
 _REVOLUTE = {"JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned"}
 _PRISMATIC = {"JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned"}
 
@@ -465,26 +465,33 @@ class CollisionModel:
         at = np.flatnonzero((carried < up_to).any(axis=1))          # the samples the carried bounds leave open
         if at.size:
             R, t, centers = _body_major(self.placements([Q[at] for Q in Qs], X[at]), self._centers)
-            lb = np.maximum(self._sphere_bounds(R, t, centers), carried[at])
-            bounds[at] = lb
-            near = np.where(lb < up_to, lb, np.inf)
-            order = np.argsort(near, axis=1, kind="stable")
-            pairs = self.pairs.tolist()
-            for u in np.flatnonzero(np.isfinite(near).any(axis=1)).tolist():
-                n = int(at[u])
-                best, arg, bound, of = value[n], -1, near[u].tolist(), self._transforms(R[:, u], t[:, u])
-                for p in order[u].tolist():
-                    if not bound[p] <= best:          # sorted: no later pair can come closer
-                        break
-                    i, k = pairs[p]
-                    d = self._measure(p, of(i), of(k))
-                    bounds[n, p] = d - MEASURE_SLACK
-                    if d < best or (d == best and arg >= 0 and p < arg):
-                        best, arg = d, p
-                value[n], pair[n] = best, arg
+            bounds[at] = np.maximum(self._sphere_bounds(R, t, centers), carried[at])
+            value[at], pair[at], measured = self._closest(R, t, bounds[at], up_to)
+            bounds[at] = np.where(np.isnan(measured), bounds[at], measured - MEASURE_SLACK)
         if self._levers is not None:
             self._pool.add(pose, pose=pose, q=q, bounds=bounds)
         return value, pair
+
+    def _closest(self, R: np.ndarray, t: np.ndarray, lb: np.ndarray, up_to: float):
+        """``clearance``'s (value, pair) at samples with body rotations R (B,
+        N, 3, 3), origins t (B, N, 3) and pair bounds lb (N, P), and the
+        distances measured (N, P; NaN: not measured)."""
+        N = len(lb)
+        value, pair, measured = np.full(N, float(up_to)), np.full(N, -1), np.full(lb.shape, np.nan)
+        near = np.where(lb < up_to, lb, np.inf)
+        order = np.argsort(near, axis=1, kind="stable")
+        pairs = self.pairs.tolist()
+        for n in np.flatnonzero(np.isfinite(near).any(axis=1)).tolist():
+            best, arg, bound, of = value[n], -1, near[n].tolist(), self._transforms(R[:, n], t[:, n])
+            for p in order[n].tolist():
+                if not bound[p] <= best:          # sorted: no later pair can come closer
+                    break
+                i, k = pairs[p]
+                d = measured[n, p] = self._measure(p, of(i), of(k))
+                if d < best or (d == best and arg >= 0 and p < arg):
+                    best, arg = d, p
+            value[n], pair[n] = best, arg
+        return value, pair, measured
 
     def pair_distances(self, Qs: list[np.ndarray], X: np.ndarray, pair: np.ndarray,
                        default: np.ndarray) -> np.ndarray:
