@@ -73,8 +73,9 @@ def fit_ranges(arms: list[ArmModel], Q: np.ndarray, sample_offset: int = 0, lo: 
     bad = (Q < lo - tol) | (Q > hi + tol)
     if bad.any():
         k, j = np.argwhere(bad)[0]
-        a = int(np.searchsorted(np.cumsum([am.n for am in arms]), j, side="right"))
-        am, col = arms[a], j - sum(x.n for x in arms[:a])
+        starts = np.cumsum([0] + [am.n for am in arms])          # each arm's first column
+        a = int(np.searchsorted(starts, j, side="right")) - 1
+        am, col = arms[a], j - int(starts[a])
         raise IKError(am.spec.name, int(k) + sample_offset, "joint_limit",
                       f"joint {am.spec.joints[col].name} needs {Q[k, j]:.4f} rad, its range is "
                       f"[{lo[j]:.4f}, {hi[j]:.4f}] rad")

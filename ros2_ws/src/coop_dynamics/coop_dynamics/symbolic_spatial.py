@@ -317,7 +317,8 @@ def chain_function(chain, rule: str, part: str = "values", name: str = "spatial"
 
 # -- compiled, cached ------------------------------------------------------------------------------
 class Evaluator:
-    """A spatial chain's two compiled functions on N samples at once.
+    """A spatial chain's four compiled functions (values, derivatives, ik,
+    frames) on N samples at once.
 
     ``ik(z, Q, R0)``: e (N, 12) and step (N, 12), each arm's residual
     and its Newton step in the arm's free joints. ``__call__(z, Q, R0, N0)``:

@@ -4,16 +4,16 @@ import math
 import numpy as np
 import pytest
 
-from coop_dynamics.closure import IKError, closure_residual, endpoint_pose, ik_arm, solve_ik
+from coop_dynamics.closure import IKError, closure_residual, endpoint_pose, fit_ranges, ik_arm, solve_ik
 from coop_dynamics.model import arm_terms, build_arm_model, build_chain, tool_pose
 from coop_dynamics.system import Arm, Joint, Link, planar_pose
 from conftest import smooth_trajectory
 
 
-def planar_arm(n, tool=np.eye(4), lo=-math.pi, hi=math.pi):
+def planar_arm(n, tool=np.eye(4), lo=-math.pi, hi=math.pi, name="a"):
     links = tuple(Link(0.3 + 0.1 * i, (0.1, 0.0), 1.0, 0.01) for i in range(n))
     joints = tuple(Joint(f"j{i}", lo, hi, 1, math.inf, 1) for i in range(n))
-    return build_arm_model(Arm("a", planar_pose(0.2, -0.1, 0.3), links, joints, tool), np.zeros(3))
+    return build_arm_model(Arm(name, planar_pose(0.2, -0.1, 0.3), links, joints, tool), np.zeros(3))
 
 
 @pytest.mark.parametrize("n,grasp", [(2, "point"), (3, "rigid")])
@@ -44,6 +44,18 @@ def test_ik_unreachable_and_joint_limits():
     with pytest.raises(IKError, match=r"joint j1 needs .* its range is") as e:
         ik_arm(tight, "point", T[None], 1)
     assert e.value.kind == "joint_limit"
+
+
+def test_stacked_range_fit_names_the_arm_and_joint_out_of_range():
+    """``fit_ranges`` on both arms' stacked joints names the arm, the joint
+    and the sample of the first joint out of range, in the second arm too."""
+    arms = [planar_arm(2, lo=-0.5, hi=0.5), planar_arm(3, lo=-0.5, hi=0.5, name="b")]
+    for j, (arm, joint) in enumerate([("a", "j0"), ("a", "j1"), ("b", "j0"), ("b", "j1"), ("b", "j2")]):
+        Q = np.zeros((4, 5))
+        Q[2, j] = 0.8
+        with pytest.raises(IKError, match=rf"arm {arm}, sample 2: joint {joint} needs 0.8000 rad") as e:
+            fit_ranges(arms, Q)
+        assert e.value.kind == "joint_limit"
 
 
 def test_ik_of_unsupported_arm_says_so():
