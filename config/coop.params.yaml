@@ -61,4 +61,5 @@
     exclude: [""]
     discovery_period: 0.5
     flush_period: 1.0
-    burst: 200                       # messages of one topic written per executor round while catching up
+    take_period: 0.02                # s: the queued messages are taken and written this often
+    burst: 2000                      # messages of one topic written per take at most (the rest at the next)

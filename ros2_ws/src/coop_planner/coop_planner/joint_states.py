@@ -1,67 +1,58 @@
-"""The arms' measured joint states, taken on their own thread (ROS layer).
+"""The arms' measured joint states, read when a request needs them (ROS layer).
 
 A robot publishes ``sensor_msgs/JointState`` at 100-500 Hz (the simulation
-at 250 Hz), merged or one message per arm. Taken by the planning node's own
-executor, every message cost a turn of its wait over all the node's
-entities (parameter services, the service, the action server): with a
-250 Hz stream a ``demo`` plan took about twice as long as without. Here a
-helper node in the planning node's namespace, ``<node>_joint_states``, with
-that one subscription (no parameter services), is spun by its own
-SingleThreadedExecutor on a daemon thread; the planning node asks it for a
-snapshot when a request starts from the current state. The topic is the
-planning node's ``joint_states`` as resolved (its remappings apply; the
-helper node takes no command-line arguments of its own).
+at 250 Hz), merged or one message per arm. The planning node needs them
+only when a request starts from the current state, so the stream is not
+spun (``coop_dynamics.unspun``: the subscription is on the helper node
+``<node>_joint_states`` in the planning node's namespace, and its queue
+holds the ``depth`` newest messages): ``snapshot`` takes what is queued
+and merges it into the newest state per joint. Delivered by an executor
+instead, every message cost a turn of its wait (with a 250 Hz stream a
+``demo`` plan took about twice as long when it was the planning node's
+own executor, and a helper thread cost the idle node 15 % of a core). The
+topic is the planning node's ``joint_states`` as resolved (its remappings
+apply).
 """
 from __future__ import annotations
 
 import threading
 
-import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from sensor_msgs.msg import JointState
+
+from coop_dynamics.unspun import Unspun, take
 
 
 class JointStates:
     """The newest (position rad, velocity rad/s, stamp ns) per joint name;
-    a message without a stamp counts as stamped when it arrived (the
-    parent's clock)."""
+    a message without a stamp counts as stamped when DDS received it (the
+    system clock; under ``use_sim_time``, the parent's clock when taken).
+    ``depth`` messages are kept between snapshots: enough for one message
+    per arm of many arms."""
 
-    def __init__(self, parent, topic: str, depth: int = 10):
+    def __init__(self, parent, topic: str, depth: int = 100):
         self.clock = parent.get_clock()
         self.state: dict[str, tuple[float, float, int]] = {}
         self.lock = threading.Lock()
-        self.node = rclpy.create_node(f"{parent.get_name()}_joint_states", namespace=parent.get_namespace(),
-                                      context=parent.context, use_global_arguments=False,
-                                      start_parameter_services=False)
+        self.unspun = Unspun(parent, "joint_states")
         self.topic = parent.resolve_topic_name(topic)
-        self.node.create_subscription(JointState, self.topic, self.take, depth)
-        self.executor = SingleThreadedExecutor(context=parent.context)
-        self.executor.add_node(self.node)
-        self.thread = threading.Thread(target=self._spin, name="joint_states", daemon=True)
-        self.thread.start()
+        self.sub = self.unspun.subscribe(JointState, self.topic, depth)
 
-    def _spin(self) -> None:
-        try:
-            self.executor.spin()
-        except ExternalShutdownException:
-            pass
-
-    def take(self, msg: JointState) -> None:
+    def merge(self, msg: JointState, received: int) -> None:
         stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-        stamp = stamp or self.clock.now().nanoseconds          # unstamped: as received
-        with self.lock:
-            for k, name in enumerate(msg.name):
-                if k < len(msg.position):
-                    v = msg.velocity[k] if k < len(msg.velocity) else 0.0
-                    self.state[name] = (float(msg.position[k]), float(v), stamp)
+        if not stamp:                                           # unstamped: as received
+            stamp = self.clock.now().nanoseconds if self.clock.ros_time_is_active or not received else received
+        for k, name in enumerate(msg.name):
+            if k < len(msg.position):
+                v = msg.velocity[k] if k < len(msg.velocity) else 0.0
+                self.state[name] = (float(msg.position[k]), float(v), stamp)
 
     def snapshot(self) -> dict[str, tuple[float, float, float]]:
         """joint name -> (position rad, velocity rad/s, age s) now."""
-        now = self.clock.now().nanoseconds
         with self.lock:
+            for msg, info in take(self.sub):
+                self.merge(msg, info["received_timestamp"])
+            now = self.clock.now().nanoseconds
             return {n: (q, v, (now - s) * 1e-9) for n, (q, v, s) in self.state.items()}
 
     def close(self) -> None:
-        self.executor.shutdown()
-        self.thread.join(timeout=2.0)
-        self.node.destroy_node()
+        self.unspun.close()

@@ -40,6 +40,7 @@ from coop_dynamics.model import build_chain
 from coop_dynamics.qos import INPUT, LATCHED, STATE
 from coop_dynamics.loading import load_config
 from coop_dynamics.system import ConfigError
+from coop_dynamics.unspun import Unspun, take
 
 from .geometry import object_of
 from .markers import scene
@@ -84,7 +85,8 @@ class SceneNode(Node):
             self.create_subscription(JointTrajectory, names.local(names.trajectory(arm)),
                                      lambda m, arm=arm: self.on_trajectory(arm, m), INPUT)
         self.create_subscription(ClosedChainDynamics, names.local(names.DYNAMICS), self.on_dynamics, INPUT)
-        self.create_subscription(JointState, names.JOINT_STATES, self.on_joint_states, STATE)
+        self.unspun = Unspun(self, "joint_states")
+        self.joint_states = self.unspun.subscribe(JointState, self.resolve_topic_name(names.JOINT_STATES), STATE)
         self.live_pub = self.create_publisher(MarkerArray, names.local(names.SCENE_LIVE), STATE)
         self.plan_pub = self.create_publisher(MarkerArray, names.local(names.SCENE_PLAN), STATE)
         self.create_timer(1.0 / self.rate, self.on_timer)
@@ -139,8 +141,17 @@ class SceneNode(Node):
         extra = sc.environment if sc is not None and sc.system == chain.system.name else ()
         return tuple(chain.system.environment) + tuple(extra)
 
-    def on_joint_states(self, msg: JointState):
-        self.live_state = msg
+    def newest_joint_state(self) -> JointState | None:
+        """The newest joint state (the stream is taken at the node's rate,
+        unspun: ``coop_dynamics.unspun``), or the last one drawn."""
+        queued = take(self.joint_states)
+        if queued:
+            self.live_state = queued[-1][0]
+        return self.live_state
+
+    def destroy_node(self):
+        self.unspun.close()
+        super().destroy_node()
 
     # --- drawing --------------------------------------------------------------
     def on_timer(self):
@@ -160,7 +171,7 @@ class SceneNode(Node):
                                     p["obstacles"]))
 
     def draw_live(self, now: float, header: Header):
-        msg = self.live_state
+        msg = self.newest_joint_state()
         if msg is None:
             return
         pos = dict(zip(msg.name, msg.position))
