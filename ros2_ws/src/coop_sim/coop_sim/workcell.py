@@ -12,11 +12,13 @@ import numpy as np
 import mujoco
 
 from coop_dynamics.closure import object_pose
+from coop_dynamics.kinematics import cross
 from coop_dynamics.model import Chain, tool_pose
 
 from .mjcf import OBJECT_BODY, SolverSettings, actuated, grasp_site, mjcf
 
 
+EQUALITY = int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)   # an int: numpy compares an enum element by element (30 us)
 SATURATION_TOLERANCE = 1e-6      # relative: a motor saturates when commanded beyond (1 + this) x its limit
 
 
@@ -140,18 +142,13 @@ class Workcell:
         """Per arm: the wrench (6,: force N, moment N.m about the grasp point,
         world frame) the arm's grasp constraint applied on the object in the
         last step, from MuJoCo's constraint forces (J^T f on the object's
-        free joint)."""
-        m, d = self.model, self.data
-        rows = np.flatnonzero(d.efc_type[:d.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
-        ids = d.efc_id[rows]
-        J = d.efc_J[:d.nefc * m.nv].reshape(d.nefc, m.nv) if d.nefc else np.zeros((0, m.nv))
-        R = d.xmat[self.obj_body].reshape(3, 3)
-        c = d.xpos[self.obj_body]
-        out = []
-        for g, site in enumerate(self.grasp_sites):
-            r = rows[ids == g]
-            gen = J[r, self.obj_v:self.obj_v + 6].T @ d.efc_force[r]
-            F, M_c = gen[:3], R @ gen[3:]
-            p = d.site_xpos[site]
-            out.append(np.concatenate([F, M_c + np.cross(c - p, F)]))
-        return out
+        free joint; grasp g is equality constraint g)."""
+        m, d, n, grasps = self.model, self.data, self.data.nefc, len(self.grasp_sites)
+        rows = np.flatnonzero(d.efc_type[:n] == EQUALITY)
+        rows = rows[d.efc_id[rows] < grasps]
+        J = d.efc_J[:n * m.nv].reshape(n, m.nv)[rows, self.obj_v:self.obj_v + 6]
+        gen = np.zeros((grasps, 6))
+        np.add.at(gen, d.efc_id[rows], J * d.efc_force[rows, None])
+        F, M_c = gen[:, :3], gen[:, 3:] @ d.xmat[self.obj_body].reshape(3, 3).T
+        lever = d.xpos[self.obj_body] - d.site_xpos[self.grasp_sites]
+        return list(np.hstack([F, M_c + cross(lever, F)]))
