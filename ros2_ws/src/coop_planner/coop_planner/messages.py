@@ -77,13 +77,19 @@ def plan_request(req) -> PlanRequest:
         effort=True if req.effort else None, clearance=req.clearance or None)
 
 
-def pose_msg(X: np.ndarray) -> Pose:
-    """A 4x4 pose as geometry_msgs/Pose (unit quaternion, w >= 0)."""
-    q = pin.Quaternion(np.array(X[:3, :3], dtype=float))
+def unit_quaternion(R: np.ndarray) -> tuple[float, float, float, float]:
+    """A rotation matrix's unit quaternion (x, y, z, w), w >= 0."""
+    q = pin.Quaternion(np.array(R, dtype=float))
     q.normalize()
     x, y, z, w = q.coeffs() * (1.0 if q.w >= 0 else -1.0)
+    return float(x), float(y), float(z), float(w)
+
+
+def pose_msg(X: np.ndarray) -> Pose:
+    """A 4x4 pose as geometry_msgs/Pose (unit quaternion, w >= 0)."""
+    x, y, z, w = unit_quaternion(X[:3, :3])
     return Pose(position=Point(x=float(X[0, 3]), y=float(X[1, 3]), z=float(X[2, 3])),
-                orientation=Quaternion(x=float(x), y=float(y), z=float(z), w=float(w)))
+                orientation=Quaternion(x=x, y=y, z=z, w=w))
 
 
 def trajectories(plan: Plan, stamp: Time, frame_id: str = "world") -> list[JointTrajectory]:

@@ -34,7 +34,7 @@ import time
 
 import numpy as np
 import rclpy
-from geometry_msgs.msg import PoseStamped, Vector3, Wrench, WrenchStamped
+from geometry_msgs.msg import PoseStamped, WrenchStamped
 from rcl_interfaces.msg import SetParametersResult
 from rclpy._rclpy_pybind11 import RCLError
 from rclpy.node import Node
@@ -46,7 +46,6 @@ from trajectory_msgs.msg import JointTrajectory
 
 from coop_dynamics import names
 from coop_msgs.msg import PlanSummary, TrackingSummary
-from coop_planner.messages import pose_msg
 from coop_dynamics import convert
 from coop_dynamics.closed_chain import inverse_dynamics
 from coop_dynamics.closure import endpoint_pose, scenario_branches, solve_ik
@@ -58,6 +57,7 @@ from coop_dynamics.matching import Matching
 
 from .controllers import Controllers, Gains, Tracking, default_gains
 from .follower import Trajectory
+from .outputs import StateMessages
 from .mjcf import SolverSettings
 from .workcell import Workcell
 from coop_dynamics.node_main import run
@@ -68,6 +68,7 @@ class Rejected(ValueError):
     """A trajectory the node does not execute; the message says why."""
 
 
+ROUND = 0.004            # s of wall time between the loop's rounds of steps (a wake-up per 1 ms step cost 5 % of a core)
 PUBLISHERS_MATCHED = "trajectory publishers matched"      # the log line ``SimNode.watch_publishers`` writes
 
 
@@ -183,6 +184,7 @@ class SimNode(Node):
         gains = self.gains(cell)
         with self.lock:
             self.scenario, self.cell = scenario, cell
+            self.messages = StateMessages(cell.joint_names, len(chain.arms))
             self.ctl = Controllers(cell, gains, self.rule)
             self.epoch = self.get_clock().now().nanoseconds
             self.wall0, self.sim0 = time.monotonic(), 0.0
@@ -391,8 +393,9 @@ class SimNode(Node):
                 raise
 
     def loop(self) -> None:
-        """Step the simulation paced by the real-time factor; publish every
-        ``round(1 / (rate x timestep))`` steps."""
+        """Step the simulation paced by the real-time factor, in rounds
+        ``ROUND`` s of wall time apart (so it runs up to that far behind the
+        clock); publish every ``round(1 / (rate x timestep))`` steps."""
         every = max(1, round(1.0 / (self.rate * self.timestep)))
         while not self.stop.is_set() and rclpy.ok():
             with self.lock:
@@ -411,22 +414,18 @@ class SimNode(Node):
             if self.rtf > 0:
                 self.lag.update(-wait * self.rtf, self.get_logger())
             if wait > 0:
-                time.sleep(min(wait, 0.005))
+                time.sleep(min(wait + ROUND, 0.005))
 
     def publish_state(self) -> None:
-        cell = self.cell
+        cell, out = self.cell, self.messages
         stamp = self.stamp(cell.time)
         Q, Qd = cell.joints()
-        applied = cell.applied()
-        header = Header(stamp=stamp, frame_id="world")
-        self.state_pub.publish(JointState(header=header, name=cell.joint_names,
-                                          position=np.concatenate(Q).tolist(), velocity=np.concatenate(Qd).tolist(),
-                                          effort=np.concatenate(applied).tolist()))
-        X = cell.object_pose()
-        self.pose_pub.publish(PoseStamped(header=header, pose=pose_msg(X)))
-        for arm, w in zip(cell.chain.system.arm_names, cell.grasp_wrenches()):
-            self.wrench_pubs[arm].publish(WrenchStamped(header=header, wrench=Wrench(
-                force=Vector3(x=w[0], y=w[1], z=w[2]), torque=Vector3(x=w[3], y=w[4], z=w[5]))))
+        out.fill(stamp, np.concatenate(Q), np.concatenate(Qd), np.concatenate(cell.applied()), cell.object_pose(),
+                 cell.grasp_wrenches())
+        self.state_pub.publish(out.joints)
+        self.pose_pub.publish(out.pose)
+        for arm, msg in zip(cell.chain.system.arm_names, out.wrenches):
+            self.wrench_pubs[arm].publish(msg)
         if self.clock_pub is not None:
             self.clock_pub.publish(Clock(clock=stamp))
 
