@@ -22,7 +22,8 @@ class NodeProcess:
         self.log_path = pathlib.Path(log_dir) / f"{name}.log"
         self.log = open(self.log_path, "w")
         cmd = [sys.executable, "-m", NODES.get(name, name), "--ros-args"]
-        params = pathlib.Path(os.environ.get("COOP_ROOT", ".")) / "config" / "coop.params.yaml"
+        root = (os.environ if env is None else env).get("COOP_ROOT", ".")
+        params = pathlib.Path(root) / "config" / "coop.params.yaml"
         if params.is_file():
             cmd += ["--params-file", str(params)]
         cmd += list(ros_args)
