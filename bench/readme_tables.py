@@ -9,6 +9,7 @@ the figures in the README are those of the last run, not typed by hand).
     python bench/readme_tables.py solver
     python bench/readme_tables.py family
     python bench/readme_tables.py side_by_side
+    python bench/readme_tables.py node_load
 """
 import json
 import pathlib
@@ -132,10 +133,18 @@ def side_by_side(data):
                             for r in data["rows"]])
 
 
+def node_load(data):
+    nodes = ["planner", "dynamics", "scene", "sim", "recorder"]
+    requests = [k for k in data["rows"][0] if k not in ("case", "idle_cpu")]
+    columns = ["nodes"] + [f"{n} idle" for n in nodes] + [f"{r} plan (s)" for r in requests]
+    return _table(columns, [[r["case"]] + [_pct(r["idle_cpu"][n], 0) if "idle_cpu" in r else "-" for n in nodes]
+                            + [f"{r[q]['plan_s']:.2f}" for q in requests] for r in data["rows"]])
+
+
 def main(argv):
     name = argv[1] if len(argv) > 1 else "planner"
     table = {"planner": planner, "spatial": spatial, "first_plan": first_plan, "sim": sim, "compiled": compiled, "solver": solver,
-             "family": family, "side_by_side": side_by_side}[name]
+             "family": family, "side_by_side": side_by_side, "node_load": node_load}[name]
     print(table(json.loads((ROOT / "bench" / "results" / f"{FILES.get(name, name)}.json").read_text())))
 
 

@@ -3,11 +3,10 @@ until the node takes them (ROS layer).
 
 An executor pays for every message it delivers: a turn of its wait over
 every entity of its nodes (parameter services, timers, each subscription's
-QoS event handlers), 0.3-0.6 ms of Python per message on this suite's
-nodes. With the simulation's four 250 Hz streams that kept the recorder at
-85 % of a core, the scene node at 30 % and the planning node at 15 % while
-nothing moved, and a plan through the nodes took 2x its time in a planning
-node alone. Nodes that need a stream only now and then (the recorder
+QoS event handlers), 0.6-1.2 ms of CPU per message on this suite's nodes
+(idle CPU over message rate). With the simulation's four 250 Hz streams
+that kept the recorder at 85 % of a core, the scene node at 30 % and the
+planning node at 15 % while nothing moved (13 %, 6 % and 3 % unspun). Nodes that need a stream only now and then (the recorder
 writes it in batches, the scene draws the newest joint state at its rate,
 the planning node reads joint states when a request starts from them)
 subscribe on a helper node that no executor spins, ``<node>_<suffix>`` in

@@ -14,8 +14,8 @@ its publish time when it was sent (the system clock; under
 ``use_sim_time``, both the node's clock when it was taken). SIGINT /
 SIGTERM close the bag cleanly; the chunk in progress is flushed every
 ``flush_period`` s, so after a SIGKILL the file is readable up to the last
-flush. A write error (disk
-full, directory not writable) is logged and the recorder exits with status 1.
+flush. A write error (disk full, directory not writable) is logged and the
+recorder exits with status 1.
 """
 from __future__ import annotations
 
@@ -34,7 +34,6 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from coop_dynamics import names
 from coop_dynamics.parameters import declare, parameter
-
 from coop_dynamics.unspun import Unspun, take
 
 from .bag import BagWriter, qos_dict
@@ -90,7 +89,7 @@ class RecorderNode(Node):
         self.unspun = Unspun(self, "topics")
         self.create_timer(period, self.discover)
         self.create_timer(flush, self.flush)
-        self.create_timer(n.take_period, self.take)
+        self.create_timer(n.take_period, self.write_queued)
         self.discover()
         self.get_logger().info(f"ready: recording to {self.bag_dir}")
 
@@ -142,7 +141,7 @@ class RecorderNode(Node):
                             p.qos_profile.durability.name.lower()) for p in pubs]
         return qos, offered
 
-    def take(self):
+    def write_queued(self):
         """Write what every subscription holds (at most ``burst`` per topic)."""
         if self.failed:
             return
