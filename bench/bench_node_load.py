@@ -30,18 +30,13 @@ import subprocess
 import sys
 import tarfile
 import tempfile
-import threading
 import time
 
-import rclpy
-from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
-
 from coop_bringup.processes import NodeProcess
-from coop_dynamics import names
 from coop_msgs.srv import PlanTransfer
 
 from benchio import ROOT, write_results
+from plan_client import PlanClient
 
 NODES = ("planner", "dynamics", "scene", "sim", "recorder")
 PACKAGES = ("coop_dynamics", "coop_planner", "coop_record", "coop_scene", "coop_sim")
@@ -67,15 +62,11 @@ def cpu_s(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
-def call(client, scenario: str) -> tuple[float, float]:
+def call(client: PlanClient, scenario: str) -> tuple[float, float]:
     """(round trip s, the planning node's wall time s) of one plan."""
-    t = time.perf_counter()
-    future = client.call_async(PlanTransfer.Request(scenario=scenario))
-    while not future.done():
-        time.sleep(0.001)
-    r = future.result()
+    trip, r = client.call(PlanTransfer.Request(scenario=scenario))
     assert r.success, r.message
-    return time.perf_counter() - t, r.stats.wall_time
+    return trip, r.stats.wall_time
 
 
 def run_case(nodes: tuple, env: dict, client) -> dict:
@@ -87,7 +78,7 @@ def run_case(nodes: tuple, env: dict, client) -> dict:
     try:
         for p in procs.values():
             p.wait_for("ready", timeout=300)
-        assert client.wait_for_service(timeout_sec=60), "no planning node"
+        assert client.wait(60), "no planning node"
         time.sleep(SETTLE_S)
         if len(nodes) > 1:
             c0, w0 = {n: cpu_s(p.proc.pid) for n, p in procs.items()}, time.monotonic()
@@ -124,13 +115,7 @@ def main(argv: list[str]) -> int:
     tmp = tempfile.TemporaryDirectory(prefix="coop_node_load_rev_")
     if rev:
         cases[f"all nodes at {rev}"] = (NODES, revision(rev, pathlib.Path(tmp.name)))
-    ctx = Context()
-    rclpy.init(context=ctx)
-    node = rclpy.create_node("bench_node_load", context=ctx)
-    ex = SingleThreadedExecutor(context=ctx)
-    ex.add_node(node)
-    threading.Thread(target=ex.spin, daemon=True).start()
-    client = node.create_client(PlanTransfer, names.PLAN_SERVICE)
+    client = PlanClient("bench_node_load")
     runs = {c: [] for c in cases}
     try:
         for k in range(ROUNDS):
@@ -139,8 +124,7 @@ def main(argv: list[str]) -> int:
                 runs[case].append(run_case(nodes, env, client))
                 print(f"round {k + 1} {case}: {runs[case][-1]}", flush=True)
     finally:
-        ex.shutdown()
-        rclpy.try_shutdown(context=ctx)
+        client.close()
         tmp.cleanup()
     rows = [{"case": c, **merged(r)} for c, r in runs.items()]
     for r in rows:

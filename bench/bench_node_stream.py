@@ -16,17 +16,12 @@ import platform
 import statistics
 import subprocess
 import sys
-import threading
 import time
 
-import rclpy
-from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
-
-from coop_dynamics import names
 from coop_msgs.srv import PlanTransfer
 
 from benchio import write_results
+from plan_client import PlanClient
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 RATE = 250.0
@@ -57,19 +52,11 @@ def env() -> dict:
     return out
 
 
-def call(client, request) -> tuple[float, object]:
-    t = time.perf_counter()
-    future = client.call_async(request)
-    while not future.done():
-        time.sleep(0.001)
-    return time.perf_counter() - t, future.result()
-
-
 def measure(client, scenario: str) -> dict:
-    call(client, PlanTransfer.Request(scenario=scenario))                   # warm-up
+    client.call(PlanTransfer.Request(scenario=scenario))                    # warm-up
     trips, walls = [], []
     for _ in range(REPEATS):
-        dt, r = call(client, PlanTransfer.Request(scenario=scenario))
+        dt, r = client.call(PlanTransfer.Request(scenario=scenario))
         assert r.success, r.message
         trips.append(dt)
         walls.append(r.stats.wall_time)
@@ -82,20 +69,14 @@ def main() -> int:
     os.environ.update({k: v for k, v in e.items() if k.startswith("ROS_")})
     node_proc = subprocess.Popen([sys.executable, "-m", "coop_planner.node"], env=e, stdout=subprocess.DEVNULL,
                                  stderr=subprocess.STDOUT)
-    ctx = Context()
-    rclpy.init(context=ctx)
-    node = rclpy.create_node("bench_node_stream", context=ctx)
-    ex = SingleThreadedExecutor(context=ctx)
-    ex.add_node(node)
-    threading.Thread(target=ex.spin, daemon=True).start()
-    client = node.create_client(PlanTransfer, names.PLAN_SERVICE)
+    client = PlanClient("bench_node_stream")
     stream = None
     try:
-        assert client.wait_for_service(timeout_sec=120), "no planning node"
+        assert client.wait(120), "no planning node"
         rows = []
         for case in ("no stream", f"{RATE:g} Hz stream"):
             if case != "no stream":
-                _, r = call(client, PlanTransfer.Request(scenario="demo"))
+                _, r = client.call(PlanTransfer.Request(scenario="demo"))
                 joints = [n for t in r.trajectories for n in t.joint_names]
                 q = [str(x) for t in r.trajectories for x in t.points[0].positions]
                 stream = subprocess.Popen([sys.executable, "-c", STREAM, ",".join(joints), ",".join(q), str(RATE)],
@@ -111,8 +92,7 @@ def main() -> int:
             stream.terminate()
         node_proc.terminate()
         node_proc.wait(10)
-        ex.shutdown()
-        rclpy.try_shutdown(context=ctx)
+        client.close()
     write_results("node_stream", {"machine": platform.node(), "cpus": os.cpu_count(), "rate_hz": RATE,
                                   "repeats": REPEATS, "rows": rows})
     return 0
