@@ -46,6 +46,12 @@ class Workcell:
                            for a in range(len(chain.arms))]
         self.arm_index = [np.array([i for b, i, _ in self.hinges if b == a]) for a in range(len(chain.arms))]
         self.postures = [np.array(am.spec.posture if am.spec.posture else np.zeros(am.n)) for am in chain.arms]
+        # every arm's joints stacked (system order): each arm's slice, each hinge's index in the stack
+        ends = np.cumsum([am.n for am in chain.arms])
+        self.slices = [slice(e - am.n, e) for e, am in zip(ends, chain.arms)]
+        self.stacked = np.array([self.slices[a].start + i for a, i, _ in self.hinges])
+        self.posture = np.concatenate(self.postures)
+        self.saturation = self.limits * (1.0 + SATURATION_TOLERANCE)
 
     @property
     def time(self) -> float:
@@ -97,14 +103,10 @@ class Workcell:
         """Per arm (system order): joint positions (rad) and rates (rad/s) in
         the arm's joint order; held joints at their posture, at rest."""
         d = self.data
-        Q, Qd = [], []
-        for a, am in enumerate(self.chain.arms):
-            q, qd = self.postures[a].copy(), np.zeros(am.n)
-            q[self.arm_index[a]] = d.qpos[self.qadr[self.arm_hinges[a]]]
-            qd[self.arm_index[a]] = d.qvel[self.dadr[self.arm_hinges[a]]]
-            Q.append(q)
-            Qd.append(qd)
-        return Q, Qd
+        q, qd = self.posture.copy(), np.zeros(len(self.posture))
+        q[self.stacked] = d.qpos[self.qadr]
+        qd[self.stacked] = d.qvel[self.dadr]
+        return [q[s] for s in self.slices], [qd[s] for s in self.slices]
 
     def object_pose(self) -> np.ndarray:
         """The simulated object's pose T_W_O (4x4, frame at its centre of mass)."""
@@ -119,24 +121,17 @@ class Workcell:
         one timestep; returns the boolean (n_hinges,) of saturated motors
         (commanded beyond their limit by more than ``SATURATION_TOLERANCE``:
         plans meet their limits to 1e-6, and a command at the limit is not clipped)."""
-        u = np.concatenate([np.asarray(torques[a])[self.arm_index[a]] for a in range(len(torques))])
-        order = np.concatenate(self.arm_hinges)
-        cmd = np.empty(len(self.hinges))
-        cmd[order] = u
+        cmd = np.concatenate(torques)[self.stacked]
         self.data.ctrl[self.uadr] = cmd
         mujoco.mj_step(self.model, self.data)
-        return np.abs(cmd) > self.limits * (1.0 + SATURATION_TOLERANCE)
+        return np.abs(cmd) > self.saturation
 
     def applied(self) -> list[np.ndarray]:
         """The torques the motors applied in the last step (per arm, N.m,
         zero at held joints): the commands clipped to the effort limits."""
-        act = self.data.actuator_force[self.uadr]
-        out = []
-        for a, am in enumerate(self.chain.arms):
-            tau = np.zeros(am.n)
-            tau[self.arm_index[a]] = act[self.arm_hinges[a]]
-            out.append(tau)
-        return out
+        tau = np.zeros(len(self.posture))
+        tau[self.stacked] = self.data.actuator_force[self.uadr]
+        return [tau[s] for s in self.slices]
 
     def grasp_wrenches(self) -> list[np.ndarray]:
         """Per arm: the wrench (6,: force N, moment N.m about the grasp point,
