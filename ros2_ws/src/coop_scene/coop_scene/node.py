@@ -143,7 +143,7 @@ class SceneNode(Node):
 
     def newest_joint_state(self) -> JointState | None:
         """The newest joint state (the stream is taken at the node's rate,
-        unspun: ``coop_dynamics.unspun``), or the last one drawn."""
+        unspun: ``coop_dynamics.unspun``), or the last one taken."""
         queued = take(self.joint_states)
         if queued:
             self.live_state = queued[-1][0]
