@@ -419,9 +419,8 @@ class SimNode(Node):
     def publish_state(self) -> None:
         cell, out = self.cell, self.messages
         stamp = self.stamp(cell.time)
-        Q, Qd = cell.joints()
-        out.fill(stamp, np.concatenate(Q), np.concatenate(Qd), np.concatenate(cell.applied()), cell.object_pose(),
-                 cell.grasp_wrenches())
+        q, qd = cell.stacked_joints()
+        out.fill(stamp, q, qd, cell.applied(), cell.object_pose(), cell.grasp_wrenches())
         self.state_pub.publish(out.joints)
         self.pose_pub.publish(out.pose)
         for arm, msg in zip(cell.chain.system.arm_names, out.wrenches):

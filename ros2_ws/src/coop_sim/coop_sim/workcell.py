@@ -99,13 +99,18 @@ class Workcell:
         ref = self.chain.ref
         return object_pose(self.chain, ref, tool_pose(self.chain.arms[ref], np.asarray(Q[ref])))
 
-    def joints(self) -> tuple[list[np.ndarray], list[np.ndarray]]:
-        """Per arm (system order): joint positions (rad) and rates (rad/s) in
-        the arm's joint order; held joints at their posture, at rest."""
+    def stacked_joints(self) -> tuple[np.ndarray, np.ndarray]:
+        """Every arm's joint positions (rad) and rates (rad/s), stacked in
+        ``joint_names`` order; held joints at their posture, at rest."""
         d = self.data
         q, qd = self.posture.copy(), np.zeros(len(self.posture))
         q[self.stacked] = d.qpos[self.qadr]
         qd[self.stacked] = d.qvel[self.dadr]
+        return q, qd
+
+    def joints(self) -> tuple[list[np.ndarray], list[np.ndarray]]:
+        """``stacked_joints`` per arm (system order), in the arm's joint order."""
+        q, qd = self.stacked_joints()
         return [q[s] for s in self.slices], [qd[s] for s in self.slices]
 
     def object_pose(self) -> np.ndarray:
@@ -126,12 +131,13 @@ class Workcell:
         mujoco.mj_step(self.model, self.data)
         return np.abs(cmd) > self.saturation
 
-    def applied(self) -> list[np.ndarray]:
-        """The torques the motors applied in the last step (per arm, N.m,
-        zero at held joints): the commands clipped to the effort limits."""
+    def applied(self) -> np.ndarray:
+        """The torques the motors applied in the last step (N.m, stacked in
+        ``joint_names`` order, zero at held joints): the commands clipped to
+        the effort limits."""
         tau = np.zeros(len(self.posture))
         tau[self.stacked] = self.data.actuator_force[self.uadr]
-        return [tau[s] for s in self.slices]
+        return tau
 
     def grasp_wrenches(self) -> list[np.ndarray]:
         """Per arm: the wrench (6,: force N, moment N.m about the grasp point,
