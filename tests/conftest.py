@@ -83,12 +83,27 @@ def ros_client():
     node = rclpy.create_node("coop_test_client")
     executor = SingleThreadedExecutor()
     executor.add_node(node)
-    thread = threading.Thread(target=executor.spin, daemon=True)
+    thread = threading.Thread(target=_spin, args=(executor,), daemon=True)
     thread.start()
     yield node
     executor.shutdown()
     node.destroy_node()
     rclpy.try_shutdown()
+
+
+def _spin(executor) -> None:
+    """``executor.spin``, carried on past rclpy's race of an entity destroyed
+    by a test while the spin thread builds its wait set (InvalidHandle from
+    the entity's QoS event handler): the shared client must outlive it, or
+    every later test that uses it waits for answers in vain (seen once in
+    CI: 11 tests after test_a_plan_nobody_subscribes_to_says_so)."""
+    from rclpy._rclpy_pybind11 import InvalidHandle
+    while True:
+        try:
+            executor.spin()
+            return
+        except InvalidHandle:
+            continue
 
 
 @pytest.fixture(scope="session")
