@@ -194,9 +194,12 @@ def test_a_new_trajectory_replaces_the_running_one(io, ros_client):
         io.pubs[arm].publish(_trajectory(_names(arm), [q[x] for x in _names(arm)], [0.0, 0.5]))
     first = io.next_tracking(n)
     assert first.status == TrackingSummary.STATUS_REPLACED
-    assert first.duration < 2.0
+    assert first.duration < 2.0            # replaced 0.8 s in; a simulation can fall behind, never run ahead
     second = io.next_tracking(n + 1)
     _ok(second)
+    # the replaced motion ran in simulated time until the new one started (a step either side)
+    started = [s.header.stamp.sec + 1e-9 * s.header.stamp.nanosec for s in (first, second)]
+    assert abs(started[1] - started[0] - first.duration) <= 2.5e-3
 
 
 def test_reset_puts_the_arms_back_at_the_start(io):

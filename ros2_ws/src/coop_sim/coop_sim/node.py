@@ -24,11 +24,20 @@ far behind it fell (``Lag``). Parameter ``scenario`` picks
 the workcell (that scenario's system, at its start); setting it at run time,
 or calling ``~/reset`` (std_srvs/Trigger), rebuilds the workcell at rest at
 the scenario's start.
+
+Threads: the simulation thread (``run``) owns the workcell. The executor's
+callbacks hand what changes it (trajectories, reset, a new scenario) to that
+thread (``in_loop``), which runs them before its next round of at most 50
+steps: a callback never waits for a lock the stepping holds (a simulation
+behind its pace steps without pause, and a lock it took back at once kept
+trajectories waiting up to 0.5 s).
 """
 from __future__ import annotations
 
+import concurrent.futures
 import dataclasses
 import math
+import queue
 import threading
 import time
 
@@ -69,6 +78,8 @@ class Rejected(ValueError):
 
 
 ROUND = 0.004            # s of wall time between the loop's rounds of steps (a wake-up per 1 ms step cost 5 % of a core)
+ROUND_STEPS = 50         # steps at most in a round (the calls ``in_loop`` hands over wait at most that long)
+CALL_TIMEOUT = 30.0      # s a service callback waits for the simulation thread to run its call
 PUBLISHERS_MATCHED = "trajectory publishers matched"      # the log line ``SimNode.watch_publishers`` writes
 
 
@@ -142,7 +153,8 @@ class SimNode(Node):
         if self.rule not in RULES:
             raise SystemExit(f"distribution_rule {self.rule!r} unknown; use one of {', '.join(RULES)}")
         self.config = load_config(config_dir or None)
-        self.lock = threading.RLock()
+        self.calls: queue.SimpleQueue = queue.SimpleQueue()
+        self.wakeup = threading.Event()          # a call came: the loop's pause ends
         self.summaries: dict[tuple, str] = {}
         self.unpaired: dict[tuple, dict] = {}
         self.stop = threading.Event()
@@ -182,14 +194,40 @@ class SimNode(Node):
         cell = Workcell(chain, SolverSettings(timestep=self.timestep))
         cell.set_state([q[0] for q in Q])
         gains = self.gains(cell)
-        with self.lock:
-            self.scenario, self.cell = scenario, cell
-            self.messages = StateMessages(cell.joint_names, len(chain.arms))
-            self.ctl = Controllers(cell, gains, self.rule)
-            self.epoch = self.get_clock().now().nanoseconds
-            self.wall0, self.sim0 = time.monotonic(), 0.0
-            self.reported = 0
-            self.unpaired.clear()
+        self.scenario, self.cell = scenario, cell
+        self.messages = StateMessages(cell.joint_names, len(chain.arms))
+        self.ctl = Controllers(cell, gains, self.rule)
+        self.epoch = self.get_clock().now().nanoseconds
+        self.wall0, self.sim0 = time.monotonic(), 0.0
+        self.reported = 0
+        self.unpaired.clear()
+
+    def in_loop(self, fn):
+        """Run ``fn()`` in the simulation thread before its next round of
+        steps and return its result (its exception raised here); called from
+        an executor callback, which waits (``CALL_TIMEOUT``)."""
+        done = concurrent.futures.Future()
+
+        def call():
+            try:
+                done.set_result(fn())
+            except Exception as e:
+                done.set_exception(e)
+        self.hand_over(call)
+        return done.result(timeout=CALL_TIMEOUT)
+
+    def hand_over(self, call) -> None:
+        self.calls.put(call)
+        self.wakeup.set()
+
+    def run_calls(self) -> None:
+        """The calls handed over since the last round, in their order."""
+        while True:
+            try:
+                call = self.calls.get_nowait()
+            except queue.Empty:
+                return
+            call()
 
     def gains(self, cell: Workcell) -> Gains:
         g = default_gains(cell, self.frequency, self.damping)
@@ -225,16 +263,17 @@ class SimNode(Node):
         if scenario not in self.config.scenarios:
             return SetParametersResult(successful=False, reason=f"unknown scenario {scenario!r}; known: "
                                        f"{', '.join(sorted(self.config.scenarios))}")
-        with self.lock:
+        def apply():
             self.ff_mode, self.frequency = ff, freq
             if "scenario" in values or "pd_frequency" in values:
                 self.build(scenario)
+        self.in_loop(apply)
         self.get_logger().info(f"workcell: {self.cell.chain.system.name} at the start of {scenario}, "
                                f"PD {freq:g} Hz, feed-forward {ff}")
         return SetParametersResult(successful=True)
 
     def on_reset(self, request, response):
-        self.build(self.scenario)
+        self.in_loop(lambda: self.build(self.scenario))
         response.success, response.message = True, f"at rest at the start of {self.scenario}"
         return response
 
@@ -261,9 +300,12 @@ class SimNode(Node):
         self.matching.check(self.get_logger())
 
     def on_trajectory(self, arm: str, msg: JointTrajectory):
+        """An executor callback: the trajectory is taken in the simulation thread."""
+        self.hand_over(lambda: self.take(arm, msg))
+
+    def take(self, arm: str, msg: JointTrajectory):
         try:
-            with self.lock:
-                self.accept(arm, msg)
+            self.accept(arm, msg)
         except Rejected as e:
             self.reject(msg.header, f"{arm}: {e}")
         except Exception as e:           # never let one message stop the simulation
@@ -395,26 +437,28 @@ class SimNode(Node):
     def loop(self) -> None:
         """Step the simulation paced by the real-time factor, in rounds
         ``ROUND`` s of wall time apart (so it runs up to that far behind the
-        clock); publish every ``round(1 / (rate x timestep))`` steps."""
+        clock) of at most ``ROUND_STEPS`` steps, each after the calls handed
+        over (one handed over ends the pause); publish every
+        ``round(1 / (rate x timestep))`` steps."""
         every = max(1, round(1.0 / (self.rate * self.timestep)))
         while not self.stop.is_set() and rclpy.ok():
-            with self.lock:
-                cell, ctl = self.cell, self.ctl
-                target = (self.sim0 + (time.monotonic() - self.wall0) * self.rtf) if self.rtf > 0 else math.inf
-                steps = 0
-                if self.unpaired:
-                    self.expire()
-                while cell.time < target and steps < 50:
-                    ctl.step()
-                    steps += 1
-                    if round(cell.time / self.timestep) % every == 0:
-                        self.publish_state()
-                    self.report()
-                wait = (cell.time - target) / self.rtf if self.rtf > 0 else 0.0
+            self.run_calls()
+            cell, ctl = self.cell, self.ctl
+            target = (self.sim0 + (time.monotonic() - self.wall0) * self.rtf) if self.rtf > 0 else math.inf
+            steps = 0
+            if self.unpaired:
+                self.expire()
+            while cell.time < target and steps < ROUND_STEPS:
+                ctl.step()
+                steps += 1
+                if round(cell.time / self.timestep) % every == 0:
+                    self.publish_state()
+                self.report()
+            wait = (cell.time - target) / self.rtf if self.rtf > 0 else 0.0
             if self.rtf > 0:
                 self.lag.update(-wait * self.rtf, self.get_logger())
-            if wait > 0:
-                time.sleep(min(wait + ROUND, 0.005))
+            if wait > 0 and self.wakeup.wait(min(wait + ROUND, 0.005)):
+                self.wakeup.clear()
 
     def publish_state(self) -> None:
         cell, out = self.cell, self.messages
