@@ -170,6 +170,7 @@ class Search:
         self.lam = lam
         self.basis = basis(o.knots, lam, o.zero_end_acceleration, o.knot_spacing)
         self.Bi = np.stack([B[:, 1:-1] for B in self.basis])    # (3, N, K): d(c, c', c'')/d knots
+        self.Bk = np.ascontiguousarray(self.Bi.transpose(1, 2, 0))[:, None]     # (N, 1, K, 3): the same per sample
         self.w = criteria.trapezoid_weights(lam)
 
     # -- one shape ------------------------------------------------------------
@@ -410,8 +411,10 @@ class Search:
         return D
 
     def _to_knots(self, D: np.ndarray) -> np.ndarray:
-        """Chain rule: (3, d, N, M) local sensitivities -> (N M, K d) in x."""
-        J = np.einsum("ockm,oki->kmic", D, self.Bi) * self.span[None, None, None, :]
+        """Chain rule: (N, M, 3, d) local sensitivities of M rows per sample
+        -> (N M, K d) in x: per sample and row, (K, 3) basis @ (3, d)."""
+        J = np.matmul(self.Bk, D)
+        J *= self.span
         N, M, K, d = J.shape
         return J.reshape(N * M, K * d)
 
@@ -424,15 +427,15 @@ class Search:
         if exact is not None:
             dA, dB = exact
         else:
-            dA = self._local(s, lambda si: self._ab(si)[0])
-            dB = self._local(s, lambda si: self._ab(si)[1])
+            dA = self._local(s, lambda si: self._ab(si)[0]).transpose(2, 3, 0, 1)
+            dB = self._local(s, lambda si: self._ab(si)[1]).transpose(2, 3, 0, 1)
         blocks = [-self._to_knots(dA / (T * T) + dB)]
         if len(x) > self.n_knot:
             blocks.append(self._dg_dnu(s, T))
         return np.hstack(blocks + [self._dg_dT(s, T)[:, None]])
 
     def _row_derivatives(self, s):
-        """d A, d B / d(local variables): (3, d, N, M) each, in ``_ab``'s
+        """d A, d B / d(local variables): (N, M, 3, d) each, in ``_ab``'s
         column order, from each limit's ``derivative`` on the shape's exact
         derivatives (``problem.derivatives``; the torques' with the planned
         internal wrench's part, which ``_squeeze`` adds; the clearance's
@@ -457,7 +460,7 @@ class Search:
                 dA.append(a)
                 dB.append(b)
         N, d = len(s.lam), self.p.dim
-        local = lambda parts: np.concatenate(parts, axis=1).reshape(N, -1, 3, d).transpose(2, 3, 0, 1)
+        local = lambda parts: np.concatenate(parts, axis=1).reshape(N, -1, 3, d)
         return local(dA), local(dB)
 
     def _clearance_derivative(self, s) -> np.ndarray:
