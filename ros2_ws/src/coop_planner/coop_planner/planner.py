@@ -41,6 +41,8 @@ MODES = ("dynamic", "kinematic")
 LIMITS = {"knots": (1, 12), "max_iterations": (1, 100000), "max_seconds": (0.0, 600.0),
           "sample_period": (1e-4, 1.0), "clearance": (0.0, 1.0)}     # what a request may ask
 CLEARANCE_ROUNDS = 3      # polishes with a wider padding when the final grid finds a pair closer than asked
+DIP_ROUNDS = 2            # polishes of a better shape that dipped below the clearance between search samples,
+                          # on the search grid with the dip's samples added
 # The exchange step: where the final grid's cost exceeds the search grid's by more than EXCHANGE_GAP
 # (relative), the search's optimum leans on limits that peak between its samples; the chosen shape is
 # polished again (``Search.refine_on``) with the final grid's samples where a limit ratio exceeds ACTIVE
@@ -331,26 +333,43 @@ class Planner:
             if res.timing is None:
                 raise _no_shape(search, res)
             try:
-                (knots, internal), final, close, peaks = _final_choice(
-                    search, [(res.knots, res.internal)] + res.alternatives, compare=1 + res.n_start_bests)
+                choice = _final_choice(search, res)
                 break
             except _Closer as e:           # a pair dips below the clearance between search samples
                 if round_ == CLEARANCE_ROUNDS - 1 or res.stop_reason == "cancelled":
                     raise PlanningError("COLLISION", str(e)) from None
                 problem.padding += e.short + 1e-3          # keep more, polishing the best shape again
                 search, warm = Search(problem, search.o, progress), res.knots
+        missed = choice.missed             # a better shape that dipped below the clearance between samples
+        for _ in range(DIP_ROUNDS):
+            if missed is None or res.stop_reason == "cancelled" or not missed.cost < choice.final.cost:
+                break
+            again = search.refine_on(missed.closer.where, missed.knots, missed.internal)
+            if again.timing is None:
+                break
+            try:
+                better = _final_choice(search, again)
+            except _Closer as e:           # it dips elsewhere too
+                missed = _Missed(again.knots, again.internal, again.timing.cost, e)
+                continue
+            except PlanningError:
+                break
+            if better.final.cost < choice.final.cost:
+                res, choice = again, better
+            missed = better.missed
+        (knots, internal), final, close, peaks = choice.shape, choice.final, choice.close, choice.peaks
         for _ in range(EXCHANGE_ROUNDS):       # the search grid missed peaks its optimum leans on
             if not (problem.planar and res.stop_reason == "converged" and len(peaks)
                     and final.cost > res.timing.cost * (1 + EXCHANGE_GAP)):
                 break
             res = search.refine_on(peaks, knots, internal)
             try:
-                better = _final_choice(search, [(res.knots, res.internal)]) if res.timing else None
+                better = _final_choice(search, res, compare=1, alternatives=False) if res.timing else None
             except PlanningError:
                 better = None
-            if better is None or not better[1].cost < final.cost:
+            if better is None or not better.final.cost < final.cost:
                 break
-            (knots, internal), final, close, peaks = better
+            (knots, internal), final, close, peaks = better.shape, better.final, better.close, better.peaks
         T = final.T
         if "closest_time" in close:
             close = dict(close, closest_time=close["closest_time"] * T)
@@ -450,11 +469,12 @@ class Planner:
 
 class _Closer(PlanningError):
     """The final grid finds a checked pair closer than the clearance; short:
-    by how much (m)."""
+    by how much (m); where: the lambdas of every sample of that grid closer
+    than the clearance and of their neighbours."""
 
-    def __init__(self, message: str, short: float):
+    def __init__(self, message: str, short: float, where: np.ndarray | None = None):
         super().__init__("COLLISION", message)
-        self.short = short
+        self.short, self.where = short, where
 
 
 def _no_shape(search: Search, res) -> PlanningError:
@@ -470,26 +490,58 @@ def _no_shape(search: Search, res) -> PlanningError:
                          f"({res.evaluations} shapes tried): {search.first_reason or 'unknown'}")
 
 
-def _final_choice(search: Search, candidates: list, compare: int = 1) -> tuple[tuple, Timing, dict, np.ndarray]:
+@dataclasses.dataclass
+class _Missed:
+    """A candidate shape, (knots, internal), ranked ahead of the chosen one
+    (search cost ``cost``) that failed on the final grid only for a pair
+    closer than the clearance between the search's samples (``closer``)."""
+    knots: np.ndarray
+    internal: np.ndarray | None
+    cost: float
+    closer: _Closer
+
+
+@dataclasses.dataclass
+class _Choice:
     """The shape to plan with, (knots, internal), its final timing, its
-    closest approach (``Plan`` fields) and its active samples
-    (``_final_timing``): of the first ``compare`` candidates (the best
-    shape of each start), the one with the best cost on the final
-    grid (the search grid can rank two optima the other way round); if none
-    of them holds on the final grid (a shape can touch the edge of the
-    workspace, or come closer than the clearance, between search samples),
-    the first of the others that does. Raises _Closer when the only failures
-    are pairs closer than the clearance."""
-    errors, good = [], []
+    closest approach (``Plan`` fields), its active samples
+    (``_final_timing``) and the best candidate ahead of it that missed only
+    its clearance (None: none did)."""
+    shape: tuple
+    final: Timing
+    close: dict
+    peaks: np.ndarray
+    missed: _Missed | None = None
+
+
+def _final_choice(search: Search, res, compare: int | None = None, alternatives: bool = True) -> _Choice:
+    """Of the search result ``res``'s best shape and (``alternatives``) its
+    alternatives, the candidates: of the first ``compare`` of them (by
+    default 1 + the other starts' best shapes),
+    the one with the best cost on the final grid (the search grid can rank
+    two optima the other way round); if none of them holds on the final
+    grid (a shape can touch the edge of the workspace, or come closer than
+    the clearance, between search samples), the first of the others that
+    does; with the first candidate ahead of the chosen one that missed only
+    its clearance (``_Choice.missed``). Raises _Closer when the only
+    failures are pairs closer than the clearance."""
+    candidates = [(res.knots, res.internal)] + (res.alternatives if alternatives else [])
+    costs = [res.timing.cost] + res.alternative_costs
+    compare = 1 + res.n_start_bests if compare is None else compare
+    errors, good, missed = [], [], None
     for i, cand in enumerate(candidates):
         if i >= compare and good:
             break
         try:
-            good.append((cand, *_final_timing(search, *cand)))
+            good.append(_Choice(cand, *_final_timing(search, *cand)))
+        except _Closer as e:
+            errors.append(e)
+            if missed is None and not good:
+                missed = _Missed(cand[0], cand[1], costs[i], e)
         except PlanningError as e:
             errors.append(e)
     if good:
-        return min(good, key=lambda g: g[1].cost)
+        return dataclasses.replace(min(good, key=lambda g: g.final.cost), missed=missed)
     closer = [e for e in errors if isinstance(e, _Closer)]
     if closer and len(closer) == len(errors):
         raise min(closer, key=lambda e: e.short)
@@ -506,8 +558,10 @@ def _closest(search: Search, s) -> dict:
     k = int(np.argmin(s.clearance))
     d = float(s.clearance[k])
     if d < p.clearance:
+        dips = np.flatnonzero(s.clearance < p.clearance)
         raise _Closer(f"a pair comes closer than the clearance between the search's samples, at lambda "
-                      f"{s.lam[k]:.4f}: {p.gap(int(s.pair[k]), d)}", p.clearance - d)
+                      f"{s.lam[k]:.4f}: {p.gap(int(s.pair[k]), d)}", p.clearance - d,
+                      s.lam[np.unique(np.clip(np.concatenate([dips - 1, dips, dips + 1]), 0, len(s.lam) - 1))])
     if s.pair[k] < 0:
         return {"min_clearance": d, "closest_pair": ("", ""), "closest_time": math.nan}
     return {"min_clearance": d, "closest_pair": p.collision.pair_names(int(s.pair[k])),

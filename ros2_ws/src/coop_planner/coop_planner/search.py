@@ -105,11 +105,13 @@ class Result:
     """The best shape found: knot values (K, d), its planned internal
     wrench (``Search.nu_of``; None: the linear rule's), its timing on the
     search grid, alternatives ((knots, internal) pairs: the other starts'
-    best shapes, then the next best ones) and the search statistics."""
+    best shapes, then the next best ones) and their costs on the search
+    grid, and the search statistics."""
     knots: np.ndarray
     internal: np.ndarray | None
     timing: Timing
     alternatives: list
+    alternative_costs: list
     n_start_bests: int
     iterations: int
     evaluations: int
@@ -680,7 +682,9 @@ class Search:
         the samples lam_extra added: where the final grid found limits
         peaking between the search's samples, which the search's optimum
         leans on (an exchange step: a grid's optimum is the problem's only
-        where its samples hold the binding peaks). A warm continuation of
+        where its samples hold the binding peaks), or a pair dipping below
+        the clearance (the shape then starts infeasible there, from its
+        closed-form T: the polish pushes it clear). A warm continuation of
         this search: its budgets, counters and starts carry on."""
         x = self.decision(knots, internal)
         self._grid(np.union1d(self.lam, lam_extra))
@@ -689,7 +693,7 @@ class Search:
         stop = "converged"
         try:
             _, t = self.evaluate(x)
-            if t is None or not t.feasible:
+            if t is None or not math.isfinite(t.T):
                 return self._result("converged")
             left = max(1, self.o.max_iterations - self.iterations)
             if not self.polish(x, t.T, left):
@@ -702,14 +706,15 @@ class Search:
         """The search's Result from its best shape."""
         starts = self.started
         if self.best is None:
-            return Result(np.empty((0, self.p.dim)), None, None, [], 0, self.iterations, self.evaluations,
+            return Result(np.empty((0, self.p.dim)), None, None, [], [], 0, self.iterations, self.evaluations,
                           self.feasible, starts, time.monotonic() - self.t0, stop)
         _, x, t = self.best
         # the other starts' best shapes first (the search grid can rank two
         # optima the other way round from the final grid), then near-bests
         others = sorted((r for r in self.start_bests if r[1].tobytes() != x.tobytes()), key=lambda r: r[0])
         alternatives = [(self.knots_of(xa), self.nu_of(xa)) for _, xa in others + self.top[1:]]
-        return Result(self.knots_of(x), self.nu_of(x), t, alternatives, len(others), self.iterations,
+        costs = [c for c, _ in others + self.top[1:]]
+        return Result(self.knots_of(x), self.nu_of(x), t, alternatives, costs, len(others), self.iterations,
                       self.evaluations, self.feasible, starts, time.monotonic() - self.t0, stop)
 
     def _torque_active(self, x: np.ndarray, T: float, near: float = 0.99) -> bool:

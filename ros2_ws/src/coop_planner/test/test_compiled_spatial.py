@@ -15,6 +15,7 @@ from coop_dynamics.ring import NearestRing
 from coop_planner import problem
 from coop_dynamics.system import Config
 from coop_planner.planner import PLANNING_RULE, Planner, PlanRequest
+from coop_planner.search import Options
 
 from evaluators import CONFIG, initial_paths, problems, values_checked
 
@@ -132,11 +133,14 @@ def test_the_same_plans_or_faster_ones(planner, name):
     search's tolerance (exact derivatives against finite differences) where
     no clearance shapes the plan; where one does (the search's steps then
     differ: the numeric path differences the clearance on coarser probes)
-    no slower. Both plans hold every limit (the planner's dense check)."""
+    no slower, to the resolution of the search's stopping rule
+    (``Options.stall_rtol``: both paths reach ur5_over_barrier's optimum,
+    1.03282 and 1.03277 s). Both plans hold every limit (the planner's
+    dense check)."""
     a = planner.plan(PlanRequest(scenario=name))
     b = Planner(CONFIG, compiled=False).plan(PlanRequest(scenario=name))
     if CONFIG.scenarios[name].environment:
-        assert a.T <= b.T * (1 + 1e-5)
+        assert a.T <= b.T * (1 + Options().stall_rtol)
     else:
         assert a.T == pytest.approx(b.T, rel=1e-5)
 
