@@ -152,6 +152,22 @@ def test_a_request_can_ask_for_more_clearance(planner, plan_of, config):
     assert cm.all_distances(Q, X).min() >= want
 
 
+def test_a_better_shape_that_dips_between_samples_is_polished_not_dropped(planner, plan_of, config, monkeypatch):
+    """ur5_over_barrier's best shapes dip below the clearance between the
+    search's samples (the box crosses its barrier twice). Polished again
+    with the dip's samples added (``DIP_ROUNDS``), the plan is faster than
+    the first shape that held (what the planner took without them), and
+    keeps its clearance on a ten times denser grid."""
+    from coop_planner import planner as planning
+    plan = plan_of("ur5_over_barrier")
+    monkeypatch.setattr(planning, "DIP_ROUNDS", 0)
+    fallback = Planner(config).plan(PlanRequest(scenario="ur5_over_barrier"))
+    assert plan.T < fallback.T * (1 - 0.01)
+    cm = CollisionModel(planner.chain("two_ur5"), config.scenarios["ur5_over_barrier"].environment)
+    Q, X = _joints_and_poses(planner, plan, dense_times(plan))
+    assert cm.all_distances(Q, X).min() >= plan.clearance
+
+
 @pytest.mark.parametrize("value", [-0.1, 2.0, math.nan])
 def test_bad_clearance_has_its_code(planner, value):
     with pytest.raises(PlanningError) as e:
