@@ -574,9 +574,11 @@ def _final_timing(search: Search, knots: np.ndarray, internal: np.ndarray | None
     the search grid), refined where the limits are nearly active: around the
     sample where each joint's velocity, acceleration or torque ratio peaks at
     the current T (ratios above ``near``), 20 more samples between its
-    neighbours, ``rounds`` times. The peaks between samples are then found to
-    about (h / 400)^2 of the grid step h, so the limits hold on any grid.
-    Also the closest approach (``_closest``; closest_time as lambda) and the
+    neighbours, ``rounds`` times; so too around the clearance's closest
+    approaches (``_dips``). The peaks between samples are then found to
+    about (h / 400)^2 of the grid step h, so the limits and the clearance
+    hold on any grid. Also the closest approach (``_closest``: raises
+    _Closer where a pair comes closer than the clearance; closest_time as lambda) and the
     lambdas where the limits are active (``ACTIVE``; every THIN-th of them
     and each peak: the exchange step's samples, ``Search.refine_on``)."""
     lam = dense_grid(search.o.knots, search.o.per_segment * FINAL_DENSITY, search.o.knot_spacing)
@@ -592,11 +594,24 @@ def _final_timing(search: Search, knots: np.ndarray, internal: np.ndarray | None
         close = _closest(search, s)
         ratios = _ratios(search, s, t.T)
         peaks = _peaks(ratios, near)
-        if r == rounds or not len(peaks):
+        refine = np.union1d(peaks, _dips(search, s))
+        if r == rounds or not len(refine):
             act = _active(ratios, ACTIVE)
             return t, close, np.union1d(lam[act[::THIN]], lam[peaks])
-        extra = [np.linspace(lam[max(k - 1, 0)], lam[min(k + 1, len(lam) - 1)], 22)[1:-1] for k in peaks]
+        extra = [np.linspace(lam[max(k - 1, 0)], lam[min(k + 1, len(lam) - 1)], 22)[1:-1] for k in refine]
         lam = np.unique(np.concatenate([lam] + extra))
+
+
+def _dips(search: Search, s, band: float = 1e-3) -> np.ndarray:
+    """Grid indices where the clearance has a local minimum within ``band``
+    (m) of the clearance asked: the final grid refines there as around the
+    limits' peaks (a pair can dip between its samples: 0.27 mm below the
+    clearance on one of ur5_over_barrier's plans, its samples all clear)."""
+    d = s.clearance
+    if d is None or len(d) < 3:
+        return np.empty(0, int)
+    k = np.flatnonzero((d[1:-1] <= d[:-2]) & (d[1:-1] <= d[2:])) + 1
+    return k[d[k] < search.p.clearance + band]
 
 
 def _ratios(search: Search, s, T: float) -> list[np.ndarray]:

@@ -152,6 +152,18 @@ def test_a_request_can_ask_for_more_clearance(planner, plan_of, config):
     assert cm.all_distances(Q, X).min() >= want
 
 
+@pytest.mark.parametrize("scenario", ["seed_example1_around_post", "ur5_over_barrier"])
+def test_the_closest_approach_is_found_between_the_final_grids_samples(planner, plan_of, config, scenario):
+    """The final grid refines around the clearance's closest approaches as
+    around the limits' peaks: the plan's min_clearance is its closest
+    approach on a ten times denser grid too, to 1e-6 m (on the final grid
+    alone ur5_over_barrier's was 52 um above it)."""
+    plan = plan_of(scenario)
+    cm = CollisionModel(planner.chain(config.scenarios[scenario].system), config.scenarios[scenario].environment)
+    Q, X = _joints_and_poses(planner, plan, dense_times(plan))
+    assert cm.all_distances(Q, X).min() >= plan.min_clearance - 1e-6
+
+
 def test_a_better_shape_that_dips_between_samples_is_polished_not_dropped(planner, plan_of, config, monkeypatch):
     """ur5_over_barrier's best shapes dip below the clearance between the
     search's samples (the box crosses its barrier twice). Polished again
