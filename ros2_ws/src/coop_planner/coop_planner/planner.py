@@ -515,16 +515,16 @@ class _Choice:
 
 
 def _final_choice(search: Search, res, compare: int | None = None, alternatives: bool = True) -> _Choice:
-    """Of the search result ``res``'s best shape and (``alternatives``) its
-    alternatives, the candidates: of the first ``compare`` of them (by
-    default 1 + the other starts' best shapes),
-    the one with the best cost on the final grid (the search grid can rank
-    two optima the other way round); if none of them holds on the final
-    grid (a shape can touch the edge of the workspace, or come closer than
-    the clearance, between search samples), the first of the others that
-    does; with the first candidate ahead of the chosen one that missed only
-    its clearance (``_Choice.missed``). Raises _Closer when the only
-    failures are pairs closer than the clearance."""
+    """The candidates are the search result ``res``'s best shape and (if
+    ``alternatives``) its alternatives. Of the first ``compare`` of them (by
+    default 1 + the other starts' best shapes), the one with the best cost
+    on the final grid (the search grid can rank two optima the other way
+    round); if none of them holds on the final grid (a shape can touch the
+    edge of the workspace, or come closer than the clearance, between
+    search samples), the first of the others that does; with the first
+    candidate ahead of the chosen one that missed only its clearance
+    (``_Choice.missed``). Raises _Closer when the only failures are pairs
+    closer than the clearance."""
     candidates = [(res.knots, res.internal)] + (res.alternatives if alternatives else [])
     costs = [res.timing.cost] + res.alternative_costs
     compare = 1 + res.n_start_bests if compare is None else compare
@@ -605,8 +605,9 @@ def _final_timing(search: Search, knots: np.ndarray, internal: np.ndarray | None
 def _dips(search: Search, s, band: float = 1e-3) -> np.ndarray:
     """Grid indices where the clearance has a local minimum within ``band``
     (m) of the clearance asked: the final grid refines there as around the
-    limits' peaks (a pair can dip between its samples: 0.27 mm below the
-    clearance on one of ur5_over_barrier's plans, its samples all clear)."""
+    limits' peaks (between its samples a pair can come closer than any of
+    them shows: ur5_over_barrier's box 52 um closer to the barrier, and on
+    one search variant's plan 0.27 mm inside the clearance)."""
     d = s.clearance
     if d is None or len(d) < 3:
         return np.empty(0, int)

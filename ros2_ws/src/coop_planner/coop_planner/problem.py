@@ -99,6 +99,7 @@ class ClosedChainProblem:
         self.collision, self.clearance = collision, float(clearance)
         self.margin = CLEARANCE_MARGIN
         self.padding = CLEARANCE_PADDING       # m: what the search keeps beyond the clearance
+        self.room = math.inf                   # m: the endpoints' closest pair beyond the clearance (check_endpoints)
         system = chain.system
         self.rotates, self.planar = system.object_rotates, system.planar
         self.coordinates = Coordinates(system.planar, self.rotates, np.asarray(start)[:3, :3])
@@ -512,10 +513,12 @@ class ClosedChainProblem:
     def check_endpoints(self, dynamic: bool) -> None:
         """Raise PlanningError when the start or goal is out of reach, beyond
         a joint range, or (dynamic) needs more than the torque limits to hold
-        still, or when start equals goal."""
+        still, or when start equals goal; keep how far beyond the clearance
+        their closest pair is (``room``: the search's target stays within)."""
         if np.allclose(self.start, self.goal, rtol=0.0, atol=1e-9):
             raise PlanningError("START_EQUALS_GOAL",
                                 "start and goal are the same pose (to 1e-9 m / rad): nothing to plan")
+        self.room = math.inf
         for label, e in (("start", self.start), ("goal", self.goal)):
             c = np.array([e])
             try:
@@ -527,6 +530,7 @@ class ClosedChainProblem:
                 d, pair = self.collision.clearance(Qs, self.poses(c), self.clearance + self.margin)
                 if d[0] < self.clearance:
                     raise PlanningError("IN_COLLISION", f"{label} pose {_fmt(e)}: {self.gap(int(pair[0]), d[0])}")
+                self.room = min(self.room, float(d[0]) - self.clearance)
             if dynamic:
                 zero = np.zeros((1, self.dim))
                 try:
@@ -544,8 +548,10 @@ class ClosedChainProblem:
 
     @property
     def target(self) -> float:
-        """m: the distance the search keeps between checked pairs."""
-        return self.clearance + self.padding
+        """m: the distance the search keeps between checked pairs: the
+        clearance plus the padding, at most what the start and goal poses
+        keep themselves (a wider target no shape could meet at its ends)."""
+        return self.clearance + min(self.padding, self.room)
 
     def detours(self, K: int, amplitudes=(0.15, 0.3)) -> list[np.ndarray]:
         """Knot values (K, d) of the straight path bowed along each translation

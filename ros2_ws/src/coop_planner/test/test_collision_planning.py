@@ -152,6 +152,21 @@ def test_a_request_can_ask_for_more_clearance(planner, plan_of, config):
     assert cm.all_distances(Q, X).min() >= want
 
 
+def test_the_search_never_keeps_more_than_the_endpoints_do(planner):
+    """ur5_over_barrier's start and goal poses pass a forearm 10.4 mm from
+    the box (the clearance asked is 5 mm). A padding wider than that room
+    (the padding rounds widen it) would leave no shape clear at its own
+    ends: the search's target stays within the endpoints' clearance, and a
+    search with 20 mm of padding still finds shapes."""
+    search = planner._search(planner.settings(PlanRequest(scenario="ur5_over_barrier")))
+    p = search.p
+    p.check_endpoints(True)
+    assert p.room == pytest.approx(0.0054, abs=1e-4)
+    p.padding = 0.02
+    assert p.target == pytest.approx(p.clearance + p.room)
+    assert search.run().timing is not None
+
+
 @pytest.mark.parametrize("scenario", ["seed_example1_around_post", "ur5_over_barrier"])
 def test_the_closest_approach_is_found_between_the_final_grids_samples(planner, plan_of, config, scenario):
     """The final grid refines around the clearance's closest approaches as
