@@ -712,8 +712,9 @@ class Search:
         # the other starts' best shapes first (the search grid can rank two
         # optima the other way round from the final grid), then near-bests
         others = sorted((r for r in self.start_bests if r[1].tobytes() != x.tobytes()), key=lambda r: r[0])
-        alternatives = [(self.knots_of(xa), self.nu_of(xa)) for _, xa in others + self.top[1:]]
-        costs = [c for c, _ in others + self.top[1:]]
+        rest = others + self.top[1:]
+        alternatives = [(self.knots_of(xa), self.nu_of(xa)) for _, xa in rest]
+        costs = [c for c, _ in rest]
         return Result(self.knots_of(x), self.nu_of(x), t, alternatives, costs, len(others), self.iterations,
                       self.evaluations, self.feasible, starts, time.monotonic() - self.t0, stop)
 

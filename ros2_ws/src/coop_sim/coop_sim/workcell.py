@@ -45,12 +45,11 @@ class Workcell:
         self.arm_hinges = [np.array([k for k, (b, _, _) in enumerate(self.hinges) if b == a])
                            for a in range(len(chain.arms))]
         self.arm_index = [np.array([i for b, i, _ in self.hinges if b == a]) for a in range(len(chain.arms))]
-        self.postures = [np.array(am.spec.posture if am.spec.posture else np.zeros(am.n)) for am in chain.arms]
         # every arm's joints stacked (system order): each arm's slice, each hinge's index in the stack
         ends = np.cumsum([am.n for am in chain.arms])
         self.slices = [slice(e - am.n, e) for e, am in zip(ends, chain.arms)]
         self.stacked = np.array([self.slices[a].start + i for a, i, _ in self.hinges])
-        self.posture = np.concatenate(self.postures)
+        self.posture = np.concatenate([am.spec.posture if am.spec.posture else np.zeros(am.n) for am in chain.arms])
         self.saturation = self.limits * (1.0 + SATURATION_TOLERANCE)
 
     @property
@@ -68,11 +67,10 @@ class Workcell:
         rest) and the object where the reference arm's grasp puts it, moving
         with that arm's tool (its rate from the tool's twist)."""
         d = self.data
-        Qd = Qd if Qd is not None else [np.zeros(am.n) for am in self.chain.arms]
         d.qvel[:] = 0.0
-        for a in range(len(self.chain.arms)):
-            d.qpos[self.qadr[self.arm_hinges[a]]] = np.asarray(Q[a])[self.arm_index[a]]
-            d.qvel[self.dadr[self.arm_hinges[a]]] = np.asarray(Qd[a])[self.arm_index[a]]
+        d.qpos[self.qadr] = np.concatenate(Q)[self.stacked]
+        if Qd is not None:
+            d.qvel[self.dadr] = np.concatenate(Qd)[self.stacked]
         X = self.planned_object(Q)
         d.qpos[self.obj_q:self.obj_q + 3] = X[:3, 3]
         quat = np.empty(4)
