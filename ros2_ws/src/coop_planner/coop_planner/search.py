@@ -15,7 +15,9 @@ and T, the objective is F(T) (T itself for minimum time), and every
 An SQP (``sqp``: SLSQP's method with a dual active-set QP solver) solves
 it from several starts (a global phase ranks the thesis's own initial
 shapes, the straight object path and seeded random perturbations of them by
-their closed-form cost; the best few are polished). Derivatives: every
+their closed-form cost; the best few are polished), or from one given
+shape only (``run(warm)``: an earlier plan's, a replanner's warm start).
+Derivatives: every
 sample depends only on its own (c, c', c''), so 3 d grid evaluations give all
 per-sample sensitivities, chained through the (constant) spline basis to the
 knot values, whatever K is; exact in T. Deterministic for a given seed as long as the wall
@@ -73,6 +75,10 @@ class Options:
     the SQP's quasi-Newton model learns the new variables (with 4, measured,
     it stopped seed_example3's dynamic plan at 1.47 % above the optimum, with
     12 at 1.08 %; 20 gained nothing more and lost elsewhere);
+    stall_violation: a stall counts only at an iterate whose rows are violated by at most this much
+    (the largest, in units of each limit; a step that overshoots T downwards is followed by a climb back
+    in which the shapes need not improve: measured on a warm start, the stall test ended it at T 4x its
+    neighbour's optimum);
     internal_forces: (dynamic mode) after the shape search, polish the best
     shape together with a planned internal wrench (``Search.refine_internal``);
     solver: ``SOLVERS``, "sqp" (``sqp.minimize``) or "slsqp" (scipy's SLSQP,
@@ -93,6 +99,7 @@ class Options:
     stall_iterations: int = 4
     stall_rtol: float = 1e-4
     squeeze_stall_iterations: int = 12
+    stall_violation: float = 1.0
     internal_forces: bool = True
     solver: str = "sqp"
 
@@ -165,6 +172,7 @@ class Search:
         self.nu_parts = 0           # internal-wrench splines in x: 0, 1 (H) or 2 (H and G)
         self.nu_scale = np.ones(2)
         self.started = 0            # starts polished so far (a refine_on continues the count)
+        self.warm_missed = None     # why a warm start's shape had no timing (``run(warm)`` then searched afresh)
 
     def _grid(self, lam: np.ndarray) -> None:
         """Search on the lambda grid lam: its spline basis and weights."""
@@ -574,7 +582,8 @@ class Search:
                 raise _Stop("max_iterations")
             history.append(self._start_best[0] if self._start_best is not None else math.inf)
             w = stall or self.o.stall_iterations
-            if len(history) > w and history[-1 - w] - history[-1] <= self.o.stall_rtol * abs(history[-1]):
+            if len(history) > w and history[-1 - w] - history[-1] <= self.o.stall_rtol * abs(history[-1]) \
+                    and _violation(g(z)) <= self.o.stall_violation:
                 raise _Stalled()
 
         history: list[float] = []
@@ -627,8 +636,10 @@ class Search:
         even where it misses the clearance (the polish pushes it clear)."""
         x = self.scaled(knots)
         _, t = self.evaluate(x)
-        if t is None or not math.isfinite(t.T):
-            return self._rank(self.candidates())         # not even a timing: search afresh
+        if t is None or not math.isfinite(t.T):          # not even a timing: search afresh
+            why = (t.reason if t is not None else self.first_reason) or "no timing"
+            self.warm_missed = f"its shape has no timing here ({why}), searched cold"
+            return self._rank(self.candidates())
         return [(t.cost if t.feasible else math.inf, x, t.T)]
 
     def _rank(self, xs) -> list:
@@ -639,9 +650,11 @@ class Search:
                 ranked.append((t.cost, x, t.T))
         return sorted(ranked, key=lambda r: r[0])
 
-    def run(self, warm: np.ndarray | None = None) -> Result:
+    def run(self, warm: np.ndarray | None = None, internal: np.ndarray | None = None) -> Result:
         """Search from the initial shapes, or only from ``warm`` (knot values
-        (K, d): a shape to polish again, e.g. under a wider clearance)."""
+        (K, d): a shape to polish again, e.g. under a wider clearance, or an
+        earlier plan's); ``internal``: the planned internal wrench
+        (``nu_of``'s form) the squeeze polish starts from (default none)."""
         stop, converged = "converged", False
         try:
             ranked = self._warm(warm) if warm is not None else self._rank(self.candidates())
@@ -662,7 +675,7 @@ class Search:
             if self.o.internal_forces and self.o.torque_limits and self.best is not None \
                     and self.iterations < self.o.max_iterations \
                     and self._torque_active(self.best[1], self.best[2].T):
-                converged &= self.refine_internal()
+                converged &= self.refine_internal(internal)
         except _Stop as e:
             stop = e.reason
         if stop == "converged" and not converged and self.best is not None:
@@ -724,7 +737,7 @@ class Search:
         s, _ = self.evaluate(x)
         return bool(self.torque.ratios(s, T).max() >= near)
 
-    def refine_internal(self) -> bool:
+    def refine_internal(self, internal: np.ndarray | None = None) -> bool:
         """Polish the best shape together with a planned internal wrench
         (dynamic mode): the grasp wrenches become w_rule + N(lambda) nu(lambda)
         with N the internal directions (``ld.internal_basis``) and
@@ -736,8 +749,10 @@ class Search:
         psi = H' / T^2 + G' (H' = H + E nu_H, G' = G + E nu_G), so T keeps its
         closed form; derivatives in nu are exact. nu_G only where gravity loads
         the joints. Starts from nu = 0 (the linear rule's plan, which it can
-        only improve), with the iterations the shape search left of
-        max_iterations. True if it converged."""
+        only improve: the best shape stays the search's unless beaten), or
+        from ``internal`` (``nu_of``'s form: a warm start's), with the
+        iterations the shape search left of max_iterations. True if it
+        converged."""
         _, x0, t0 = self.best
         s, _ = self.evaluate(x0)
         self.nu_parts = 2 if np.abs(s.G).max() > 0.0 else 1
@@ -745,8 +760,15 @@ class Search:
         s, _ = self.evaluate(x)                                  # nu = 0: the same shape, with E
         sigma = 1.0 / max(float(np.abs(s.E).max()), 1e-12)       # a unit moves psi by <= 1
         self.nu_scale = np.array([t0.T ** 2 * sigma, sigma])
+        if internal is not None:
+            x = np.concatenate([x0, (internal / self.nu_scale[:, None, None])[:self.nu_parts].ravel()])
         self._start_best = None
         return self.polish(x, t0.T, self.o.max_iterations - self.iterations, self.o.squeeze_stall_iterations)
+
+
+def _violation(g: np.ndarray) -> float:
+    """The largest violation of the rows g >= 0 (0 where all hold)."""
+    return float(max(0.0, -float(np.min(g)))) if len(g) else 0.0
 
 
 def _xyz(X: np.ndarray) -> str:
