@@ -31,10 +31,10 @@ from coop_dynamics.parameters import fields, parameter
 from coop_dynamics.system import Config, PlanDefaults, Scenario, planar_pose
 
 from .criteria import NAMES as CRITERIA
-from .problem import ClosedChainProblem, PlanningError, ShapeError
+from .problem import ClosedChainProblem, PlanningError, ShapeError, endpoint_coordinates
 from .search import Options, Search
 from .points import controller_times
-from .spline import SPACINGS, dense_grid, knot_lambdas
+from .spline import SPACINGS, basis, dense_grid, knot_lambdas
 from .timescale import Timing
 
 MODES = ("dynamic", "kinematic")
@@ -189,6 +189,31 @@ class Plan:
     min_clearance: float = math.inf           # m: the closest checked pair's distance over the plan (inf: no geometry)
     closest_pair: tuple[str, str] = ("", "")  # that pair's bodies
     closest_time: float = math.nan            # s: when
+    warm: str = ""                            # "": a cold search; "polished": the warm start's shape alone was
+                                              # polished; else why that shape had no timing here (then searched cold)
+
+
+@dataclasses.dataclass(frozen=True)
+class WarmStart:
+    """What a later request needs of a plan to start its search from it
+    (``Planner.plan(warm=...)``): its system, its object path (the spline's
+    interior knot values (K, d) at ``knot_spacing``'s abscissae, in the
+    coordinates of its own chart: ``problem.endpoint_coordinates``) and its
+    endpoints (4x4, world frame), and its planned internal wrench. A few
+    hundred bytes: a node keeps many."""
+    system: str
+    knots: int
+    knot_spacing: str
+    knot_values: np.ndarray
+    start: np.ndarray
+    goal: np.ndarray
+    internal: np.ndarray | None = None       # its planned internal wrench (``Plan.internal``), None: none
+
+    @classmethod
+    def of(cls, plan: "Plan") -> "WarmStart":
+        return cls(plan.system, plan.knots, plan.knot_spacing, np.array(plan.knot_values),
+                   np.array(plan.start), np.array(plan.goal),
+                   None if plan.internal is None else np.array(plan.internal))
 
 def _finite(label: str, v) -> None:
     v = np.asarray(v, dtype=float)
@@ -317,46 +342,54 @@ class Planner:
         return Settings(**s)
 
     # -- planning -----------------------------------------------------------------
-    def plan(self, req: PlanRequest, progress=None) -> Plan:
+    def plan(self, req: PlanRequest, progress=None, warm: WarmStart | None = None) -> Plan:
         """Plan a request. Raises PlanningError with the reason when the
-        request is invalid or no feasible shape is found."""
+        request is invalid or no feasible shape is found. ``warm``: an
+        earlier plan of the same system to start from (a replanner's fast
+        path): its object path moved to this request's endpoints
+        (``warm_knots``) is the search's only start, polished to the local
+        optimum nearest it, not the multi-start's best (where that shape
+        has no timing here, the search runs cold; ``Plan.warm`` says which)."""
         t0 = time.monotonic()
         s = self.settings(req)
         sc = s.scenario
         chain = self.chain(sc.system)
+        if warm is not None and warm.system != sc.system:
+            raise PlanningError("UNKNOWN_PLAN", f"the warm start is a plan of system {warm.system!r}, this request "
+                                f"plans scenario {sc.name!r} of system {sc.system!r}; accepted: a plan of the "
+                                "same system")
         search = self._search(s, progress)
         problem = search.p
         problem.check_endpoints(s.mode == "dynamic")
-        warm = None
+        internal = None if warm is None else warm_internal(warm, s.knots, s.knot_spacing)
+        warm = None if warm is None else warm_knots(warm, problem, s.knots, s.knot_spacing)
+        first = (search, warm is not None)          # what Plan.warm reports
         for round_ in range(CLEARANCE_ROUNDS):
-            res = search.run(warm)
+            res = search.run(warm, internal if round_ == 0 else None)
+            if res.timing is None and round_ == 0 and warm is not None and search.warm_missed is None:
+                search.warm_missed = f"its polish found no feasible shape ({search.first_reason}), searched cold"
+                res = search.run()
             if res.timing is None:
                 raise _no_shape(search, res)
             try:
                 choice = _final_choice(search, res)
                 break
-            except _Closer as e:           # a pair dips below the clearance between search samples
-                if round_ == CLEARANCE_ROUNDS - 1 or res.stop_reason == "cancelled":
+            except _Closer as e:           # every candidate dips below the clearance between search samples
+                if res.stop_reason == "cancelled":
+                    raise PlanningError("COLLISION", str(e)) from None
+                choice, again = _clear_dips(search, _Missed(res.knots, res.internal, res.timing.cost, e))
+                if choice is not None:
+                    res = again
+                    break
+                if round_ == CLEARANCE_ROUNDS - 1:
                     raise PlanningError("COLLISION", str(e)) from None
                 problem.padding += e.short + 1e-3          # keep more, polishing the best shape again
                 search, warm = Search(problem, search.o, progress), res.knots
         missed = choice.missed             # a better shape that dipped below the clearance between samples
-        for _ in range(DIP_ROUNDS):
-            if missed is None or res.stop_reason == "cancelled" or not missed.cost < choice.final.cost:
-                break
-            again = search.refine_on(missed.closer.where, missed.knots, missed.internal)
-            if again.timing is None:
-                break
-            try:
-                better = _final_choice(search, again)
-            except _Closer as e:           # it dips elsewhere too
-                missed = _Missed(again.knots, again.internal, again.timing.cost, e)
-                continue
-            except PlanningError:
-                break
-            if better.final.cost < choice.final.cost:
+        if missed is not None and res.stop_reason != "cancelled" and missed.cost < choice.final.cost:
+            better, again = _clear_dips(search, missed)
+            if better is not None and better.final.cost < choice.final.cost:
                 res, choice = again, better
-            missed = better.missed
         (knots, internal), final, close, peaks = choice.shape, choice.final, choice.close, choice.peaks
         for _ in range(EXCHANGE_ROUNDS):       # the search grid missed peaks its optimum leans on
             if not (problem.planar and res.stop_reason == "converged" and len(peaks)
@@ -407,7 +440,8 @@ class Planner:
             iterations=res.iterations, evaluations=res.evaluations,
             feasible_evaluations=res.feasible_evaluations, starts=res.starts,
             wall_time=time.monotonic() - t0, closure_position=float(pos.max()),
-            closure_orientation=float(rot.max()), clearance=s.clearance, **close)
+            closure_orientation=float(rot.max()), clearance=s.clearance,
+            warm=(first[0].warm_missed or "polished") if first[1] else "", **close)
 
     def _point_times(self, search: Search, knots, T: float, s: Settings, distribution: str) -> np.ndarray:
         """The published points' times: the fixed-period grid, the spline's
@@ -465,6 +499,27 @@ class Planner:
         out = search.shape(plan.knot_values, np.asarray(t) / plan.T, clearance=False)
         p, T = search.p, plan.T
         return p.arm_joints(out.Q), p.arm_joints(out.Qp / T), p.arm_joints(out.Qpp / T ** 2), out.X
+
+
+def warm_knots(warm: WarmStart, problem: ClosedChainProblem, K: int, spacing: str) -> np.ndarray:
+    """Knot values (K, d) at ``spacing``'s abscissae of warm's object path
+    moved to the problem's endpoints: c(lambda) + (1 - lambda) (start -
+    c(0)) + lambda (goal - c(1)), each in its own chart (spatial rotations
+    relative to its start's orientation), within the problem's knot box."""
+    _, a, b = endpoint_coordinates(problem.planar, problem.rotates, warm.start, warm.goal)
+    lam = knot_lambdas(K, spacing)[1:-1, None]
+    c = basis(warm.knots, lam[:, 0], spacing=warm.knot_spacing)[0] @ np.vstack([a, warm.knot_values, b])
+    return np.clip(c + (1.0 - lam) * (problem.start - a) + lam * (problem.goal - b), problem.lower, problem.upper)
+
+
+def warm_internal(warm: WarmStart, K: int, spacing: str) -> np.ndarray | None:
+    """warm's planned internal wrench (``Search.nu_of``'s form: spline
+    values on the knots' abscissae, ends included) at ``spacing``'s K + 2
+    abscissae; None if it planned none."""
+    if warm.internal is None:
+        return None
+    B = basis(warm.knots, knot_lambdas(K, spacing), spacing=warm.knot_spacing)[0]
+    return np.einsum("nk,pki->pni", B, warm.internal)
 
 
 class _Closer(PlanningError):
@@ -547,6 +602,25 @@ def _final_choice(search: Search, res, compare: int | None = None, alternatives:
         raise min(closer, key=lambda e: e.short)
     raise PlanningError("INFEASIBLE", f"none of the {len(candidates)} best shapes holds on the final grid; "
                         f"the best: {errors[0]}")
+
+
+def _clear_dips(search: Search, missed: _Missed):
+    """(choice, search result) of the shape that dipped below the clearance
+    between the search's samples, polished again on the search grid with
+    the dip's samples added (``Search.refine_on``, from the dipping shape:
+    the polish pushes it clear), again where it then dips elsewhere, at most
+    DIP_ROUNDS times; (None, None) if no round's shape holds."""
+    for _ in range(DIP_ROUNDS):
+        again = search.refine_on(missed.closer.where, missed.knots, missed.internal)
+        if again.timing is None:
+            break
+        try:
+            return _final_choice(search, again), again
+        except _Closer as e:           # it dips elsewhere too
+            missed = _Missed(again.knots, again.internal, again.timing.cost, e)
+        except PlanningError:
+            break
+    return None, None
 
 
 def _closest(search: Search, s) -> dict:

@@ -102,12 +102,7 @@ class ClosedChainProblem:
         self.room = math.inf                   # m: the endpoints' closest pair beyond the clearance (check_endpoints)
         system = chain.system
         self.rotates, self.planar = system.object_rotates, system.planar
-        self.coordinates = Coordinates(system.planar, self.rotates, np.asarray(start)[:3, :3])
-        self.start = self.coordinates.of(start)
-        self.goal = self.coordinates.of(goal)
-        if self.rotates and self.planar:       # turn the short way
-            d = self.goal[2] - self.start[2]
-            self.goal[2] = self.start[2] + math.atan2(math.sin(d), math.cos(d))
+        self.coordinates, self.start, self.goal = endpoint_coordinates(system.planar, self.rotates, start, goal)
         self.dim = len(self.start)
         arms = chain.arms
         self.joint_names = [j.name for am in arms for j in am.spec.joints]
@@ -579,6 +574,18 @@ class ClosedChainProblem:
     def arm_joints(self, Q: np.ndarray) -> list[np.ndarray]:
         """Split stacked joint columns (N, n_total) per arm."""
         return [Q[:, s] for s in self.arm_slices]
+
+
+def endpoint_coordinates(planar: bool, rotates: bool, start: np.ndarray, goal: np.ndarray):
+    """The chart of a transfer from pose start to pose goal (4x4, world
+    frame; spatial rotations relative to the start's orientation) and both
+    endpoints' coordinates (d,) in it; a planar yaw turns the short way."""
+    coordinates = Coordinates(planar, rotates, np.asarray(start)[:3, :3])
+    a, b = coordinates.of(start), coordinates.of(goal)
+    if rotates and planar:
+        d = b[2] - a[2]
+        b[2] = a[2] + math.atan2(math.sin(d), math.cos(d))
+    return coordinates, a, b
 
 
 def _held(lam0: np.ndarray, x0: np.ndarray, lam: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,119 @@
+"""Warm starts (``Planner.plan(warm=...)``): a replanner's request near an
+earlier plan starts from that plan's object path, moved to the new
+endpoints, and polishes it alone. Against the cold (multi-start) plan of
+the same request: the same optimum where the two find one basin, in a
+fraction of the iterations; exact endpoints; what is refused and what falls
+back, said."""
+import dataclasses
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from coop_planner import search as search_module
+from coop_planner.planner import Planner, PlanRequest, PlanningError, WarmStart
+
+
+def pose(X):
+    """A request pose (position, quaternion x y z w) of a 4x4 pose."""
+    return tuple(X[:3, 3]), tuple(Rotation.from_matrix(X[:3, :3]).as_quat())
+
+
+def moved_goal(planner, scenario, offset):
+    """The scenario's request with its goal moved by ``offset`` (m, world frame)."""
+    s = planner.settings(PlanRequest(scenario=scenario))
+    (start, goal) = pose(s.start), pose(s.goal)
+    return PlanRequest(scenario=scenario, start=start, goal=(tuple(np.add(goal[0], offset)), goal[1]))
+
+
+@pytest.fixture(scope="module")
+def demo_warm(planner, plan_of):
+    return WarmStart.of(plan_of("demo"))
+
+
+@pytest.mark.parametrize("offset", [(0.01, 0.0, 0.0), (0.0, -0.01, 0.0), (-0.007, 0.007, 0.0)])
+def test_a_moved_goal_replans_warm_to_the_cold_optimum_in_a_fraction_of_the_iterations(planner, demo_warm, offset):
+    """Goal 1 cm away: measured 8-10 iterations warm against 49-57 cold, T
+    at most 5e-5 above the cold plan's (the search's stall resolution is
+    1e-4; below it where the warm polish runs on where a cold start
+    stalled: -2.1e-4 on one)."""
+    req = moved_goal(planner, "demo", offset)
+    cold, warm = planner.plan(req), planner.plan(req, warm=demo_warm)
+    assert warm.warm == "polished" and cold.warm == ""
+    assert warm.T < cold.T * (1.0 + 2e-4), (warm.T, cold.T)
+    assert warm.iterations * 3 < cold.iterations, (warm.iterations, cold.iterations)
+    s = planner.settings(req)
+    np.testing.assert_allclose(warm.object[0], s.start, atol=1e-9)      # the new endpoints, exactly
+    np.testing.assert_allclose(warm.object[-1], s.goal, atol=1e-9)
+
+
+def test_the_same_request_warm_stops_within_the_stall_window(planner, plan_of, demo_warm):
+    cold = plan_of("demo")
+    warm = planner.plan(PlanRequest(scenario="demo"), warm=demo_warm)
+    assert warm.iterations <= search_module.Options.stall_iterations + 1
+    assert abs(warm.T / cold.T - 1.0) < 1e-5
+
+
+def test_a_plan_with_other_knots_warms_a_request_with_its_own(planner, demo_warm):
+    """The earlier path is resampled at the request's knots (8 cosine -> 4 uniform)."""
+    req = dataclasses.replace(moved_goal(planner, "demo", (0.01, 0.0, 0.0)), knots=4, knot_spacing="uniform")
+    cold, warm = planner.plan(req), planner.plan(req, warm=demo_warm)
+    assert warm.warm == "polished" and warm.knots == 4
+    assert warm.T < cold.T * (1.0 + 2e-4) and warm.iterations < cold.iterations
+
+
+def test_a_start_is_not_stalled_while_it_climbs_back(planner, demo_warm, monkeypatch):
+    """A goal 10 cm away: the warm start's first step overshoots T far down
+    and the SQP climbs back, its shapes no better meanwhile. Counting those
+    iterations as a stall (stall_violation = inf, as before) ended the
+    search after 5 iterations at T 3.0x the cold optimum (1.734 s against
+    0.5842 s); counted only near feasibility, the warm plan reaches 0.5843 s
+    in 32 iterations (cold: 73)."""
+    req = moved_goal(planner, "demo", 0.1 * np.array([-0.821256, 0.570560, 0.0]))
+    cold, warm = planner.plan(req), planner.plan(req, warm=demo_warm)
+    assert warm.T < cold.T * (1.0 + 2e-4), (warm.T, cold.T)
+    init = search_module.Search.__init__
+    monkeypatch.setattr(search_module.Search, "__init__", lambda self, p, o, progress=None: init(
+        self, p, dataclasses.replace(o, stall_violation=np.inf), progress))
+    assert planner.plan(req, warm=demo_warm).T > 2.0 * cold.T
+
+
+def test_a_warm_shape_without_timing_here_searches_cold_and_says_why(planner, plan_of, demo_warm):
+    """Knot values beyond every arm's reach: no timing; the search runs
+    cold, to the cold plan, and Plan.warm says why."""
+    far = dataclasses.replace(demo_warm, knot_values=demo_warm.knot_values + np.array([5.0, 5.0, 0.0]))
+    plan = planner.plan(PlanRequest(scenario="demo"), warm=far)
+    assert plan.warm.startswith("its shape has no timing here (") and plan.warm.endswith("searched cold")
+    assert plan.T == pytest.approx(plan_of("demo").T, rel=1e-9)
+
+
+def test_a_plan_of_another_system_is_refused(planner, demo_warm):
+    with pytest.raises(PlanningError) as e:
+        planner.plan(PlanRequest(scenario="ur5_box_lift_turn"), warm=demo_warm)
+    assert e.value.code == "UNKNOWN_PLAN" and "'two_ur5'" in str(e.value) and "same system" in str(e.value)
+
+
+def test_a_warm_start_that_dips_below_the_clearance_is_polished_clear(planner, plan_of, config):
+    """ur5_over_barrier from its own plan: the one start's best shape dips
+    between the search's samples (every candidate does: no other start).
+    The dip polish clears it, as it does a better shape that dipped in a
+    cold search; before, the padding rounds alone ended in a COLLISION
+    error."""
+    cold = plan_of("ur5_over_barrier")
+    warm = planner.plan(PlanRequest(scenario="ur5_over_barrier"), warm=WarmStart.of(cold))
+    assert warm.warm == "polished" and warm.min_clearance >= warm.clearance - 1e-9
+    assert warm.T < 1.02 * cold.T
+
+
+def test_a_squeezing_plan_warms_its_squeeze_too(planner, plan_of):
+    """seed_example1_dynamic squeezes the object: the warm start's squeeze
+    polish starts from the earlier plan's internal wrench (measured 25
+    iterations against 37 from none, the cold search 77), to the cold T."""
+    cold = plan_of("seed_example1_dynamic")
+    assert cold.internal is not None
+    warm = WarmStart.of(cold)
+    with_squeeze = planner.plan(PlanRequest(scenario="seed_example1_dynamic"), warm=warm)
+    without = planner.plan(PlanRequest(scenario="seed_example1_dynamic"),
+                           warm=dataclasses.replace(warm, internal=None))
+    assert with_squeeze.internal is not None and with_squeeze.iterations < without.iterations < cold.iterations
+    assert with_squeeze.T < cold.T * (1.0 + 2e-4)
