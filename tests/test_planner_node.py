@@ -219,6 +219,29 @@ def test_bad_requests_get_specific_codes_and_the_node_keeps_serving(pipe, nodes)
     assert ok.success, ok.message
 
 
+def test_a_warm_start_replans_from_an_earlier_plan_id(pipe, nodes):
+    """warm_start names an earlier response's plan_id: the search starts
+    from that plan (a repeated request converges within the stall window);
+    the response and the summary say so. An id the node does not keep is
+    UNKNOWN_PLAN, and the node keeps serving."""
+    client, _, summaries = pipe
+    first = call(client, R(scenario="demo"))
+    assert first.success, first.message
+    again = call(client, R(scenario="demo", warm_start=first.plan_id))
+    assert again.success, again.message
+    assert f"warm from {first.plan_id}" in again.message
+    assert again.stats.iterations < first.stats.iterations
+    assert abs(again.transfer_time / first.transfer_time - 1.0) < 1e-5
+    assert wait_until(lambda: summaries.find(lambda m: m.plan_id == again.plan_id), 10)
+    assert summaries.find(lambda m: m.plan_id == again.plan_id)[0].warm_start == first.plan_id
+    other = call(client, R(scenario="ur5_box_lift_turn", warm_start=first.plan_id))
+    assert other.error_code == PlanError.UNKNOWN_PLAN and "same system" in other.message, other.message
+    unknown = call(client, R(scenario="demo", warm_start="plan-99999-deadbeef"))
+    assert unknown.error_code == PlanError.UNKNOWN_PLAN and "names no plan" in unknown.message, unknown.message
+    assert nodes[0].proc.poll() is None
+    assert call(client, R()).success
+
+
 def test_static_overload_code(tmp_path, ros_client):
     """A heavy object: a planner on its own configuration rejects the start."""
     import shutil

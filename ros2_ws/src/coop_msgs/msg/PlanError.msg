@@ -28,6 +28,7 @@ uint8 BAD_START_DELAY = 23        # start_delay out of range
 uint8 IN_COLLISION = 24           # start or goal already closer than the clearance (the pair and distance named)
 uint8 COLLISION = 25              # no collision-free plan found within the budget (the closest pair and where named)
 uint8 BAD_CLEARANCE = 26          # clearance out of range
+uint8 UNKNOWN_PLAN = 27           # warm_start names no plan the node keeps, or a plan of another system
 uint8 INTERNAL_ERROR = 255        # a bug: please report it with the request
 
 uint8 code

@@ -12,6 +12,8 @@ geometry_msgs/Pose goal           # object pose at t = T, world frame (m)
 bool success
 uint8 error_code                  # coop_msgs/PlanError constant
 string message
+string warm_start                 # plan_id the search started from ("": a cold search; the message says if that
+                                  # plan's shape failed here and the search ran cold)
 bool partial                      # best plan so far (cancelled / budget exhausted)
 float64 transfer_time             # T, s
 float64 criterion_value           # F(T) of the chosen criterion (s for minimum time)

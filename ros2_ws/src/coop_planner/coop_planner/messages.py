@@ -144,11 +144,12 @@ def stats(plan: Plan) -> SearchStats:
 
 
 def summary(stamp: Time, plan_id: str, req: PlanRequest, plan: Plan | None, code: str, message: str,
-            frame_id: str = "world", scenario: str = "") -> PlanSummary:
-    """The PlanSummary of a request, successful (plan given) or not."""
+            frame_id: str = "world", scenario: str = "", warm_start: str = "") -> PlanSummary:
+    """The PlanSummary of a request, successful (plan given) or not;
+    warm_start: the plan_id its search started from."""
     msg = PlanSummary(header=Header(stamp=stamp, frame_id=frame_id), plan_id=plan_id,
                       scenario=scenario or req.scenario[:MAX_NAME], success=plan is not None,
-                      error_code=error_code(code), message=message)
+                      error_code=error_code(code), message=message, warm_start=warm_start)
     if plan is not None:
         msg.scenario = plan.scenario
         msg.criterion = CRITERION_CODES[plan.criterion]
@@ -189,6 +190,16 @@ def one_line(plan: Plan) -> str:
             f"{_closest_phrase(plan)}"
             f"{plan.iterations} iterations, {plan.evaluations} shapes, {plan.wall_time:.2f} s"
             f"{', PARTIAL: ' + plan.stop_reason if plan.partial else ''}")
+
+
+def warm_phrase(plan: Plan, plan_id: str) -> str:
+    """What a plan's message adds when its search was to start warm from
+    plan_id: that it did, or why not (then it searched cold)."""
+    if not plan_id:
+        return ""
+    if plan.warm == "polished":
+        return f"; warm from {plan_id}"
+    return f"; warm start from {plan_id} not used: {plan.warm}"
 
 
 def _closest_phrase(plan: Plan) -> str:

@@ -18,6 +18,7 @@ latched topics.
 """
 from __future__ import annotations
 
+import collections
 import dataclasses
 import threading
 import time
@@ -43,7 +44,7 @@ from coop_msgs.msg import PlanError, PlanSummary
 from coop_msgs.srv import PlanTransfer
 
 from . import messages
-from .planner import Defaults, Planner, PlanningError, PlanRequest
+from .planner import Defaults, Planner, PlanningError, PlanRequest, WarmStart
 from .joint_states import JointStates
 from .start_state import StartTolerances, check_plan_start, measured_joints, start_pose
 from coop_dynamics.node_main import run
@@ -51,6 +52,7 @@ from coop_dynamics.request_executor import RequestExecutor
 from coop_dynamics.parameters import declare, parameter
 
 START_DELAY_MAX = 60.0      # s
+WARM_PLANS = 64             # successful plans kept for warm starts (PlanTransfer.warm_start), oldest dropped
 SUBSCRIBERS_MATCHED = "trajectory subscribers matched"      # logged once every arm's trajectory publisher has
                                                             # matched a subscription (``coop_dynamics.matching``)
 
@@ -86,6 +88,7 @@ class PlannerNode(Node):
         self.planner = Planner(self.config, d)
         self.lock = threading.Lock()
         self.count = 0
+        self.warm_plans: collections.OrderedDict[str, WarmStart] = collections.OrderedDict()
         arms = sorted({a.name for s in self.config.systems.values() for a in s.arms})
         self.traj_pubs = {a: self.create_publisher(JointTrajectory, names.local(names.trajectory(a)), LATCHED)
                           for a in arms}
@@ -149,12 +152,14 @@ class PlannerNode(Node):
             if not 0.0 <= delay <= START_DELAY_MAX:
                 raise PlanningError("BAD_START_DELAY", f"start_delay = {delay:g} s is out of range; accepted: "
                                     f"[0, {START_DELAY_MAX:g}] s, or -1 for the node's ({self.start_delay:g} s)")
+            warm = self.warm_start(req.warm_start)
             measured = None
             if req.start_from_current:
                 preq, measured = self.current_start(preq)
             log.info(f"{plan_id}: planning {preq.scenario or self.planner.defaults.scenario!r}"
-                     f"{' from the current state' if measured else ''}")
-            plan = self.planner.plan(preq, self._progress(plan_id, progress))
+                     f"{' from the current state' if measured else ''}"
+                     f"{' warm from ' + req.warm_start if warm else ''}")
+            plan = self.planner.plan(preq, self._progress(plan_id, progress), warm=warm)
             if measured:
                 check_plan_start(measured[0], measured[1], [Q[0] for Q in plan.Q], self.start_tol)
         except (PlanningError, messages.RequestError) as e:
@@ -166,17 +171,21 @@ class PlannerNode(Node):
         stamp = (self.get_clock().now() + Duration(seconds=delay)).to_msg()
         trajs = messages.trajectories(plan, stamp, self.frame_id)
         path = messages.object_path(plan, stamp, self.frame_id)
-        line = messages.one_line(plan)
+        line = messages.one_line(plan) + messages.warm_phrase(plan, req.warm_start)
+        self.warm_plans[plan_id] = WarmStart.of(plan)
+        while len(self.warm_plans) > WARM_PLANS:
+            self.warm_plans.popitem(last=False)
         unheard = [self.traj_pubs[arm].topic_name for arm in plan.arm_names
                    if self.traj_pubs[arm].get_subscription_count() == 0]
         if unheard:
             line += messages.unheard(unheard)
-        self.summary_pub.publish(messages.summary(stamp, plan_id, preq, plan, "OK", line, self.frame_id))
+        self.summary_pub.publish(messages.summary(stamp, plan_id, preq, plan, "OK", line, self.frame_id,
+                                                  warm_start=req.warm_start))
         for arm, traj in zip(plan.arm_names, trajs):
             self.traj_pubs[arm].publish(traj)
         self.both_pub.publish(messages.combined(trajs))
         self.path_pub.publish(path)
-        if plan.partial or unheard:            # (rclpy fixes each call site's severity)
+        if plan.partial or unheard or plan.warm not in ("", "polished"):     # (rclpy fixes each call site's severity)
             log.warning(f"{plan_id}: {line}")
         else:
             log.info(f"{plan_id}: {line}")
@@ -185,6 +194,19 @@ class PlannerNode(Node):
                 "arm_names": list(plan.arm_names), "trajectories": trajs, "object_path": path,
                 "bounds": messages.bounds(plan), "stats": messages.stats(plan),
                 "clearance_min": float(plan.min_clearance), "closest_pair": [n for n in plan.closest_pair if n]}
+
+    def warm_start(self, plan_id: str) -> WarmStart | None:
+        """The kept plan a request's warm_start names (None for ""); raises
+        PlanningError UNKNOWN_PLAN naming what is kept."""
+        if not plan_id:
+            return None
+        if plan_id not in self.warm_plans:
+            kept = list(self.warm_plans)
+            raise PlanningError("UNKNOWN_PLAN", f"warm_start {plan_id[:80]!r} names no plan this node keeps (the last "
+                                f"{WARM_PLANS} successful plans: {len(kept)} kept"
+                                f"{', newest ' + kept[-1] if kept else ''}); accepted: a plan_id of this node's "
+                                "responses, or \"\" for a cold search")
+        return self.warm_plans[plan_id]
 
     def _failed(self, plan_id, stamp, preq, code, message) -> dict:
         self.get_logger().error(f"{plan_id}: {code}: {message}")
