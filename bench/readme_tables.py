@@ -10,6 +10,7 @@ the figures in the README are those of the last run, not typed by hand).
     python bench/readme_tables.py family
     python bench/readme_tables.py side_by_side
     python bench/readme_tables.py node_load
+    python bench/readme_tables.py replan
 """
 import json
 import pathlib
@@ -141,10 +142,19 @@ def node_load(data):
                             + [f"{r[q]['plan_s']:.2f}" for q in requests] for r in data["rows"]])
 
 
+def replan(data):
+    columns = ["scenario", "goal moved", "requests", "cold plan s", "warm plan s", "warm / cold", "iterations cold / warm",
+               "T warm / cold - 1 (worst)"]
+    return _table(columns, [[r["scenario"], f"{100 * r['goal_offset_m']:.0f} cm", r["requests"],
+                             f"{r['cold_plan_s']:.3f}", f"{r['warm_plan_s']:.3f}", f"{r['time_ratio']:.2f}",
+                             f"{r['cold_iterations']:.0f} / {r['warm_iterations']:.0f}",
+                             f"{r['T_warm_vs_cold_worst']:+.1e}"] for r in data["rows"]])
+
+
 def main(argv):
     name = argv[1] if len(argv) > 1 else "planner"
     table = {"planner": planner, "spatial": spatial, "first_plan": first_plan, "sim": sim, "compiled": compiled, "solver": solver,
-             "family": family, "side_by_side": side_by_side, "node_load": node_load}[name]
+             "family": family, "side_by_side": side_by_side, "node_load": node_load, "replan": replan}[name]
     print(table(json.loads((ROOT / "bench" / "results" / f"{FILES.get(name, name)}.json").read_text())))
 
 
