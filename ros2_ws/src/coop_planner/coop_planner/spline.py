@@ -16,6 +16,8 @@ they come from one 2 x 2 solve per coordinate). Built on scipy's CubicSpline.
 """
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from scipy.interpolate import CubicSpline
 
@@ -86,6 +88,13 @@ def basis(K: int, lam: np.ndarray, zero_end_acceleration: bool = False, spacing:
     """The spline is linear in its values y = (start, K knots, goal): returns
     B0, B1, B2 (N, K + 2) with c = B0 @ y, c' = B1 @ y, c'' = B2 @ y on the
     grid lam (for the search's hot path: one matrix product per shape)."""
+    return evaluate(_basis_spline(K, zero_end_acceleration, spacing), np.asarray(lam, dtype=float))
+
+
+@functools.lru_cache(maxsize=64)
+def _basis_spline(K: int, zero_end_acceleration: bool, spacing: str) -> CubicSpline:
+    """The K + 2 basis splines (the spline of each unit value) as one
+    spline: built once per knot layout (scipy's CubicSpline setup costs 10x
+    an evaluation), evaluated on every grid (read-only: shared by threads)."""
     eye = np.eye(K + 2)
-    sp = moving_knot_spline(eye[0], eye[-1], eye[1:-1], zero_end_acceleration, spacing)
-    return evaluate(sp, lam)
+    return moving_knot_spline(eye[0], eye[-1], eye[1:-1], zero_end_acceleration, spacing)
