@@ -16,6 +16,7 @@ import traceback
 import rclpy
 from rclpy.executors import ExternalShutdownException
 
+from .blas import one_thread_from_now
 from .system import ConfigError
 
 
@@ -43,6 +44,7 @@ def run(factory, label: str, args=None, executor_factory=None, on_stop=None) -> 
     the executor to spin it in (default: rclpy.spin); ``on_stop(node)``:
     called before it is destroyed."""
     signal.signal(signal.SIGUSR1, dump_stacks)
+    one_thread_from_now()                # small matrices: BLAS threads only contend (``blas``)
     rclpy.init(args=args)
     try:
         node = factory()

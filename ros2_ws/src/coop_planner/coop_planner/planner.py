@@ -22,7 +22,7 @@ import time
 import numpy as np
 import pinocchio as pin
 
-from coop_dynamics import symbolic, symbolic_spatial
+from coop_dynamics import blas, symbolic, symbolic_spatial
 from coop_dynamics.closed_chain import inverse_dynamics
 from coop_dynamics.closure import closure_residual, endpoint_pose, scenario_branches
 from coop_dynamics.collision import collision_model
@@ -349,7 +349,12 @@ class Planner:
         path): its object path moved to this request's endpoints
         (``warm_knots``) is the search's only start, polished to the local
         optimum nearest it, not the multi-start's best (where that shape
-        has no timing here, the search runs cold; ``Plan.warm`` says which)."""
+        has no timing here, the search runs cold; ``Plan.warm`` says which).
+        BLAS runs on one thread meanwhile (``coop_dynamics.blas``)."""
+        with blas.one_thread():
+            return self._plan(req, progress, warm)
+
+    def _plan(self, req: PlanRequest, progress, warm: WarmStart | None) -> Plan:
         t0 = time.monotonic()
         s = self.settings(req)
         sc = s.scenario
