@@ -190,7 +190,7 @@ class Plan:
     closest_pair: tuple[str, str] = ("", "")  # that pair's bodies
     closest_time: float = math.nan            # s: when
     warm: str = ""                            # "": a cold search; "polished": the warm start's shape alone was
-                                              # polished; else why that shape had no timing here (then searched cold)
+                                              # polished; else why it was not used (then a cold search ran)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -368,7 +368,7 @@ class Planner:
         problem.check_endpoints(s.mode == "dynamic")
         internal = None if warm is None else warm_internal(warm, s.knots, s.knot_spacing)
         warm = None if warm is None else warm_knots(warm, problem, s.knots, s.knot_spacing)
-        first = (search, warm is not None)          # what Plan.warm reports
+        first, warmed = search, warm is not None          # what Plan.warm reports
         for round_ in range(CLEARANCE_ROUNDS):
             res = search.run(warm, internal if round_ == 0 else None)
             if res.timing is None and round_ == 0 and warm is not None and search.warm_missed is None:
@@ -446,7 +446,7 @@ class Planner:
             feasible_evaluations=res.feasible_evaluations, starts=res.starts,
             wall_time=time.monotonic() - t0, closure_position=float(pos.max()),
             closure_orientation=float(rot.max()), clearance=s.clearance,
-            warm=(first[0].warm_missed or "polished") if first[1] else "", **close)
+            warm=(first.warm_missed or "polished") if warmed else "", **close)
 
     def _point_times(self, search: Search, knots, T: float, s: Settings, distribution: str) -> np.ndarray:
         """The published points' times: the fixed-period grid, the spline's
