@@ -41,8 +41,10 @@ MODES = ("dynamic", "kinematic")
 LIMITS = {"knots": (1, 12), "max_iterations": (1, 100000), "max_seconds": (0.0, 600.0),
           "sample_period": (1e-4, 1.0), "clearance": (0.0, 1.0)}     # what a request may ask
 CLEARANCE_ROUNDS = 3      # polishes with a wider padding when the final grid finds a pair closer than asked
-DIP_ROUNDS = 2            # polishes of a better shape that dipped below the clearance between search samples,
-                          # on the search grid with the dip's samples added
+DIP_ROUNDS = 4            # polishes of a shape that dipped below the clearance between search samples, on the
+                          # search grid with the dip's samples added, while it dips elsewhere (measured: with 2,
+                          # ur5_over_barrier's goal moved 9 mm gave 2.16 s, dipping at one barrier crossing, then
+                          # the other, then both; with 4 1.04 s; the preset's own goal the same)
 # The exchange step: where the final grid's cost exceeds the search grid's by more than EXCHANGE_GAP
 # (relative), the search's optimum leans on limits that peak between its samples; the chosen shape is
 # polished again (``Search.refine_on``) with the final grid's samples where a limit ratio exceeds ACTIVE

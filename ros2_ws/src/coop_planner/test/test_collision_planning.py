@@ -195,6 +195,29 @@ def test_a_better_shape_that_dips_between_samples_is_polished_not_dropped(planne
     assert cm.all_distances(Q, X).min() >= plan.clearance
 
 
+def test_a_dip_that_moves_along_the_barrier_is_followed(planner, config, monkeypatch):
+    """ur5_over_barrier with its goal 9 mm aside: the best shape dips below
+    the clearance between the search's samples where the box crosses the
+    barrier (lambda 0.25-0.30); polished clear there, it dips at the other
+    crossing (0.72-0.74), then at both. With DIP_ROUNDS = 2 the planner gave
+    up on it and took the other start's shape (T 2.16 s); with 4 rounds a
+    plan of 1.04 s (the preset's own goal: 1.03 s), clear on a ten times
+    denser grid."""
+    from coop_planner import planner as planning
+    from test_warm_start import pose
+    s = planner.settings(PlanRequest(scenario="ur5_over_barrier"))
+    goal = pose(s.goal)
+    req = PlanRequest(scenario="ur5_over_barrier", start=pose(s.start),
+                      goal=(tuple(np.add(goal[0], [-0.00896702, -0.00441664, 0.00029284])), goal[1]))
+    plan = Planner(config).plan(req)
+    assert plan.T < 1.1
+    cm = CollisionModel(planner.chain("two_ur5"), config.scenarios["ur5_over_barrier"].environment)
+    Q, X = _joints_and_poses(planner, plan, dense_times(plan))
+    assert cm.all_distances(Q, X).min() >= plan.clearance
+    monkeypatch.setattr(planning, "DIP_ROUNDS", 2)
+    assert Planner(config).plan(req).T > 1.5
+
+
 @pytest.mark.parametrize("value", [-0.1, 2.0, math.nan])
 def test_bad_clearance_has_its_code(planner, value):
     with pytest.raises(PlanningError) as e:
