@@ -16,7 +16,7 @@ from coop_dynamics.convert import add_time, s_to_duration
 from coop_msgs.msg import PlanError, PlanSummary, SearchStats, TimeBounds
 from coop_msgs.srv import PlanTransfer
 
-from .planner import Plan, PlanRequest
+from .planner import WARM_USED, Plan, PlanRequest
 
 CRITERIA = {PlanTransfer.Request.CRITERION_MIN_TIME: "min_time",
             PlanTransfer.Request.CRITERION_TIME_TORQUE: "time_torque",
@@ -197,7 +197,7 @@ def warm_phrase(plan: Plan, plan_id: str) -> str:
     plan_id: that it did, or why not (then it searched cold)."""
     if not plan_id:
         return ""
-    if plan.warm == "polished":
+    if plan.warm == WARM_USED:
         return f"; warm from {plan_id}"
     return f"; warm start from {plan_id} not used: {plan.warm}"
 

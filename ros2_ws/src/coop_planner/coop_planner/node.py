@@ -44,7 +44,7 @@ from coop_msgs.msg import PlanError, PlanSummary
 from coop_msgs.srv import PlanTransfer
 
 from . import messages
-from .planner import Defaults, Planner, PlanningError, PlanRequest, WarmStart
+from .planner import WARM_USED, Defaults, Planner, PlanningError, PlanRequest, WarmStart
 from .joint_states import JointStates
 from .start_state import StartTolerances, check_plan_start, measured_joints, start_pose
 from coop_dynamics.node_main import run
@@ -185,7 +185,7 @@ class PlannerNode(Node):
             self.traj_pubs[arm].publish(traj)
         self.both_pub.publish(messages.combined(trajs))
         self.path_pub.publish(path)
-        if plan.partial or unheard or plan.warm not in ("", "polished"):     # (rclpy fixes each call site's severity)
+        if plan.partial or unheard or plan.warm not in ("", WARM_USED):     # (rclpy fixes each call site's severity)
             log.warning(f"{plan_id}: {line}")
         else:
             log.info(f"{plan_id}: {line}")

@@ -58,6 +58,7 @@ EXCHANGE_ROUNDS = 1
 EXCHANGE_GAP = 5e-4
 ACTIVE = 0.98
 THIN = 4
+WARM_USED = "polished"    # Plan.warm of a plan whose search polished its warm start alone
 MAX_TRANSFER_S = 600.0    # s: the longest transfer planned (60,000 points at the default 10 ms; a fuzzed mu of
                           # 6.7e-239 gave T = 7e59 s, whose points no array could hold)
 QUATERNION_TOLERANCE = 1e-3  # |q| - 1 accepted (4-digit quaternions typed by hand); q is normalised
@@ -191,7 +192,7 @@ class Plan:
     min_clearance: float = math.inf           # m: the closest checked pair's distance over the plan (inf: no geometry)
     closest_pair: tuple[str, str] = ("", "")  # that pair's bodies
     closest_time: float = math.nan            # s: when
-    warm: str = ""                            # "": a cold search; "polished": the warm start's shape alone was
+    warm: str = ""                            # "": a cold search; WARM_USED: the warm start's shape alone was
                                               # polished; else why it was not used (then a cold search ran)
 
 
@@ -370,12 +371,14 @@ class Planner:
         problem.check_endpoints(s.mode == "dynamic")
         internal = None if warm is None else warm_internal(warm, s.knots, s.knot_spacing)
         warm = None if warm is None else warm_knots(warm, problem, s.knots, s.knot_spacing)
-        first, warmed = search, warm is not None          # what Plan.warm reports
+        warm_note = "" if warm is None else WARM_USED        # Plan.warm
         for round_ in range(CLEARANCE_ROUNDS):
             res = search.run(warm, internal if round_ == 0 else None)
-            if res.timing is None and round_ == 0 and warm is not None and search.warm_missed is None:
-                search.warm_missed = f"its polish found no feasible shape ({search.first_reason}), searched cold"
-                res = search.run()
+            if round_ == 0 and warm is not None:
+                warm_note = search.warm_missed or warm_note
+                if res.timing is None and search.warm_missed is None:        # the warm start led nowhere
+                    warm_note = f"its polish found no feasible shape ({search.first_reason}), searched cold"
+                    res = search.run()
             if res.timing is None:
                 raise _no_shape(search, res)
             try:
@@ -448,7 +451,7 @@ class Planner:
             feasible_evaluations=res.feasible_evaluations, starts=res.starts,
             wall_time=time.monotonic() - t0, closure_position=float(pos.max()),
             closure_orientation=float(rot.max()), clearance=s.clearance,
-            warm=(first.warm_missed or "polished") if warmed else "", **close)
+            warm=warm_note, **close)
 
     def _point_times(self, search: Search, knots, T: float, s: Settings, distribution: str) -> np.ndarray:
         """The published points' times: the fixed-period grid, the spline's

@@ -77,7 +77,7 @@ class Options:
     12 at 1.08 %; 20 gained nothing more and lost elsewhere);
     stall_violation: a stall counts only at an iterate whose rows are violated by at most this much
     (the largest, in units of each limit; a step that overshoots T downwards is followed by a climb back
-    in which the shapes need not improve: measured on a warm start, the stall test ended it at T 4x its
+    in which the shapes need not improve: measured on a warm start, the stall test ended it at T 3.0x its
     neighbour's optimum);
     internal_forces: (dynamic mode) after the shape search, polish the best
     shape together with a planned internal wrench (``Search.refine_internal``);
@@ -685,7 +685,10 @@ class Search:
     def decision(self, knots: np.ndarray, internal: np.ndarray | None) -> np.ndarray:
         """The scaled decision vector of knot values (K, d) and a planned
         internal wrench (``nu_of``'s form, None: none): nu_of's inverse."""
-        x = self.scaled(knots)
+        return self._with_internal(self.scaled(knots), internal)
+
+    def _with_internal(self, x: np.ndarray, internal: np.ndarray | None) -> np.ndarray:
+        """The scaled shape x with a planned internal wrench's scaled values appended."""
         if internal is None or not self.nu_parts:
             return x
         return np.concatenate([x, (internal / self.nu_scale[:, None, None])[:self.nu_parts].ravel()])
@@ -761,7 +764,7 @@ class Search:
         sigma = 1.0 / max(float(np.abs(s.E).max()), 1e-12)       # a unit moves psi by <= 1
         self.nu_scale = np.array([t0.T ** 2 * sigma, sigma])
         if internal is not None:
-            x = np.concatenate([x0, (internal / self.nu_scale[:, None, None])[:self.nu_parts].ravel()])
+            x = self._with_internal(x0, internal)
         self._start_best = None
         return self.polish(x, t0.T, self.o.max_iterations - self.iterations, self.o.squeeze_stall_iterations)
 

@@ -11,7 +11,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from coop_planner import search as search_module
-from coop_planner.planner import Planner, PlanRequest, PlanningError, WarmStart
+from coop_planner.planner import WARM_USED, Planner, PlanRequest, PlanningError, WarmStart
 
 
 def pose(X):
@@ -39,7 +39,7 @@ def test_a_moved_goal_replans_warm_to_the_cold_optimum_in_a_fraction_of_the_iter
     stalled: -2.1e-4 on one)."""
     req = moved_goal(planner, "demo", offset)
     cold, warm = planner.plan(req), planner.plan(req, warm=demo_warm)
-    assert warm.warm == "polished" and cold.warm == ""
+    assert warm.warm == WARM_USED and cold.warm == ""
     assert warm.T < cold.T * (1.0 + 2e-4), (warm.T, cold.T)
     assert warm.iterations * 3 < cold.iterations, (warm.iterations, cold.iterations)
     s = planner.settings(req)
@@ -58,7 +58,7 @@ def test_a_plan_with_other_knots_warms_a_request_with_its_own(planner, demo_warm
     """The earlier path is resampled at the request's knots (8 cosine -> 4 uniform)."""
     req = dataclasses.replace(moved_goal(planner, "demo", (0.01, 0.0, 0.0)), knots=4, knot_spacing="uniform")
     cold, warm = planner.plan(req), planner.plan(req, warm=demo_warm)
-    assert warm.warm == "polished" and warm.knots == 4
+    assert warm.warm == WARM_USED and warm.knots == 4
     assert warm.T < cold.T * (1.0 + 2e-4) and warm.iterations < cold.iterations
 
 
@@ -101,7 +101,7 @@ def test_a_warm_start_that_dips_below_the_clearance_is_polished_clear(planner, p
     error."""
     cold = plan_of("ur5_over_barrier")
     warm = planner.plan(PlanRequest(scenario="ur5_over_barrier"), warm=WarmStart.of(cold))
-    assert warm.warm == "polished" and warm.min_clearance >= warm.clearance - 1e-9
+    assert warm.warm == WARM_USED and warm.min_clearance >= warm.clearance - 1e-9
     assert warm.T < 1.02 * cold.T
 
 
