@@ -583,7 +583,7 @@ class Search:
             history.append(self._start_best[0] if self._start_best is not None else math.inf)
             w = stall or self.o.stall_iterations
             if len(history) > w and history[-1 - w] - history[-1] <= self.o.stall_rtol * abs(history[-1]) \
-                    and _violation(g(z)) <= self.o.stall_violation:
+                    and _worst_violation(g(z)) <= self.o.stall_violation:
                 raise _Stalled()
 
         history: list[float] = []
@@ -769,8 +769,8 @@ class Search:
         return self.polish(x, t0.T, self.o.max_iterations - self.iterations, self.o.squeeze_stall_iterations)
 
 
-def _violation(g: np.ndarray) -> float:
-    """The largest violation of the rows g >= 0 (0 where all hold)."""
+def _worst_violation(g: np.ndarray) -> float:
+    """The largest violation of the rows g >= 0 (0 where all hold; ``sqp._violation`` is their sum)."""
     return float(max(0.0, -float(np.min(g)))) if len(g) else 0.0
 
 
