@@ -50,6 +50,13 @@ class Criterion:
         joints (the search differentiates them sample by sample)."""
         raise NotImplementedError
 
+    def integrand_derivatives(self, H, G, P, dH, dG, dP) -> np.ndarray:
+        """d dens / dz (N, len(S), Z): the integrands' (``integrands``)
+        derivatives in Z variables per sample, exactly, from those of H, G
+        and P (dH, dG, dP: (N, n, Z); dP unused where a criterion weighs no
+        rates)."""
+        raise NotImplementedError
+
     def coefficients(self, lam, H, G, P=None) -> np.ndarray:
         """The S coefficients of a shape: H, G, P (N, n) arrays on the grid
         lam; integrals over lambda by the trapezoidal rule."""
@@ -83,6 +90,9 @@ class MinTime(Criterion):
     def integrands(self, H, G, P=None):
         return np.array([1.0]), np.zeros((len(H) if H is not None else 0, 1))
 
+    def integrand_derivatives(self, H, G, P, dH, dG, dP) -> np.ndarray:
+        return np.zeros((len(H), 1, dH.shape[2]))
+
     def coefficients(self, lam, H, G, P=None) -> np.ndarray:
         return np.array([1.0])
 
@@ -102,6 +112,11 @@ class TimeTorque(Criterion):
         dens = np.stack([(1 - mu) / 2 * np.sum(G * G, axis=1), (1 - mu) / 2 * np.sum(H * H, axis=1),
                          (1 - mu) * np.sum(H * G, axis=1)], axis=1)
         return np.array([mu, 0.0, 0.0]), dens
+
+    def integrand_derivatives(self, H, G, P, dH, dG, dP) -> np.ndarray:
+        w = 1 - self.mu
+        GdG, HdH = _dot(G, dG), _dot(H, dH)
+        return w * np.stack([GdG, HdH, _dot(G, dH) + _dot(H, dG)], axis=1)
 
     def stationary(self, S: np.ndarray) -> list[float]:
         S1, S2, S3 = S
@@ -125,11 +140,32 @@ class TimeTorquePower(Criterion):
                         axis=1)
         return np.array([mu, 0.0, 0.0, 0.0]), dens
 
+    def integrand_derivatives(self, H, G, P, dH, dG, dP) -> np.ndarray:
+        w, a = 1 - self.mu, self.alpha
+        P2 = P * P
+        PdP = P[:, :, None] * dP                    # d(P^2) / 2
+        GdG, HdH, cross = _dot(G, dG), _dot(H, dH), _dot(G, dH) + _dot(H, dG)
+        return w * np.stack([
+            a * GdG,
+            (1 - a) * (_dot(H * H, PdP) + _dot(P2 * H, dH)),
+            a * HdH + (1 - a) * (2 * _dot(H * G, PdP) + _dot(P2, _times(G, dH) + _times(H, dG))),
+            a * cross + (1 - a) * (_dot(G * G, PdP) + _dot(P2 * G, dG))], axis=1)
+
     def stationary(self, S: np.ndarray) -> list[float]:
         S1, S2, S3, S4 = S
         # dF/dT = 0  <=>  S1 u^3 - S4 u^2 - 3 S3 u - 5 S2 = 0, u = T^2
         roots = np.roots([S1, -S4, -3 * S3, -5 * S2])
         return [math.sqrt(r.real) for r in roots if abs(r.imag) < 1e-12 * max(1.0, abs(r)) and r.real > 0]
+
+
+def _dot(X: np.ndarray, dY: np.ndarray) -> np.ndarray:
+    """sum_j X[n, j] dY[n, j, z]: (N, Z)."""
+    return np.einsum("nj,njz->nz", X, dY)
+
+
+def _times(X: np.ndarray, dY: np.ndarray) -> np.ndarray:
+    """X[n, j] dY[n, j, z]: (N, n, Z)."""
+    return X[:, :, None] * dY
 
 
 CRITERIA = {c.name: c for c in (MinTime, TimeTorque, TimeTorquePower)}

@@ -453,15 +453,9 @@ class Search:
         row to move). None where the shape has no derivatives or a limit
         cannot say: then the rows are differenced on every probe
         (``_local``)."""
-        ds = self.p.derivatives(s) if hasattr(self.p, "derivatives") else None
+        ds = self._exact(s)
         if ds is None or not all(hasattr(limit, "derivative") for limit in self.limits):
             return None
-        v = s.cache.get("internal_values")
-        if v is not None:
-            ds["H"] = ds["H"] + np.einsum("njiz,ni->njz", ds["E"], v[0])
-            ds["G"] = ds["G"] + np.einsum("njiz,ni->njz", ds["E"], v[1])
-        if s.clearance is not None:
-            ds["clearance"] = lambda: self._clearance_derivative(s)
         self._ab(s)                                    # the column order (s.cache["columns"])
         dA, dB = [], []
         for limit in self.limits:
@@ -472,6 +466,24 @@ class Search:
         N, d = len(s.lam), self.p.dim
         local = lambda parts: np.concatenate(parts, axis=1).reshape(N, -1, 3, d)
         return local(dA), local(dB)
+
+    def _exact(self, s) -> dict | None:
+        """The shape's exact derivatives per sample in its local variables
+        (``problem.derivatives``), H and G with the planned internal wrench's
+        part (which ``_squeeze`` adds), the clearance's as a function
+        (``_clearance_derivative``: differenced on probes, called only
+        where a limit needs it); None where the shape has none (cached on it)."""
+        if "exact" not in s.cache:
+            ds = self.p.derivatives(s) if hasattr(self.p, "derivatives") else None
+            if ds is not None:
+                v, E = s.cache.get("internal_values"), ds.pop("E")      # E: only for the squeeze's part
+                if v is not None:
+                    ds["H"] = ds["H"] + np.einsum("njiz,ni->njz", E, v[0])
+                    ds["G"] = ds["G"] + np.einsum("njiz,ni->njz", E, v[1])
+                if s.clearance is not None:
+                    ds["clearance"] = lambda: self._clearance_derivative(s)
+            s.cache["exact"] = ds
+        return s.cache["exact"]
 
     def _clearance_derivative(self, s) -> np.ndarray:
         """(N, 3 d): d clearance / d(local variables), differenced on the
@@ -507,7 +519,7 @@ class Search:
         n = len(x)
         if not self.criterion.uses_torques:                               # F = T
             return np.concatenate([np.zeros(n), [1.0]])
-        D = self._local(s, self._dens)                                    # (3, d, N, nS)
+        D = self._dens_derivative(s)                                      # (3, d, N, nS)
         dS = np.einsum("ockt,k,oki->tic", D, self.w, self.Bi) * self.span   # (nS, K, d)
         S = self._S(s)
         e = np.array(self.criterion.exponents, dtype=float)
@@ -515,6 +527,19 @@ class Search:
         if n > self.n_knot:
             grads.append(np.tensordot(T ** e, self._dS_dnu(s), axes=1).ravel())
         return np.concatenate(grads + [[float(np.sum(S * e * T ** (e - 1)))]])
+
+    def _dens_derivative(self, s) -> np.ndarray:
+        """d (per-sample integrands) / d(local variables): (3, d, N, nS),
+        exact from the shape's derivatives (``_exact``,
+        ``Criterion.integrand_derivatives``), else differenced on probes."""
+        ds = self._exact(s)
+        if ds is None:
+            return self._local(s, self._dens)
+        P = self._P(s)
+        dP = ds["Qp"] / self.p.qd_max[None, :, None] if P is not None else None
+        D = self.criterion.integrand_derivatives(s.H, s.G, P, ds["H"], ds["G"], dP)      # (N, nS, 3 d)
+        N, nS, _ = D.shape
+        return D.reshape(N, nS, 3, self.p.dim).transpose(2, 3, 0, 1)
 
     def _dS_dnu(self, s) -> np.ndarray:
         """d S / d (scaled internal-wrench values): (nS, parts, K + 2, n_int).

@@ -66,3 +66,23 @@ def test_unknown_criterion_and_empty_interval():
     for name in criteria.NAMES:
         with pytest.raises(ValueError, match="empty admissible interval"):
             criteria.of(name).optimal_T(np.array([1.0, 1.0, 0.0, 0.0]), 2.0, 1.0)
+
+
+@pytest.mark.parametrize("name", criteria.NAMES)
+def test_integrand_derivatives_are_the_integrands_differences(name):
+    """Each criterion's exact d dens / dz (from those of H, G, P) against
+    central differences of its integrands along each of Z random
+    directions: dens is a polynomial of degree 4 at most, so a central
+    difference is exact up to h^2 times its third derivative."""
+    rng = np.random.default_rng(3)
+    _, H, G, P = random_shape(rng, N=31, n=3)
+    Z = 5
+    dH, dG, dP = (rng.normal(size=H.shape + (Z,)) for _ in range(3))
+    crit = criteria.of(name, 0.35, 0.6)
+    D = crit.integrand_derivatives(H, G, P, dH, dG, dP)
+    assert D.shape == (len(H), len(crit.exponents), Z)
+    h = 1e-5
+    for z in range(Z):
+        up = crit.integrands(H + h * dH[..., z], G + h * dG[..., z], P + h * dP[..., z])[1]
+        down = crit.integrands(H - h * dH[..., z], G - h * dG[..., z], P - h * dP[..., z])[1]
+        np.testing.assert_allclose(D[..., z], (up - down) / (2 * h), rtol=1e-8, atol=1e-9)

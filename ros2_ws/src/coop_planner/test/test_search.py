@@ -195,3 +195,32 @@ def test_the_exact_constraint_jacobian_is_the_probes_differences(config, scenari
         xi[i] += h
         fd = (search._g(search.evaluate(xi)[0], T) - g0) / h
         np.testing.assert_allclose(J[:, i], fd, rtol=1e-3, atol=1e-4 * max(1.0, np.abs(fd).max()))
+
+
+@pytest.mark.parametrize("scenario,mode,criterion,internal", [
+    ("demo", None, "time_torque", False), ("demo", None, "time_torque_power", True),
+    ("seed_example2", "dynamic", "time_torque", True), ("seed_example1_around_post", None, "time_torque_power", False)])
+def test_the_exact_cost_gradient_is_the_probes_differences(config, scenario, mode, criterion, internal):
+    """The criterion's gradient from the compiled derivatives
+    (``Criterion.integrand_derivatives``) against the integrands
+    differenced on the first-order probes (the path it replaces) and
+    against whole shapes moved in x."""
+    from coop_planner.planner import Planner, PlanRequest
+    planner = Planner(config)
+    search = planner._search(planner.settings(PlanRequest(scenario=scenario, mode=mode, criterion=criterion)))
+    rng = np.random.default_rng(4)
+    x = search.scaled(search.p.straight(search.o.knots)) + rng.normal(0, 0.003, search.n_knot)
+    if internal:
+        search.nu_parts, search.nu_scale = 2, np.array([0.3, 2.0])
+        x = np.concatenate([x, rng.normal(0, 0.2, 2 * (search.o.knots + 2) * search.p.n_internal)])
+    s0 = search.evaluate(x)[0]
+    assert search._exact(s0) is not None                     # compiled: exact derivatives
+    exact = search._dens_derivative(s0)
+    probes = search._local(s0, search._dens)
+    np.testing.assert_allclose(exact, probes, rtol=1e-5, atol=1e-6 * np.abs(probes).max())
+    T = 1.3 * search.timing(s0).T
+    grad, F0, h = search.cost_gradient(x, T), search._cost(s0, T), 1e-6
+    for i in rng.choice(len(x), 6, replace=False):
+        xi = x.copy()
+        xi[i] += h
+        assert abs(grad[i] - (search._cost(search.evaluate(xi)[0], T) - F0) / h) <= 1e-3 * max(1.0, abs(grad[i]))
