@@ -63,6 +63,8 @@ MAX_TRANSFER_S = 600.0    # s: the longest transfer planned (60,000 points at th
                           # 6.7e-239 gave T = 7e59 s, whose points no array could hold)
 QUATERNION_TOLERANCE = 1e-3  # |q| - 1 accepted (4-digit quaternions typed by hand); q is normalised
 FINAL_DENSITY = 10        # final grid = FINAL_DENSITY x the search grid's samples per segment
+SAME_SHAPE = 1e-6         # scaled decision values: two starts that ended this close found the same shape
+                          # (measured: baxter_box_transfer's two starts 3.5e-7 apart, other presets' 2e-4 or more)
 PLANNING_RULE = "torque_optimal"   # the linear rule whose H / T^2 + G split the search limits
 
 
@@ -593,10 +595,16 @@ def _final_choice(search: Search, res, compare: int | None = None, alternatives:
     candidates = [(res.knots, res.internal)] + (res.alternatives if alternatives else [])
     costs = [res.timing.cost] + res.alternative_costs
     compare = 1 + res.n_start_bests if compare is None else compare
-    errors, good, missed = [], [], None
+    errors, good, missed, tried = [], [], None, []
+    lower = _search_cost_is_a_lower_bound(search)
     for i, cand in enumerate(candidates):
         if i >= compare and good:
             break
+        x = search.decision(*cand)
+        if good and i < compare and (any(len(x) == len(y) and np.abs(x - y).max() <= SAME_SHAPE for y in tried)
+                                     or lower and costs[i] >= min(g.final.cost for g in good)):
+            continue                        # the same shape again, or one whose final cost cannot be lower
+        tried.append(x)
         try:
             good.append(_Choice(cand, *_final_timing(search, *cand)))
         except _Closer as e:
@@ -612,6 +620,18 @@ def _final_choice(search: Search, res, compare: int | None = None, alternatives:
         raise min(closer, key=lambda e: e.short)
     raise PlanningError("INFEASIBLE", f"none of the {len(candidates)} best shapes holds on the final grid; "
                         f"the best: {errors[0]}")
+
+
+def _search_cost_is_a_lower_bound(search: Search) -> bool:
+    """Whether a shape's cost on the search grid bounds its final-grid
+    cost from below: for minimum time (F = T) where the final grid holds
+    every search sample (T is the largest of its samples' lower bounds and
+    a finer grid only adds samples). The mixed criteria's integrals change
+    with the grid either way."""
+    if search.criterion.uses_torques:
+        return False
+    lam = dense_grid(search.o.knots, search.o.per_segment * FINAL_DENSITY, search.o.knot_spacing)
+    return bool(np.isclose(search.lam[:, None], lam[None, :], rtol=0, atol=1e-12).any(axis=1).all())
 
 
 def _clear_dips(search: Search, missed: _Missed):

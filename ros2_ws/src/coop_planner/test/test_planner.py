@@ -139,6 +139,62 @@ def test_exchange_step_adds_the_final_grids_active_samples_and_never_loses(confi
     assert not with_step.partial
 
 
+@pytest.mark.parametrize("scenario", ["seed_example1", "seed_example1_dynamic", "seed_example1_around_post"])
+def test_a_candidate_is_skipped_only_where_its_final_cost_cannot_win(config, monkeypatch, scenario):
+    """The final choice compares the starts' best shapes on the final grid,
+    skipping the same shape twice and, for minimum time, any whose search
+    cost is already above the best final cost: every candidate's final T
+    is at least its search T (the final grid holds the search's samples),
+    and the plan is the one comparing every candidate gives, bitwise."""
+    import coop_planner.planner as planner_module
+    planner = Planner(config)
+    settings = planner.settings(PlanRequest(scenario=scenario))
+    search = planner._search(settings)
+    res = search.run()
+    assert planner_module._search_cost_is_a_lower_bound(search)
+    cands = [(res.knots, res.internal)] + res.alternatives[:res.n_start_bests]
+    costs = [res.timing.cost] + res.alternative_costs[:res.n_start_bests]
+    assert len(cands) >= 2
+    for cand, cost in zip(cands, costs):
+        try:
+            final = planner_module._final_timing(search, *cand)[0]
+        except planner_module.PlanningError:
+            continue
+        assert final.T >= cost * (1 - 1e-12), (final.T, cost)
+    pruned = Planner(config).plan(PlanRequest(scenario=scenario))
+    monkeypatch.setattr(planner_module, "_search_cost_is_a_lower_bound", lambda search: False)
+    monkeypatch.setattr(planner_module, "SAME_SHAPE", -1.0)
+    every = Planner(config).plan(PlanRequest(scenario=scenario))
+    assert pruned.T == every.T and (pruned.knot_values == every.knot_values).all()
+
+
+def test_the_same_shape_twice_is_compared_once(config, monkeypatch):
+    """seed_example2's two starts end 3e-7 apart (scaled knot values): the
+    final grid takes the first only, and the plan is the one comparing both
+    gives, to the difference between the two (their final T 3.5e-9 apart)."""
+    import coop_planner.planner as planner_module
+    calls = []
+    final_timing = planner_module._final_timing
+    monkeypatch.setattr(planner_module, "_final_timing", lambda *a, **k: calls.append(1) or final_timing(*a, **k))
+    once = Planner(config).plan(PlanRequest(scenario="seed_example2"))
+    n_once = len(calls)
+    monkeypatch.setattr(planner_module, "SAME_SHAPE", -1.0)
+    both = Planner(config).plan(PlanRequest(scenario="seed_example2"))
+    assert len(calls) - n_once == n_once + 1
+    assert once.T == pytest.approx(both.T, rel=1e-8)
+
+
+def test_the_search_cost_bounds_only_minimum_time_on_a_grid_the_final_one_holds(config):
+    planner = Planner(config)
+    import coop_planner.planner as planner_module
+    assert not planner_module._search_cost_is_a_lower_bound(
+        planner._search(planner.settings(PlanRequest(scenario="demo", criterion="time_torque"))))
+    search = planner._search(planner.settings(PlanRequest(scenario="demo")))
+    assert planner_module._search_cost_is_a_lower_bound(search)
+    search._grid(np.union1d(search.lam, [0.123456789]))          # an exchange step's sample between the final grid's
+    assert not planner_module._search_cost_is_a_lower_bound(search)
+
+
 def test_planned_internal_wrench_shortens_a_torque_bound_transfer(config, plan_of):
     """Seed example 1 with torque limits: the torque-optimal rule's best
     shape is torque bound; planning the squeeze too makes the transfer
