@@ -49,6 +49,9 @@ class Body:
 
 OBJECT, FIXED = -1, -2
 GJK_TOLERANCE = 1e-9     # m: coal's distances this close to exact (its default 1e-6 m; no slower here)
+WITNESS_TOLERANCE = 1e-12  # m: the same for witness points whose normal differentiates a distance: on curved
+                           # bodies the points converge as the square root of it (measured, a capsule 8 mm from
+                           # a cylinder: the derivative off by 0.4 % at 1e-9, 1e-5 at 1e-11, 1e-6 at 1e-13)
 MEASURE_SLACK = 1e-6     # m: a measured distance, as a bound carried to other poses, less this (coal's error: 1e-9)
 POOL = 512               # samples of the last clearance calls whose bounds the next calls carry
 POSE_WEIGHTS = np.r_[np.ones(3), np.full(9, 0.1)]     # an object pose's origin and rotation entries (0.1 m
@@ -86,6 +89,52 @@ def _levers(chain: Chain, bodies: list[Body]) -> np.ndarray | None:
             along += float(np.linalg.norm(m.jointPlacements[i].translation))
             i = m.parents[i]
     return out
+
+
+@dataclasses.dataclass
+class _ArmJoints:
+    """An arm's 1-dof joints for point velocities: their pinocchio joint
+    indices by joint column (idx_q), axes in their own frames, which are
+    revolute (else prismatic), and per body of the arm which of them move it
+    (``moves``: (B, n_a), False for other arms' and unmoved bodies)."""
+    joints: np.ndarray
+    axes: np.ndarray
+    revolute: np.ndarray
+    moves: np.ndarray
+
+
+_AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
+
+
+def _arm_joints(chain: Chain, bodies: list[Body]) -> list[_ArmJoints] | None:
+    """Per arm its ``_ArmJoints``, or None if an arm has a joint that is
+    neither revolute nor prismatic about one axis."""
+    out = []
+    for a, am in enumerate(chain.arms):
+        m = am.model
+        joints, axes, revolute = np.zeros(am.n, int), np.zeros((am.n, 3)), np.zeros(am.n, bool)
+        for i in range(1, m.njoints):
+            kind = m.joints[i].shortname()
+            if kind not in _REVOLUTE | _PRISMATIC or m.joints[i].nq != 1:
+                return None
+            col = m.joints[i].idx_q
+            joints[col], revolute[col] = i, kind in _REVOLUTE
+            axes[col] = m.joints[i].extract().axis if kind.endswith("Unaligned") else _AXES[kind[-1]]
+        moves = np.zeros((len(bodies), am.n), bool)
+        for b, body in enumerate(bodies):
+            i = body.joint if body.arm == a else 0
+            while i > 0:
+                moves[b, m.joints[i].idx_q] = True
+                i = m.parents[i]
+        out.append(_ArmJoints(joints, axes, revolute, moves))
+    return out
+
+
+def _cross(a: np.ndarray, b: np.ndarray, axis: int) -> np.ndarray:
+    """a x b along ``axis`` (length 3), broadcast (numpy's cross costs ~15 us a call here)."""
+    a0, a1, a2 = (np.take(a, i, axis=axis) for i in range(3))
+    b0, b1, b2 = (np.take(b, i, axis=axis) for i in range(3))
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=axis)
 
 
 def _body_major(W: np.ndarray, centers: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -265,14 +314,16 @@ class CollisionModel:
         self._request = coal.DistanceRequest()
         self._request.gjk_tolerance = GJK_TOLERANCE
         self._result = coal.DistanceResult()
+        self._witness_request = coal.DistanceRequest()
+        self._witness_request.gjk_tolerance = WITNESS_TOLERANCE
         # coal's per-pair distance functors (the same GJK/EPA as coal.distance, set up once; the request's
         # default initial guess, not a cached one: a distance does not depend on the calls before it)
         self._functors = [coal.ComputeDistance(bodies[i].geometry, bodies[k].geometry) for i, k in self.pairs]
         self._tf = [coal.Transform3s(body.placement[:3, :3], body.placement[:3, 3]) if body.arm == FIXED
                     else coal.Transform3s() for body in bodies]    # set in place per sample (``_transforms``)
         self._fixed = {b for b, body in enumerate(bodies) if body.arm == FIXED}
-        self._joints = [sorted({b.joint for b in bodies if b.arm == a}) for a in range(len(chain.arms))]
         self._levers = _levers(chain, bodies)                  # (``_carried_bounds``; None: nothing is carried)
+        self._arm_joints = _arm_joints(chain, bodies)          # (``distance_derivatives``; None: not available)
         self._pool = NearestRing(POOL, POSE_WEIGHTS, pose=(12,), q=(sum(am.n for am in chain.arms),),
                                  bounds=(len(self.pairs),))    # the last clearance calls' samples and bounds
 
@@ -313,10 +364,14 @@ class CollisionModel:
     def placements(self, Qs: list[np.ndarray], X: np.ndarray) -> np.ndarray:
         """World poses (N, B, 4, 4) of every body for the arms' joints Qs
         (per arm (N, n_a), rad) and the object poses X (N, 4, 4)."""
-        N = len(X)
+        return self._bodies_at(self._joint_poses(Qs), X)
+
+    def _joint_poses(self, Qs: list[np.ndarray]) -> list[np.ndarray]:
+        """Each arm's joint poses (N, njoints, 4, 4; pinocchio's oMi, world
+        frame) at its joints Qs (per arm (N, n_a), rad)."""
+        N = len(Qs[0])
         if self.joint_poses is not None:
-            joint_pose = self.joint_poses(Qs)
-            return self._bodies_at(joint_pose, X)
+            return self.joint_poses(Qs)
         joint_pose = []
         for a, am in enumerate(self.chain.arms):
             Q = np.ascontiguousarray(Qs[a], dtype=float)
@@ -326,10 +381,10 @@ class CollisionModel:
             J = np.empty((N, am.model.njoints, 4, 4))
             for k in range(N):
                 pin.forwardKinematics(am.model, am.data, Q[k])
-                for j in self._joints[a]:
+                for j in range(am.model.njoints):
                     J[k, j] = am.data.oMi[j].homogeneous
             joint_pose.append(J)
-        return self._bodies_at(joint_pose, X)
+        return joint_pose
 
     def _bodies_at(self, joint_pose: list[np.ndarray], X: np.ndarray) -> np.ndarray:
         """Every body's world pose (N, B, 4, 4) from the arms' joint poses
@@ -508,6 +563,62 @@ class CollisionModel:
             i, k = self.pairs[p]
             of = self._transforms(W[m, :, :3, :3], W[m, :, :3, 3])
             out[n] = self._measure(p, of(i), of(k))
+        return out
+
+    def distance_derivatives(self, Qs: list[np.ndarray], X: np.ndarray, pair: np.ndarray, dQ: list[np.ndarray],
+                             V: np.ndarray) -> np.ndarray | None:
+        """(N, Z): the derivatives of the signed distance of the one pair
+        ``pair[n]`` per sample (0 where it is -1) along Z directions, each
+        moving the arms' joints by dQ (per arm (N, n_a, Z), rad or m per
+        unit) and the object by the twist V (N, 6, Z: linear, angular, world
+        frame, at the object's origin X[:, :3, 3]). From the pair's witness
+        points p_i, p_k and its normal u (from body i to body k): d' = u .
+        (v_k(p_k) - v_i(p_i)), v_b(p) the velocity of body b's point at p
+        (the distance is stationary in where on the bodies it is measured;
+        where it is not smooth, e.g. a face parallel to a face, this is the
+        derivative at the witness points coal returns). For pairs apart
+        (GJK's witness points, to WITNESS_TOLERANCE); in penetration EPA's
+        normal need not be the depth's gradient. None where an arm's joints
+        are not all revolute or prismatic about one axis."""
+        if self._arm_joints is None:
+            return None
+        out = np.zeros((len(X), V.shape[2]))
+        rows = np.flatnonzero(pair >= 0)
+        if len(rows) == 0:
+            return out
+        poses = self._joint_poses([Q[rows] for Q in Qs])
+        R, t, _ = _body_major(self._bodies_at(poses, X[rows]), self._centers)
+        ik = self.pairs[pair[rows]]                                  # (n, 2) the pairs' bodies
+        points, u = np.empty((len(rows), 2, 3)), np.empty((len(rows), 3))
+        res = self._result
+        for m, (i, k) in enumerate(ik.tolist()):
+            of = self._transforms(R[:, m], t[:, m])
+            res.clear()
+            self._functors[int(pair[rows[m]])](of(i), of(k), self._witness_request, res)
+            points[m, 0], points[m, 1], u[m] = res.getNearestPoint1(), res.getNearestPoint2(), res.normal
+        v = [self._point_velocities(ik[:, side], points[:, side], rows, poses, X, dQ, V) for side in (0, 1)]
+        out[rows] = np.einsum("nx,nxz->nz", u, v[1] - v[0])
+        return out
+
+    def _point_velocities(self, bodies: np.ndarray, p: np.ndarray, rows: np.ndarray, poses, X, dQ, V) -> np.ndarray:
+        """(n, 3, Z): the velocity of body bodies[m]'s point at p[m] (world)
+        per direction at sample rows[m] (row m of ``poses``, the arms'
+        joint poses there)."""
+        out = np.zeros((len(rows), 3, V.shape[2]))
+        arm = np.array([self.bodies[b].arm for b in bodies.tolist()], int)
+        on = np.flatnonzero(arm == OBJECT)
+        if len(on):
+            Vn = V[rows[on]]
+            out[on] = Vn[:, :3] + _cross(Vn[:, 3:], (p[on] - X[rows[on], :3, 3])[:, :, None], axis=1)
+        for a, aj in enumerate(self._arm_joints):
+            on = np.flatnonzero(arm == a)
+            if not len(on):
+                continue
+            M = poses[a][on[:, None], aj.joints[None, :]]             # (n, n_a, 4, 4): the joints' world poses
+            axis = np.einsum("njxy,jy->njx", M[..., :3, :3], aj.axes)
+            lin = np.where(aj.revolute[None, :, None], _cross(axis, p[on][:, None] - M[..., :3, 3], axis=-1), axis)
+            lin *= aj.moves[bodies[on]][:, :, None]
+            out[on] = np.einsum("njx,njz->nxz", lin, dQ[a][rows[on]])
         return out
 
     def closest(self, Qs: list[np.ndarray], X: np.ndarray, pairs=None) -> list[Closest]:

@@ -132,6 +132,23 @@ class Coordinates:
         X[:, :3, :3] = self.R0 @ exp_so3(c[:, 3:]) if self.rotates else self.R0
         return X
 
+    def twists(self, c: np.ndarray) -> np.ndarray:
+        """(N, 6, dim): the object's twist (linear, angular; world frame, at
+        its origin) per unit of each coordinate at c (N, dim): ``motion``'s
+        V with c' a unit vector."""
+        N = len(c)
+        V = np.zeros((N, 6, self.dim))
+        if self.planar:
+            V[:, 0, 0] = V[:, 1, 1] = 1.0
+            if self.rotates:
+                V[:, 5, 2] = 1.0
+            return V
+        V[:, 0, 0] = V[:, 1, 1] = V[:, 2, 2] = 1.0
+        if self.rotates:
+            J, _ = right_jacobian(c[:, 3:])
+            V[:, 3:, 3:] = self.poses(c)[:, :3, :3] @ J
+        return V
+
     def motion(self, c: np.ndarray, cp: np.ndarray, cpp: np.ndarray):
         """Poses X (N, 4, 4), twists V and accelerations A (N, 6: linear,
         angular; world frame at the object's centre) of a path c with its

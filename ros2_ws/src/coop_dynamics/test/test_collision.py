@@ -353,3 +353,45 @@ def test_planar_joint_poses_are_pinocchios(config):
                 pin.forwardKinematics(am.model, am.data, Q[k])
                 for j in range(1, am.model.njoints):
                     assert np.abs(M[k, j] - am.data.oMi[j].homogeneous).max() < 1e-12
+
+
+@pytest.mark.parametrize("scenario", ["seed_example1_around_post", "ur5_over_barrier", "baxter_box_transfer"])
+def test_distance_derivatives_are_the_distances_differences(config, scenario):
+    """``distance_derivatives`` (witness points, joint axes, the object's
+    twist) against central differences of the pair's distance along random
+    joint motions and object twists, at random joints and object poses:
+    equal for every pair apart where its distance is smooth there (the
+    forward and backward differences agree; at a kink, e.g. a face
+    parallel to a face, there is no derivative to compare)."""
+    from coop_dynamics.coordinates import exp_so3
+    sc = config.scenarios[scenario]
+    chain = build_chain(config.systems[sc.system])
+    cm = CollisionModel(chain, sc.environment)
+    planar = not chain.arms[0].spec.spatial
+    rng = np.random.default_rng(13)
+    N, Z, h = 80, 3, 1e-6
+    X = np.repeat(endpoint_pose(chain, sc.start)[None], N, axis=0)
+    Q0 = solve_ik(chain, X[:1], scenario_branches(chain, sc))
+    Qs = [Q + rng.normal(0.0, 0.3, (N, Q.shape[1])) for Q in Q0]       # around the start's grasp
+    X[:, :3, 3] += rng.uniform(-0.1, 0.1, (N, 3)) * ([1.0, 1.0, 0.0] if planar else 1.0)
+    _, pair = cm.clearance(Qs, X, math.inf)
+    dQ = [rng.normal(size=(N, am.n, Z)) for am in chain.arms]
+    V = rng.normal(size=(N, 6, Z))
+    if planar:                                  # in the plane: x, y and the turn about z
+        V[:, 2:5] = 0.0
+    exact = cm.distance_derivatives(Qs, X, pair, dQ, V)
+
+    def moved(z, s):
+        Xm = X.copy()
+        Xm[:, :3, 3] += s * V[:, :3, z]
+        Xm[:, :3, :3] = exp_so3(s * V[:, 3:, z]) @ X[:, :3, :3]
+        return cm.pair_distances([Q + s * dQa[:, :, z] for Q, dQa in zip(Qs, dQ)], Xm, pair, np.zeros(N))
+
+    d0 = cm.pair_distances(Qs, X, pair, np.zeros(N))
+    smooth = 0
+    for z in range(Z):
+        up, down = (moved(z, h) - d0) / h, (d0 - moved(z, -h)) / h
+        ok = (np.abs(up - down) <= 1e-4 * np.maximum(1.0, np.abs(up))) & (d0 > 0)
+        np.testing.assert_allclose(exact[ok, z], (up[ok] + down[ok]) / 2, rtol=1e-4, atol=1e-5)
+        smooth += ok.sum()
+    assert smooth >= 60, smooth                      # pairs apart and smooth, compared

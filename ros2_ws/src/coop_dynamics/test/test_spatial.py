@@ -56,6 +56,20 @@ def test_twist_and_acceleration_are_the_derivatives_of_the_poses():
         np.testing.assert_allclose(co.of(X[k]), path(lam)[0][k], atol=1e-12)
 
 
+
+@pytest.mark.parametrize("planar,rotates", [(False, True), (False, False), (True, True), (True, False)])
+def test_twists_are_the_motion_of_each_coordinate(planar, rotates):
+    """``twists(c)[:, :, j]``: the twist ``motion`` gives for c' = e_j."""
+    co = Coordinates(planar, rotates, None if planar else pose_matrix(roll=0.3, pitch=-0.4, yaw=1.0)[:3, :3])
+    rng = np.random.default_rng(4)
+    c = rng.normal(0.0, 0.7, (9, co.dim))
+    V = co.twists(c)
+    assert V.shape == (9, 6, co.dim)
+    for j in range(co.dim):
+        e = np.zeros_like(c)
+        e[:, j] = 1.0
+        np.testing.assert_allclose(V[:, :, j], co.motion(c, e, np.zeros_like(c))[1], rtol=0, atol=1e-14)
+
 @pytest.mark.parametrize("scenario", ["ur5_box_lift_turn", "baxter_box_transfer"])
 def test_urdf_arm_matches_pinocchios_full_model(config, scenario):
     """Our reduced, placed, renamed arm against the URDF read whole by

@@ -331,6 +331,28 @@ class ClosedChainProblem:
         return {"Qp": qp, "Qpp": qpp, "H": H, "G": G, "elbow": elbow,
                 "E": E.reshape(N, self.n_internal, n, -1).transpose(0, 2, 1, 3)}
 
+    def clearance_derivative(self, base: JointSamples) -> np.ndarray | None:
+        """(N, 3 d): d clearance / d(local variables) per sample, exactly: the
+        derivative of each sample's closest pair's distance
+        (``CollisionModel.distance_derivatives``) as c moves its joints (the
+        compiled derivatives of q) and the object (c' and c'' move
+        neither); 0 where no pair is within clearance + margin. None for a
+        shape without derivatives, with a sample in penetration (EPA's
+        normal need not be the depth's gradient: two crossing capsules'
+        depth is constant, their normal in their plane) or with geometry
+        the collision model cannot differentiate: the search then
+        differences the probes."""
+        D = self._derivatives(base)
+        if D is None or base.clearance is None or ((base.pair >= 0) & (base.clearance <= 0)).any():
+            return None                 # in penetration coal's normal need not be the depth's gradient
+        N, d = len(base.lam), self.dim
+        dq = self._parts(base, D)[6][:, :, :d]                          # (N, n_total, d)
+        dd = self.collision.distance_derivatives(self.arm_joints(base.Q), base.X, base.pair, self.arm_joints(dq),
+                                                 self.coordinates.twists(base.c))
+        if dd is None:
+            return None
+        return np.hstack([dd, np.zeros((N, 2 * d))])
+
     def _derivatives(self, base: JointSamples) -> np.ndarray | None:
         """A compiled shape's D (N, outputs, 3 d), evaluated on first use;
         None for a shape the numeric path evaluated."""

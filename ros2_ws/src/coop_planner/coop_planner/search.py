@@ -486,8 +486,12 @@ class Search:
         return s.cache["exact"]
 
     def _clearance_derivative(self, s) -> np.ndarray:
-        """(N, 3 d): d clearance / d(local variables), differenced on the
-        probes that move c (those of c' and c'' leave it)."""
+        """(N, 3 d): d clearance / d(local variables): the problem's exact one
+        (``problem.clearance_derivative``) where it has one, else
+        differenced on the probes that move c (those of c' and c'' leave it)."""
+        exact = self.p.clearance_derivative(s) if hasattr(self.p, "clearance_derivative") else None
+        if exact is not None:
+            return exact
         out = np.zeros((len(s.lam), 3 * self.p.dim))
         for _, c, got in self._perturbations(s, orders=(0,)):
             if got is not None:
