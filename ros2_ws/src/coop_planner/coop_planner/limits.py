@@ -17,8 +17,9 @@ exact constraint Jacobian, ``derivative(s, ds)``: its rows' derivatives
 (dA, dB), each (N, M, 3 d), in the samples' local variables (c, c', c'')
 from the fields' derivatives ``ds`` (``problem.derivatives``: Qp, Qpp, H,
 G, elbow, each (N, columns, 3 d); clearance: a function giving (N, 3 d),
-differenced on probes, called only where needed); a limit without it
-(or a shape without derivatives) has its rows differenced on probes.
+called only where needed: ``Search._clearance_derivative``); a limit
+without it (or a shape without derivatives) has its rows differenced on
+probes.
 """
 from __future__ import annotations
 

@@ -18,10 +18,13 @@ shapes, the straight object path and seeded random perturbations of them by
 their closed-form cost; the best few are polished), or from one given
 shape only (``run(warm)``: an earlier plan's, a replanner's warm start).
 Derivatives: every
-sample depends only on its own (c, c', c''), so 3 d grid evaluations give all
-per-sample sensitivities, chained through the (constant) spline basis to the
-knot values, whatever K is; exact in T. Deterministic for a given seed as long as the wall
-time budget does not bind.
+sample depends only on its own (c, c', c''), so per-sample sensitivities,
+chained through the (constant) spline basis to the knot values, give them
+whatever K is; exact in T. The sensitivities are exact where the problem
+has them (compiled shapes: the limits' rows and the criterion's integrands
+from the compiled derivatives, the clearance from the closest pairs'
+witness points), else differenced on 3 d probe grids. Deterministic for a
+given seed as long as the wall time budget does not bind.
 
 In dynamic mode, where a torque limit binds, the best shape is then polished
 once more with the internal wrench (the squeeze) as further variables
@@ -471,8 +474,8 @@ class Search:
         """The shape's exact derivatives per sample in its local variables
         (``problem.derivatives``), H and G with the planned internal wrench's
         part (which ``_squeeze`` adds), the clearance's as a function
-        (``_clearance_derivative``: differenced on probes, called only
-        where a limit needs it); None where the shape has none (cached on it)."""
+        (``_clearance_derivative``, called only where a limit needs it);
+        None where the shape has none (cached on it)."""
         if "exact" not in s.cache:
             ds = self.p.derivatives(s) if hasattr(self.p, "derivatives") else None
             if ds is not None:
