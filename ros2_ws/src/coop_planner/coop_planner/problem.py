@@ -332,26 +332,41 @@ class ClosedChainProblem:
                 "E": E.reshape(N, self.n_internal, n, -1).transpose(0, 2, 1, 3)}
 
     def clearance_derivative(self, base: JointSamples) -> np.ndarray | None:
-        """(N, 3 d): d clearance / d(local variables) per sample, exactly: the
-        derivative of each sample's closest pair's distance
-        (``CollisionModel.distance_derivatives``) as c moves its joints (the
-        compiled derivatives of q) and the object (c' and c'' move
-        neither); 0 where no pair is within clearance + margin. None for a
-        shape without derivatives, with a sample in penetration (EPA's
-        normal need not be the depth's gradient: two crossing capsules'
-        depth is constant, their normal in their plane) or with geometry
-        the collision model cannot differentiate: the search then
-        differences the probes."""
+        """(N, 3 d): d clearance / d(local variables) per sample: the
+        derivative of each sample's closest pair's distance as c moves the
+        joints (the compiled derivatives of q) and the object (c' and c''
+        move neither); 0 where no pair is within clearance + margin. Pairs
+        apart: exactly, from their witness points
+        (``CollisionModel.distance_derivatives``); pairs in penetration:
+        differenced (EPA's normal need not be the depth's gradient: two
+        crossing capsules' depth is constant, their normal in their plane).
+        None for a shape without derivatives or with geometry the collision
+        model cannot differentiate (the search then differences its probes)."""
         D = self._derivatives(base)
-        if D is None or base.clearance is None or ((base.pair >= 0) & (base.clearance <= 0)).any():
-            return None                 # in penetration coal's normal need not be the depth's gradient
+        if D is None or base.clearance is None:
+            return None
         N, d = len(base.lam), self.dim
         dq = self._parts(base, D)[6][:, :, :d]                          # (N, n_total, d)
-        dd = self.collision.distance_derivatives(self.arm_joints(base.Q), base.X, base.pair, self.arm_joints(dq),
-                                                 self.coordinates.twists(base.c))
+        inside = (base.pair >= 0) & (base.clearance <= 0)
+        dd = self.collision.distance_derivatives(self.arm_joints(base.Q), base.X, np.where(inside, -1, base.pair),
+                                                 self.arm_joints(dq), self.coordinates.twists(base.c))
         if dd is None:
             return None
+        if inside.any():
+            dd[inside] = self._differenced_clearance(base, np.flatnonzero(inside), dq)
         return np.hstack([dd, np.zeros((N, 2 * d))])
+
+    def _differenced_clearance(self, base: JointSamples, rows: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        """(len(rows), d): the closest pairs' distances at samples ``rows``
+        differenced forward along each coordinate of c (the joints moved to
+        first order, ``dq``; the object's pose exactly), all in one call."""
+        d, n = self.dim, len(rows)
+        h = 1e-7 * np.maximum(1.0, np.abs(base.c[rows]).max(axis=0))            # (d,): the search's probe steps
+        c = np.repeat(base.c[rows][None], d, axis=0) + np.eye(d)[:, None, :] * h[:, None, None]   # (d, n, d)
+        Q = base.Q[rows][None] + np.moveaxis(dq[rows], 2, 0) * h[:, None, None]
+        moved = self.collision.pair_distances(self.arm_joints(Q.reshape(d * n, -1)), self.poses(c.reshape(d * n, d)),
+                                              np.tile(base.pair[rows], d), np.tile(base.clearance[rows], d))
+        return ((moved.reshape(d, n) - base.clearance[rows]) / h[:, None]).T
 
     def _derivatives(self, base: JointSamples) -> np.ndarray | None:
         """A compiled shape's D (N, outputs, 3 d), evaluated on first use;

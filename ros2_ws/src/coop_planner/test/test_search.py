@@ -226,12 +226,16 @@ def test_the_exact_cost_gradient_is_the_probes_differences(config, scenario, mod
         assert abs(grad[i] - (search._cost(search.evaluate(xi)[0], T) - F0) / h) <= 1e-3 * max(1.0, abs(grad[i]))
 
 
-@pytest.mark.parametrize("scenario", ["ur5_box_lift_turn", "ur5_over_barrier", "seed_example1_around_post"])
-def test_the_exact_clearance_derivative_is_the_probes_differences(config, plan_of, scenario):
-    """The clearance rows' derivative from the closest pairs' witness points
-    (``problem.clearance_derivative``) against the clearance differenced on
-    the probes that move c (the path it replaces), on a shape whose pairs
-    are all apart (the plan's, moved a little), with pairs within the
+@pytest.mark.parametrize("scenario,shape", [("ur5_box_lift_turn", "plan"), ("ur5_over_barrier", "plan"),
+                                            ("seed_example1_around_post", "plan"), ("ur5_over_barrier", "straight"),
+                                            ("seed_example1_around_post", "straight")])
+def test_the_exact_clearance_derivative_is_the_probes_differences(config, plan_of, scenario, shape):
+    """The clearance rows' derivative (``problem.clearance_derivative``:
+    from the closest pairs' witness points where they are apart,
+    differenced where they penetrate) against the clearance differenced on
+    the probes that move c (the path it replaces): on the plan's shape
+    moved a little (every pair apart) and on the straight path (through
+    the barrier and the post: pairs in penetration), with pairs within the
     margin at several samples. (Not baxter_box_transfer: its box rests flat
     on the table at the ends, a face on a face, where the distance has no
     derivative to compare: ``test_collision`` compares the smooth cases.)"""
@@ -239,10 +243,11 @@ def test_the_exact_clearance_derivative_is_the_probes_differences(config, plan_o
     planner = Planner(config)
     search = planner._search(planner.settings(PlanRequest(scenario=scenario)))
     rng = np.random.default_rng(5)
-    x = search.scaled(plan_of(scenario).knot_values) + rng.normal(0, 1e-3, search.n_knot)
+    knots = plan_of(scenario).knot_values if shape == "plan" else search.p.straight(search.o.knots)
+    x = search.scaled(knots) + rng.normal(0, 1e-3, search.n_knot)
     s0 = search.evaluate(x)[0]
     near = s0.pair >= 0
-    assert near.sum() >= 3 and (s0.clearance[near] > 0).all()
+    assert near.sum() >= 3 and (s0.clearance[near] > 0).all() == (shape == "plan")
     exact = search.p.clearance_derivative(s0)
     assert exact is not None
     probe = search.p.clearance_derivative
