@@ -3,14 +3,16 @@ worker processes, one importing this tree's planner and dynamics packages
 and one a revision's (``git archive`` of their sources into a temporary
 directory), plan the same requests alternately (the order flips every
 round, after one warm-up plan each), so that both see the same machine
-load. Per request: both medians of REPEATS wall times, their ratio (base /
-this tree: above 1 is faster here), both T and their relative difference.
+load. Per request: both medians of REPEATS wall times and of the
+processes' CPU times (less sensitive to a shared machine's other tenants),
+their ratios (base / this tree: above 1 is faster here), both T and their
+relative difference.
 Both load this tree's config/. A revision whose compiled-function source
 differs builds its own functions on its warm-up (about a minute on URDF
 arm pairs, cached under its own digests). Writes
 bench/results/side_by_side.json.
 
-    python bench/side_by_side.py REV [--repeats N] [SCENARIO[:CRITERION] ...]
+    python bench/side_by_side.py REV [--repeats N] [SCENARIO[:CRITERION[:MODE]] ...]
 
 The machines these run on are shared and noisy: compare the ratios of one
 run, not the times of two runs.
@@ -44,10 +46,10 @@ def worker() -> None:
     print("ready", flush=True)
     for line in sys.stdin:
         q = json.loads(line)
-        request = PlanRequest(scenario=q["scenario"], criterion=q.get("criterion"))
-        t0 = time.perf_counter()
+        request = PlanRequest(scenario=q["scenario"], criterion=q.get("criterion") or None, mode=q.get("mode") or None)
+        t0, c0 = time.perf_counter(), time.process_time()
         plan = planner.plan(request)
-        print(json.dumps({"dt": time.perf_counter() - t0, "T": plan.T}), flush=True)
+        print(json.dumps({"dt": time.perf_counter() - t0, "cpu": time.process_time() - c0, "T": plan.T}), flush=True)
 
 
 def sources(rev: str, into: pathlib.Path) -> pathlib.Path:
@@ -88,8 +90,10 @@ def compare(workers: dict, request: dict, repeats: int) -> dict:
         for k in (list(workers) if r % 2 == 0 else list(workers)[::-1]):
             got[k].append(ask(workers[k], request))
     med = {k: statistics.median(g["dt"] for g in v) for k, v in got.items()}
+    cpu = {k: statistics.median(g["cpu"] for g in v) for k, v in got.items()}
     T = {k: v[-1]["T"] for k, v in got.items()}
     return {**request, "base_s": med["base"], "this_s": med["this"], "ratio": med["base"] / med["this"],
+            "base_cpu_s": cpu["base"], "this_cpu_s": cpu["this"], "cpu_ratio": cpu["base"] / cpu["this"],
             "T_base": T["base"], "T_this": T["this"], "T_rel": (T["this"] - T["base"]) / T["base"]}
 
 
@@ -107,7 +111,7 @@ def main(argv: list[str]) -> None:
         i = rest.index("--repeats")
         repeats = int(rest[i + 1])
         rest = rest[:i] + rest[i + 2:]
-    requests = [dict(zip(("scenario", "criterion"), r.split(":"))) for r in rest or DEFAULT_REQUESTS]
+    requests = [dict(zip(("scenario", "criterion", "mode"), r.split(":"))) for r in rest or DEFAULT_REQUESTS]
     dirty = bool(subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain", "--", "ros2_ws/src"],
                                 capture_output=True, text=True).stdout.strip())
     rows = []
@@ -117,8 +121,10 @@ def main(argv: list[str]) -> None:
             for request in requests:
                 row = compare(workers, request, repeats)
                 rows.append(row)
-                print(f"{row['scenario']:28s} {row.get('criterion') or '':12s} base {row['base_s']:.3f} s  "
-                      f"this {row['this_s']:.3f} s  x{row['ratio']:.2f}  T {row['T_base']:.10f} -> "
+                print(f"{row['scenario']:28s} {row.get('criterion') or '':12s} {row.get('mode') or '':9s} "
+                      f"base {row['base_s']:.3f} s  "
+                      f"this {row['this_s']:.3f} s  x{row['ratio']:.2f}  cpu x{row['cpu_ratio']:.2f}  "
+                      f"T {row['T_base']:.10f} -> "
                       f"{row['T_this']:.10f} ({row['T_rel']:+.1e})", flush=True)
         finally:
             for w in workers.values():
