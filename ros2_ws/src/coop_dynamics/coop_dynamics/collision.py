@@ -324,6 +324,7 @@ class CollisionModel:
         self._fixed = {b for b, body in enumerate(bodies) if body.arm == FIXED}
         self._levers = _levers(chain, bodies)                  # (``_carried_bounds``; None: nothing is carried)
         self._arm_joints = _arm_joints(chain, bodies)          # (``distance_derivatives``; None: not available)
+        self._owners = np.array([b.arm for b in bodies], int)  # each body's arm index, OBJECT or FIXED
         self._pool = NearestRing(POOL, POSE_WEIGHTS, pose=(12,), q=(sum(am.n for am in chain.arms),),
                                  bounds=(len(self.pairs),))    # the last clearance calls' samples and bounds
 
@@ -605,7 +606,7 @@ class CollisionModel:
         per direction at sample rows[m] (row m of ``poses``, the arms'
         joint poses there)."""
         out = np.zeros((len(rows), 3, V.shape[2]))
-        arm = np.array([self.bodies[b].arm for b in bodies.tolist()], int)
+        arm = self._owners[bodies]
         on = np.flatnonzero(arm == OBJECT)
         if len(on):
             Vn = V[rows[on]]

@@ -36,6 +36,7 @@ from coop_dynamics.ring import NearestRing
 
 CLEARANCE_MARGIN = 0.05    # m: pairs farther apart than clearance + this do not shape a plan
 CLEARANCE_PADDING = 1e-4   # m: the search keeps this much more (its grid's samples; the final grid checks between)
+PROBE_STEP = 1e-7          # a difference's step per coordinate, relative: times max(1, |the coordinate's values|)
 STEP_FROM_START = 0.5      # rad: URDF arms' Newton joints this close to their start are the same branch
 SOLVED_POOL = 1024         # URDF arms: samples solved before (object coordinates -> joints), Newton's other start
 ROTATION_WEIGHT = 0.3      # m/rad: an object rotation's weight, against its position's, in "the nearest solved sample"
@@ -361,7 +362,7 @@ class ClosedChainProblem:
         differenced forward along each coordinate of c (the joints moved to
         first order, ``dq``; the object's pose exactly), all in one call."""
         d, n = self.dim, len(rows)
-        h = 1e-7 * np.maximum(1.0, np.abs(base.c[rows]).max(axis=0))            # (d,): the search's probe steps
+        h = probe_steps(base.c[rows])
         c = np.repeat(base.c[rows][None], d, axis=0) + np.eye(d)[:, None, :] * h[:, None, None]   # (d, n, d)
         Q = base.Q[rows][None] + np.moveaxis(dq[rows], 2, 0) * h[:, None, None]
         moved = self.collision.pair_distances(self.arm_joints(Q.reshape(d * n, -1)), self.poses(c.reshape(d * n, d)),
@@ -611,6 +612,11 @@ class ClosedChainProblem:
     def arm_joints(self, Q: np.ndarray) -> list[np.ndarray]:
         """Split stacked joint columns (N, n_total) per arm."""
         return [Q[:, s] for s in self.arm_slices]
+
+
+def probe_steps(values: np.ndarray) -> np.ndarray:
+    """(d,): the differencing step of each column of values (N, d): PROBE_STEP x max(1, |column|)."""
+    return PROBE_STEP * np.maximum(1.0, np.abs(values).max(axis=0))
 
 
 def endpoint_coordinates(planar: bool, rotates: bool, start: np.ndarray, goal: np.ndarray):

@@ -43,7 +43,7 @@ from scipy.optimize import minimize
 from coop_dynamics.closure import IKError
 
 from . import criteria, limits, sqp
-from .problem import ShapeError
+from .problem import ShapeError, probe_steps
 from .spline import basis, dense_grid
 from .timescale import Timing, time_scale
 
@@ -372,8 +372,7 @@ class Search:
         beyond the workspace) is redone probe by probe, each forward, else
         backward."""
         got = s.cache.setdefault("pert", {})
-        steps = {(o, c): 1e-7 * max(1.0, float(np.abs(s.coords[o][:, c]).max()))
-                 for o in range(3) for c in range(self.p.dim)}
+        steps = {(o, c): float(h) for o in range(3) for c, h in enumerate(probe_steps(s.coords[o]))}
         groups = [[k for k in steps if k[0] == 0], [k for k in steps if k[0] > 0]]
         for group in groups:
             if group[0] in got or not any(k[0] in orders for k in group):
