@@ -111,6 +111,7 @@ class Defaults:
     starts: int = parameter(Options.starts, "Shapes polished by the SQP (multi-start)", (1, 16), name="search_starts")
     random_candidates: int = Options.random_candidates
     solver: str = Options.solver                        # search.SOLVERS (a library setting, like the above)
+    t_keep: float = Options.t_keep                      # the SQP's bound on T's steps (a library setting)
     internal_forces: bool = parameter(Options.internal_forces, "Dynamic mode: also plan the internal (squeeze) "
                                       "wrench, so the limits hold under the torque_qp rule (False: under "
                                       "torque_optimal)", name="plan_internal_forces")
@@ -497,7 +498,8 @@ class Planner:
                        random_candidates=d.random_candidates, starts=d.starts,
                        max_iterations=s.max_iterations, max_seconds=s.max_seconds, seed=s.seed,
                        knot_spacing=s.knot_spacing,
-                       internal_forces=d.internal_forces and s.mode == "dynamic", solver=d.solver)
+                       internal_forces=d.internal_forces and s.mode == "dynamic", solver=d.solver,
+                       t_keep=d.t_keep)
         return Search(problem, opts, progress)
 
     def resample(self, plan: Plan, t: np.ndarray):

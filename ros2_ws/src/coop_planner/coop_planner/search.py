@@ -85,7 +85,21 @@ class Options:
     internal_forces: (dynamic mode) after the shape search, polish the best
     shape together with a planned internal wrench (``Search.refine_internal``);
     solver: ``SOLVERS``, "sqp" (``sqp.minimize``) or "slsqp" (scipy's SLSQP,
-    the same method with its own QP solver: the benchmarks' reference)."""
+    the same method with its own QP solver: the benchmarks' reference);
+    t_keep: the SQP's steps from a ranked (cold) start leave T at least this
+    fraction of its value (``sqp.minimize``'s keep; 0: no bound, as SLSQP).
+    The rows 1 - A / T^2 - B are far from linear in the knots: from a
+    ranked shape's closed-form T, demo's first QP asked for T 700x lower,
+    and Newton on 1 / T^2 climbs back from below 1.5x an iteration (13 of
+    each start's 29). Measured with 0.2 against none: demo 56 -> 40
+    iterations, seed_example2 47 -> 22, seed_example3 66 -> 31,
+    seed_example1_dynamic 77 -> 67, the URDF presets 24-32 either way; T
+    within -0.35 .. +0.09 % on every preset; 0.15 and 0.25 alike; 0.5 lost
+    ur5_over_barrier's detour (0.8 % worse, and one of five goals moved 1-3
+    cm unplanned): its good detour comes from a wild first step, which 0.2
+    still allows. A warm start (one shape near its optimum) polishes
+    without the bound: the same iterations, and on a goal moved 10 cm
+    closer to the cold plan's T."""
     criterion: str = "min_time"
     mu: float = 0.5
     alpha: float = 0.5
@@ -105,6 +119,7 @@ class Options:
     stall_violation: float = 1.0
     internal_forces: bool = True
     solver: str = "sqp"
+    t_keep: float = 0.2
 
 
 SOLVERS = ("sqp", "slsqp")
@@ -157,6 +172,8 @@ class Search:
         self.criterion = criteria.of(options.criterion, options.mu, options.alpha)
         if options.solver not in SOLVERS:
             raise ValueError(f"unknown solver {options.solver!r}; solvers: {', '.join(SOLVERS)}")
+        if not 0.0 <= options.t_keep < 1.0:
+            raise ValueError(f"t_keep = {options.t_keep!r}; accepted: 0 <= t_keep < 1 (0: no bound)")
         self.need_dynamics = options.torque_limits or self.criterion.uses_torques
         self.span = np.where(np.isfinite(problem.upper - problem.lower), problem.upper - problem.lower, 1.0)
         self.limits = limits.of(problem, options.torque_limits, ELBOW_MARGIN)
@@ -567,9 +584,10 @@ class Search:
                        * self.nu_scale[part])
         return np.stack(out, axis=1)
 
-    def polish(self, x0: np.ndarray, T0: float, max_iter: int, stall: int | None = None) -> bool:
+    def polish(self, x0: np.ndarray, T0: float, max_iter: int, stall: int | None = None, t_keep: float = 0.0) -> bool:
         """The SQP (``sqp.minimize``) on the epigraph from (x0, T0); True if it converged. stall:
-        the stall window (iterations; ``Options.stall_iterations`` by default)."""
+        the stall window (iterations; ``Options.stall_iterations`` by default); t_keep: the least
+        fraction of T a step leaves (``Options.t_keep``; 0: no bound)."""
         n = len(x0)
         scale = T0
 
@@ -628,8 +646,10 @@ class Search:
                 return bool(minimize(f, z0, jac=df, method="SLSQP", bounds=box, callback=callback,
                                      constraints=[{"type": "ineq", "fun": g, "jac": dg}],
                                      options={"maxiter": max_iter, "ftol": 1e-9}).success)
+            keep = np.full(len(z0), np.nan)
+            keep[-1] = t_keep
             return sqp.minimize(f, df, g, dg, z0, box[:, 0], box[:, 1], callback=callback, max_iter=max_iter,
-                                ftol=1e-9).success
+                                ftol=1e-9, keep=keep).success
         except _Stalled:
             return True
 
@@ -694,12 +714,13 @@ class Search:
             if not ranked and self.closest_miss is not None:        # still blocked: push the nearest miss clear
                 ranked = [(math.inf, self.closest_miss[1], self.closest_miss[2])]
             chosen = ranked[:self.o.starts]
-            for i, (_, x, T) in enumerate(chosen):
+            t_keep = self.o.t_keep if warm is None or self.warm_missed else 0.0      # ranked starts only
+            for i, (cost, x, T) in enumerate(chosen):
                 self.started += 1
                 left = self.o.max_iterations - self.iterations
-                self._start_best = None
+                self._start_best = (cost, x.copy()) if math.isfinite(cost) else None     # its own shape, if feasible
                 try:
-                    converged |= self.polish(x, T, max(1, left // (len(chosen) - i)))
+                    converged |= self.polish(x, T, max(1, left // (len(chosen) - i)), t_keep=t_keep)
                 finally:
                     if self._start_best is not None:
                         self.start_bests.append(self._start_best)

@@ -45,13 +45,16 @@ class Result:
 
 def minimize(f: Callable, df: Callable, g: Callable, dg: Callable, z0: np.ndarray, lb: np.ndarray,
              ub: np.ndarray, callback: Callable | None = None, max_iter: int = 100,
-             ftol: float = 1e-9) -> Result:
+             ftol: float = 1e-9, keep: np.ndarray | None = None) -> Result:
     """Minimise f subject to g >= 0 and the box [lb, ub] from z0.
 
     f(z) -> float, df(z) -> (n,), g(z) -> (m,), dg(z) -> (m, n); callback(z)
     after every accepted step (it may raise to stop the solver). ftol: the
     convergence test of SLSQP (|f change| or |step| below it, with the rows'
-    violation below it)."""
+    violation below it). keep: per variable (positive ones) the least
+    fraction of its value one step leaves it (a bound of the QP's step,
+    like the box; NaN: none): a trust bound for a variable whose rows'
+    linearisation holds only near it."""
     z = np.clip(np.asarray(z0, float), lb, ub)
     n = len(z)
     fz, gz, dfz, J = f(z), g(z), df(z), dg(z)
@@ -59,7 +62,8 @@ def minimize(f: Callable, df: Callable, g: Callable, dg: Callable, z0: np.ndarra
     rho = np.zeros(len(gz))
     reset, dual = False, None
     for k in range(max_iter):
-        d, lam, dual = _qp(B, dfz, J, gz, lb - z, ub - z, dual)
+        lo = lb - z if keep is None else np.fmax(lb - z, (keep - 1.0) * z)     # fmax: NaN is no bound
+        d, lam, dual = _qp(B, dfz, J, gz, lo, ub - z, dual)
         if d is None:
             return Result(z, False, k, "the QP subproblem failed")
         if abs(dfz @ d) + float(np.abs(lam * gz).sum()) < ftol and _violation(gz) < ftol:

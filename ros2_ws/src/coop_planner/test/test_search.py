@@ -142,10 +142,12 @@ def test_both_solvers_reach_the_same_double_integrator_optimum(d, a_max):
 @pytest.mark.parametrize("scenario,mode", [("seed_example1", "kinematic"), ("seed_example2", "dynamic")])
 def test_both_solvers_plan_the_same_closed_chain_transfer(config, scenario, mode):
     """A preset's plan (the squeeze polish and the exchange step included)
-    by either solver: the same T to 1e-5 (each converges to its own
-    rounding of the same local optimum)."""
+    by either solver, the SQP without its bound on T's steps (SLSQP has
+    none; with it seed_example1 ends in another local optimum, 1.9e-4
+    above): the same T to 1e-5 (each converges to its own rounding of the
+    same local optimum)."""
     from coop_planner.planner import Defaults, Planner, PlanRequest
-    Ts = [Planner(config, Defaults(solver=solver)).plan(PlanRequest(scenario=scenario, mode=mode)).T
+    Ts = [Planner(config, Defaults(solver=solver, t_keep=0.0)).plan(PlanRequest(scenario=scenario, mode=mode)).T
           for solver in ("sqp", "slsqp")]
     assert Ts[0] == pytest.approx(Ts[1], rel=1e-5)
 
@@ -153,6 +155,12 @@ def test_both_solvers_plan_the_same_closed_chain_transfer(config, scenario, mode
 def test_an_unknown_solver_is_refused():
     with pytest.raises(ValueError, match="unknown solver 'ipopt'; solvers: sqp, slsqp"):
         Search(DoubleIntegrator(1.0, 2.0), Options(solver="ipopt"))
+
+
+@pytest.mark.parametrize("t_keep", [-0.1, 1.0])
+def test_a_bound_on_t_outside_its_range_is_refused(t_keep):
+    with pytest.raises(ValueError, match=r"accepted: 0 <= t_keep < 1 \(0: no bound\)"):
+        Search(DoubleIntegrator(1.0, 2.0), Options(t_keep=t_keep))
 
 
 @pytest.mark.parametrize("scenario,mode,criterion,internal", [

@@ -1,6 +1,6 @@
 """The SQP solver on problems with known optima, against scipy's SLSQP on
-random ones, and its stops (iteration limit, a callback that raises, a
-linearisation with no feasible point)."""
+random ones, its bound on a variable's steps, and its stops (iteration
+limit, a callback that raises, a linearisation with no feasible point)."""
 import numpy as np
 import pytest
 from scipy.optimize import minimize as scipy_minimize
@@ -92,3 +92,36 @@ def test_the_iteration_limit_and_the_callback():
         raise Stop()
     with pytest.raises(Stop):
         sqp.minimize(f, df, g, dg, np.array([1.0, 5.0, 5.0, 1.0]), np.ones(4), np.full(4, 5.0), callback=stop)
+
+
+def test_a_kept_fraction_bounds_each_step_and_the_optimum_stays():
+    """min T s.t. 1 - a / T^2 >= 0 (the search's rows in T), a = 0.01, from
+    T = 1: the first QP's row is slack and its step runs to the box (T =
+    1e-3), from where Newton on 1 / T^2 climbs back 1.5x an iteration.
+    Keeping 0.2 of T a step, no iterate falls below a fifth of the one
+    before, the optimum T = 0.1 is the same and fewer iterations reach it."""
+    f = lambda z: float(z[0])                                                        # noqa: E731
+    df = lambda z: np.array([1.0])                                                  # noqa: E731
+    g = lambda z: np.array([1.0 - 0.01 / z[0] ** 2])                                # noqa: E731
+    dg = lambda z: np.array([[0.02 / z[0] ** 3]])                                   # noqa: E731
+    runs = {}
+    for keep in (None, np.array([0.2])):
+        seen = [np.array([1.0])]
+        r = sqp.minimize(f, df, g, dg, seen[0], np.array([1e-3]), np.array([10.0]),
+                         callback=lambda z: seen.append(z.copy()), keep=keep)
+        assert r.success, r.message
+        assert r.z[0] == pytest.approx(0.1, abs=1e-7)
+        runs[keep is None] = (r.iterations, [float(z[0]) for z in seen])
+    (free, free_path), (kept, kept_path) = runs[True], runs[False]
+    assert min(free_path) < 0.01                                         # the unbounded first step
+    assert all(b >= 0.2 * a * (1 - 1e-12) for a, b in zip(kept_path, kept_path[1:]))
+    assert kept < free, (kept, free)
+
+
+def test_nan_keeps_no_bound():
+    """keep NaN on a variable: the steps the solver takes without keep."""
+    f, df, g, dg = hs071()
+    z0, lb, ub = np.array([1.0, 5.0, 5.0, 1.0]), np.ones(4), np.full(4, 5.0)
+    free = sqp.minimize(f, df, g, dg, z0, lb, ub)
+    nan = sqp.minimize(f, df, g, dg, z0, lb, ub, keep=np.full(4, np.nan))
+    assert np.array_equal(free.z, nan.z) and free.iterations == nan.iterations

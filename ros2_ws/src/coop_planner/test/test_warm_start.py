@@ -11,7 +11,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from coop_planner import search as search_module
-from coop_planner.planner import WARM_USED, Planner, PlanRequest, PlanningError, WarmStart
+from coop_planner.planner import WARM_USED, Defaults, Planner, PlanRequest, PlanningError, WarmStart
 
 
 def pose(X):
@@ -33,15 +33,17 @@ def demo_warm(planner, plan_of):
 
 @pytest.mark.parametrize("offset", [(0.01, 0.0, 0.0), (0.0, -0.01, 0.0), (-0.007, 0.007, 0.0)])
 def test_a_moved_goal_replans_warm_to_the_cold_optimum_in_a_fraction_of_the_iterations(planner, demo_warm, offset):
-    """Goal 1 cm away: measured 8-10 iterations warm against 49-57 cold, T
-    at most 5e-5 above the cold plan's (the search's stall resolution is
-    1e-4; below it where the warm polish runs on where a cold start
-    stalled: -2.1e-4 on one)."""
+    """Goal 1 cm away: measured 12-17 iterations warm (one of them: 7 in
+    the polish, 10 in the exchange step's) against 40-45 cold (49-57
+    before the cold starts bounded T's steps, ``Options.t_keep``), T at
+    most 5e-5 above the cold plan's (the search's stall resolution is 1e-4;
+    below it where the warm polish runs on where a cold start stalled:
+    -1.3e-4 on one)."""
     req = moved_goal(planner, "demo", offset)
     cold, warm = planner.plan(req), planner.plan(req, warm=demo_warm)
     assert warm.warm == WARM_USED and cold.warm == ""
     assert warm.T < cold.T * (1.0 + 2e-4), (warm.T, cold.T)
-    assert warm.iterations * 3 < cold.iterations, (warm.iterations, cold.iterations)
+    assert warm.iterations * 2 < cold.iterations, (warm.iterations, cold.iterations)
     s = planner.settings(req)
     np.testing.assert_allclose(warm.object[0], s.start, atol=1e-9)      # the new endpoints, exactly
     np.testing.assert_allclose(warm.object[-1], s.goal, atol=1e-9)
@@ -62,13 +64,17 @@ def test_a_plan_with_other_knots_warms_a_request_with_its_own(planner, demo_warm
     assert warm.T < cold.T * (1.0 + 2e-4) and warm.iterations < cold.iterations
 
 
-def test_a_start_is_not_stalled_while_it_climbs_back(planner, demo_warm, monkeypatch):
-    """A goal 10 cm away: the warm start's first step overshoots T far down
-    and the SQP climbs back, its shapes no better meanwhile. Counting those
-    iterations as a stall (stall_violation = inf, as before) ended the
-    search after 5 iterations at T 3.0x the cold optimum (1.734 s against
-    0.5842 s); counted only near feasibility, the warm plan reaches 0.5843 s
-    in 32 iterations (cold: 73)."""
+def test_a_start_is_not_stalled_while_it_climbs_back(config, monkeypatch):
+    """A goal 10 cm away, warm from demo's plan as planned without a bound
+    on T's steps (``Options.t_keep`` = 0; the warm start from the default
+    plan does not overshoot): the warm start's first step overshoots T far
+    down and the SQP climbs back, its shapes no better meanwhile. Counting
+    those iterations as a stall (stall_violation = inf, as before) ended
+    the search after 5 iterations at T 3.0x the cold optimum (1.734 s
+    against 0.5842 s); counted only near feasibility, the warm plan reaches
+    0.5843 s in 32 iterations (cold: 73)."""
+    planner = Planner(config, Defaults(t_keep=0.0))
+    demo_warm = WarmStart.of(planner.plan(PlanRequest(scenario="demo")))
     req = moved_goal(planner, "demo", 0.1 * np.array([-0.821256, 0.570560, 0.0]))
     cold, warm = planner.plan(req), planner.plan(req, warm=demo_warm)
     assert warm.T < cold.T * (1.0 + 2e-4), (warm.T, cold.T)
