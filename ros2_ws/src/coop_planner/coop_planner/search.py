@@ -714,11 +714,15 @@ class Search:
             if not ranked and self.closest_miss is not None:        # still blocked: push the nearest miss clear
                 ranked = [(math.inf, self.closest_miss[1], self.closest_miss[2])]
             chosen = ranked[:self.o.starts]
-            t_keep = self.o.t_keep if warm is None or self.warm_missed else 0.0      # ranked starts only
+            warm_start = warm is not None and not self.warm_missed
+            t_keep = 0.0 if warm_start else self.o.t_keep
             for i, (cost, x, T) in enumerate(chosen):
                 self.started += 1
                 left = self.o.max_iterations - self.iterations
-                self._start_best = (cost, x.copy()) if math.isfinite(cost) else None     # its own shape, if feasible
+                # the stall window judges a warm start from its own shape (an earlier optimum), a ranked
+                # start from its first better shape (its first iterations climb back; judged from its
+                # own, one of ur5_over_barrier's moved goals stalled at 2.73 s against 1.07 s)
+                self._start_best = (cost, x.copy()) if warm_start and math.isfinite(cost) else None
                 try:
                     converged |= self.polish(x, T, max(1, left // (len(chosen) - i)), t_keep=t_keep)
                 finally:
