@@ -6,7 +6,9 @@ REPEATS): T both ways, iterations, planning times and their ratio, and the
 time spent in the solver's QPs per iteration (the SQP's measured; SLSQP's
 is its Fortran routine, which also updates its BFGS matrix and steps its line search). Spatial
 presets too (their QPs are small; the ratio shows what the solver is worth
-there). Writes bench/results/solver.json.
+there). The SQP without its bound on T's steps (``Options.t_keep`` = 0,
+which SLSQP has not): the same method both ways, the QP solver the only
+difference. Writes bench/results/solver.json.
 
     python bench/bench_solver.py
 """
@@ -58,7 +60,7 @@ class QPClock:
 
 def main():
     config = load_config()
-    planners = {name: Planner(config, Defaults(solver=name)) for name in ("sqp", "slsqp")}
+    planners = {name: Planner(config, Defaults(solver=name, t_keep=0.0)) for name in ("sqp", "slsqp")}
     rows = []
     for name, kw in CASES + SPATIAL:
         req = PlanRequest(scenario=name, **kw)
