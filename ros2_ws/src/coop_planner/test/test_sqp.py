@@ -105,14 +105,14 @@ def test_a_kept_fraction_bounds_each_step_and_the_optimum_stays():
     g = lambda z: np.array([1.0 - 0.01 / z[0] ** 2])                                # noqa: E731
     dg = lambda z: np.array([[0.02 / z[0] ** 3]])                                   # noqa: E731
     runs = {}
-    for keep in (None, np.array([0.2])):
+    for name, keep in (("free", None), ("kept", np.array([0.2]))):
         seen = [np.array([1.0])]
         r = sqp.minimize(f, df, g, dg, seen[0], np.array([1e-3]), np.array([10.0]),
                          callback=lambda z: seen.append(z.copy()), keep=keep)
         assert r.success, r.message
         assert r.z[0] == pytest.approx(0.1, abs=1e-7)
-        runs[keep is None] = (r.iterations, [float(z[0]) for z in seen])
-    (free, free_path), (kept, kept_path) = runs[True], runs[False]
+        runs[name] = (r.iterations, [float(z[0]) for z in seen])
+    (free, free_path), (kept, kept_path) = runs["free"], runs["kept"]
     assert min(free_path) < 0.01                                         # the unbounded first step
     assert all(b >= 0.2 * a * (1 - 1e-12) for a, b in zip(kept_path, kept_path[1:]))
     assert kept < free, (kept, free)
