@@ -22,12 +22,14 @@ from coop_msgs.msg import TrackingSummary
 from coop_msgs.srv import PlanTransfer
 from coop_planner.messages import pose_msg
 from coop_planner.node import SUBSCRIBERS_MATCHED
+from coop_planner.start_state import StartTolerances
 from coop_sim.node import PUBLISHERS_MATCHED
 from conftest import REPO, NodeProcess, wait_until
 
 CONFIG = load_config(REPO / "config")
 OBJECT_BOUND = 0.5e-3      # m: closed-loop object error on dynamic plans (README, "Simulation")
 JOINT_BOUND = 2e-3         # rad
+SETTLE_S = 1.0             # s: the arms rest on their controllers' hold within this after a plan's motion
 
 
 @pytest.fixture(scope="module")
@@ -81,6 +83,14 @@ class IO:
         m = self.states[-1]
         return dict(zip(m.name, m.position))
 
+    def fastest_joint(self) -> float:
+        """The largest |velocity| (rad/s) of the latest joint state messages
+        (each joint's newest reading)."""
+        latest = {}
+        for m in self.states[-10:]:
+            latest.update(zip(m.name, m.velocity))
+        return max(abs(v) for v in latest.values())
+
 
 @pytest.fixture(scope="module")
 def io(ros_client, nodes):
@@ -117,10 +127,15 @@ def test_a_plan_is_executed_and_tracked(io):
 
 def test_a_plan_from_the_simulated_arms_state(io):
     """After the first plan the arms stand at the goal: planning from the
-    current state back to the scenario's start needs the simulated state."""
+    current state back to the scenario's start needs the simulated state.
+    As a user would, the request waits until the arms are at rest (the
+    planner refuses a moving start): a plan's motion ends with its tracking
+    summary, the arms settle on their controllers' hold after it (measured:
+    0.016-0.018 rad/s on one joint at once, 2e-4 rad/s 0.1 s later)."""
     sc = CONFIG.scenarios["demo"]
     chain = build_chain(CONFIG.systems[sc.system])
     start = endpoint_pose(chain, sc.start)
+    assert wait_until(lambda: io.fastest_joint() <= StartTolerances().velocity, SETTLE_S), io.fastest_joint()
     n = len(io.tracking)
     res = io.call(io.plan, PlanTransfer.Request(scenario="demo", use_custom_poses=True, start_from_current=True,
                                                 goal=pose_msg(start), start=pose_msg(start), effort=True))

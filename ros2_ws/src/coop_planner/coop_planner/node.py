@@ -65,10 +65,12 @@ class NodeParameters:
     service_introspection: bool = parameter(True, "Publish the service's requests and responses (contents)")
     start_delay: float = parameter(0.3, "s from publishing a plan to its header.stamp (t = 0: when the "
                                    "trajectory controllers start it; both arms at one instant)", (0.0, START_DELAY_MAX))
-    max_state_age: float = parameter(0.5, "s: oldest joint state start_from_current accepts", (0.0, 3600.0))
-    start_velocity_tolerance: float = parameter(0.01, "rad/s: largest |velocity| taken as rest", (0.0, 100.0))
-    start_closure_tolerance: float = parameter(1e-3, "m / rad: largest gap between the arms' views of the object",
-                                               (0.0, 1.0))
+    max_state_age: float = parameter(StartTolerances.max_age, "s: oldest joint state start_from_current accepts",
+                                     (0.0, 3600.0))
+    start_velocity_tolerance: float = parameter(StartTolerances.velocity, "rad/s: largest |velocity| taken as rest",
+                                                (0.0, 100.0))
+    start_closure_tolerance: float = parameter(StartTolerances.closure, "m / rad: largest gap between the arms' views "
+                                               "of the object", (0.0, 1.0))
 
 
 class PlannerNode(Node):
