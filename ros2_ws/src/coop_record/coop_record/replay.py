@@ -59,13 +59,12 @@ def select(messages, include, exclude, start_offset: float):
 ACK_TIMEOUT = 5.0        # s a latched message waits for its subscribers before the next overwrites it
 
 
-def play(node, msgs, rate: float, loop: bool, log=print) -> int:
-    """Publish msgs (from ``select``) with their recorded spacing / rate. A
-    latched topic keeps only its last message: before the next one is
-    published, every matched subscriber must have acknowledged the previous
-    one (at most ACK_TIMEOUT s; past that the replay says so), so a loaded
-    subscriber does not lose plans that its own queue would have held."""
-    from rclpy.duration import Duration
+def publishers(node, msgs, log=print) -> tuple[dict, set]:
+    """One publisher per topic of msgs (from ``select``) with the QoS its
+    original publishers offered (None where the message type is not
+    installed, said), and the latched topics (transient local, reliable).
+    Created before the replay's ``--delay``, so that the subscribers are
+    matched before the first message."""
     from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
     from .recorder import message_class
     pubs, latched = {}, set()
@@ -81,6 +80,17 @@ def play(node, msgs, rate: float, loop: bool, log=print) -> int:
                 if (profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
                         and profile.reliability == ReliabilityPolicy.RELIABLE):
                     latched.add(topic)
+    return pubs, latched
+
+
+def play(pubs: dict, latched: set, msgs, rate: float, loop: bool, log=print) -> int:
+    """Publish msgs (from ``select``) on their ``publishers`` with their
+    recorded spacing / rate. A latched topic keeps only its last message:
+    before the next one is published, every matched subscriber must have
+    acknowledged the previous one (at most ACK_TIMEOUT s; past that the
+    replay says so), so a loaded subscriber does not lose plans that its own
+    queue would have held."""
+    from rclpy.duration import Duration
     sent = 0
     while True:
         t_rec0, t_wall0 = msgs[0][2], time.monotonic()
@@ -130,8 +140,9 @@ def main(argv=None):
     try:
         topics = sorted({m[0] for m in msgs})
         print(f"replay: {len(msgs)} messages on {len(topics)} topics at rate {args.rate:g}", flush=True)
-        time.sleep(args.delay)
-        sent = play(node, msgs, args.rate, args.loop)
+        pubs, latched = publishers(node, msgs)
+        time.sleep(args.delay)                   # discovery: the publishers exist, the subscribers match them
+        sent = play(pubs, latched, msgs, args.rate, args.loop)
         print(f"replay: done, {sent} messages published", flush=True)
         end = time.monotonic() + (args.hold if args.hold >= 0 else float("inf"))
         while time.monotonic() < end:
