@@ -358,11 +358,14 @@ def test_replay_into_a_fresh_dynamics_node_gives_the_recorded_dynamics(demo_run,
         dyn.wait_for("ready:")
         # a volatile subscriber misses what is published before it is matched (slow under load)
         assert wait_until(lambda: sub.get_publisher_count() >= 1, 20)
-        r = subprocess.run([sys.executable, "-m", "coop_record.replay", str(bag), "--rate", "5", "--delay", "2",
-                            "--hold", "3", "--topics", r"/coop/\w+/joint_trajectory", "/coop/plan_summary"],
+        # the replay's publishers must also match the node's subscriptions before the first plan:
+        # a fixed --delay lost the first plans under CI's load (CI's run of 5bd7ba8)
+        r = subprocess.run([sys.executable, "-m", "coop_record.replay", str(bag), "--rate", "5",
+                            "--wait-for-subscribers", "30", "--hold", "3",
+                            "--topics", r"/coop/\w+/joint_trajectory", "/coop/plan_summary"],
                            capture_output=True, text=True, timeout=120)
         assert r.returncode == 0, r.stderr
-        assert "done" in r.stdout
+        assert "done" in r.stdout and "no subscriber" not in r.stdout, r.stdout
         deadline = time.monotonic() + 20
         while len(got) < len(recorded) and time.monotonic() < deadline:
             time.sleep(0.05)
@@ -377,6 +380,39 @@ def test_replay_into_a_fresh_dynamics_node_gives_the_recorded_dynamics(demo_run,
             assert np.array_equal(np.array(a.effort), np.array(b.effort))
             assert [w.force.x for w in a.wrench_internal] == [w.force.x for w in b.wrench_internal]
         assert m.max_internal_force == ref.max_internal_force
+
+
+def test_replay_waits_for_a_subscriber_and_says_what_nobody_heard(demo_run, ros_client):
+    """--wait-for-subscribers: a volatile stream replayed without a delay
+    reaches a subscriber that existed before the replay, every message of it;
+    a topic nobody subscribes to is named, with the messages it lost."""
+    from geometry_msgs.msg import WrenchStamped
+    from coop_dynamics.qos import STREAM
+    from coop_record.reading import raw_messages
+    bag = demo_run["bag"]
+
+    def replay(topic, wait):
+        r = subprocess.run([sys.executable, "-m", "coop_record.replay", str(bag), "--rate", "50", "--delay", "0",
+                            "--wait-for-subscribers", str(wait), "--topics", topic],
+                           capture_output=True, text=True, timeout=180)
+        assert r.returncode == 0, r.stderr
+        return r.stdout, sum(1 for _ in raw_messages(bag, {topic}))
+
+    got = []
+    sub = ros_client.create_subscription(WrenchStamped, names.OBJECT_WRENCH, got.append, STREAM)
+    try:
+        out, recorded = replay(names.OBJECT_WRENCH, 30)
+        assert recorded > 10 and "no subscriber" not in out, out
+        assert wait_until(lambda: len(got) >= recorded, 20), (len(got), recorded)
+    finally:
+        ros_client.destroy_subscription(sub)
+    assert len(got) == recorded
+    from coop_dynamics.loading import load_config
+    unheard = names.arm_stream(load_config().system_of("demo").arms[0].name, "grasp_wrench")
+    out, recorded = replay(unheard, 0.5)
+    assert recorded > 10
+    assert f"no subscriber after 0.5 s on {unheard}" in out, out
+    assert f"{recorded} messages on {unheard} went out while it had no subscriber" in out, out
 
 
 @pytest.mark.parametrize("content", [b"", b"\x89MCAP0\r\n garbage"])

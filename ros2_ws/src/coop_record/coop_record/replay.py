@@ -1,7 +1,8 @@
 """Replay a recording on its original topics, with its original timing.
 
     python -m coop_record.replay <bag directory or .mcap> [--rate R] [--start-offset S]
-        [--loop] [--topics REGEX ...] [--exclude REGEX ...] [--delay S] [--hold S]
+        [--loop] [--topics REGEX ...] [--exclude REGEX ...] [--delay S]
+        [--wait-for-subscribers S] [--hold S]
 
 What ``ros2 bag play`` does for this suite's topics, on machines without
 rosbag2: one publisher per recorded topic with the QoS the original
@@ -9,7 +10,12 @@ publishers offered (transient-local topics are latched again, so a node
 started later still gets the last plan), the CDR bytes published as they
 were recorded (no deserialising), spaced by the recorded log times divided by
 ``--rate``. ``/rosout`` and ``/parameter_events`` are not replayed unless
-asked for. ``--hold`` keeps the latched publishers alive after the last
+asked for. ``--wait-for-subscribers S`` waits (at most S s, after
+``--delay``) until every replayed topic has at least one matched subscriber,
+as ROS 1's ``rosbag play --wait-for-subscribers`` did: a fixed delay is a
+guess that a loaded machine's discovery can outlast. Topics still without a
+subscriber are named, and at the end the replay says how many messages went
+out on a topic that had none. ``--hold`` keeps the latched publishers alive after the last
 message (-1: until Ctrl-C). A recording that cannot be read gives a one-line
 reason and exit status 2.
 """
@@ -83,13 +89,25 @@ def publishers(node, msgs, log=print) -> tuple[dict, set]:
     return pubs, latched
 
 
-def play(pubs: dict, latched: set, msgs, rate: float, loop: bool, log=print) -> int:
+def wait_for_subscribers(pubs: dict, timeout: float, poll: float = 0.05) -> list[str]:
+    """Wait at most timeout s until every publisher of pubs (from
+    ``publishers``) has a matched subscriber; the topics still without one."""
+    deadline = time.monotonic() + timeout
+    while True:
+        missing = sorted(t for t, p in pubs.items() if p is not None and p.get_subscription_count() == 0)
+        if not missing or time.monotonic() >= deadline:
+            return missing
+        time.sleep(poll)
+
+
+def play(pubs: dict, latched: set, msgs, rate: float, loop: bool, log=print, unheard: dict | None = None) -> int:
     """Publish msgs (from ``select``) on their ``publishers`` with their
     recorded spacing / rate. A latched topic keeps only its last message:
     before the next one is published, every matched subscriber must have
     acknowledged the previous one (at most ACK_TIMEOUT s; past that the
     replay says so), so a loaded subscriber does not lose plans that its own
-    queue would have held."""
+    queue would have held. unheard, if given, counts per topic the messages
+    published while the topic had no matched subscriber."""
     from rclpy.duration import Duration
     sent = 0
     while True:
@@ -103,6 +121,8 @@ def play(pubs: dict, latched: set, msgs, rate: float, loop: bool, log=print) -> 
                 if topic in latched and not pubs[topic].wait_for_all_acked(Duration(seconds=ACK_TIMEOUT)):
                     log(f"replay: {topic}: a subscriber has not acknowledged the previous message within "
                         f"{ACK_TIMEOUT:g} s; the next one replaces it")
+                if unheard is not None and pubs[topic].get_subscription_count() == 0:
+                    unheard[topic] = unheard.get(topic, 0) + 1
                 pubs[topic].publish(data)        # raw CDR bytes
                 sent += 1
         if not loop:
@@ -118,10 +138,16 @@ def main(argv=None):
     ap.add_argument("--topics", nargs="*", default=None, help="regular expressions of topics to replay (default all)")
     ap.add_argument("--exclude", nargs="*", default=DEFAULT_EXCLUDE, help="regular expressions of topics not to replay")
     ap.add_argument("--delay", type=float, default=0.5, help="s to wait for discovery before the first message")
+    ap.add_argument("--wait-for-subscribers", type=float, default=0.0, metavar="S",
+                    help="after --delay, wait at most S s until every replayed topic has a subscriber")
     ap.add_argument("--hold", type=float, default=0.0, help="s to keep latched publishers after the end (-1: until Ctrl-C)")
     args, ros_args = ap.parse_known_args(argv)
     if not args.rate > 0:
         print(f"replay: --rate must be > 0, got {args.rate}", file=sys.stderr)
+        return 2
+    if not (args.delay >= 0 and args.wait_for_subscribers >= 0):
+        print(f"replay: --delay and --wait-for-subscribers must be >= 0 s, got {args.delay}, "
+              f"{args.wait_for_subscribers}", file=sys.stderr)
         return 2
     try:
         msgs = select(list(raw_messages(args.bag)), args.topics, args.exclude, args.start_offset)
@@ -142,8 +168,16 @@ def main(argv=None):
         print(f"replay: {len(msgs)} messages on {len(topics)} topics at rate {args.rate:g}", flush=True)
         pubs, latched = publishers(node, msgs)
         time.sleep(args.delay)                   # discovery: the publishers exist, the subscribers match them
-        sent = play(pubs, latched, msgs, args.rate, args.loop)
+        if args.wait_for_subscribers > 0:
+            missing = wait_for_subscribers(pubs, args.wait_for_subscribers)
+            if missing:
+                print(f"replay: no subscriber after {args.wait_for_subscribers:g} s on {', '.join(missing)}; "
+                      f"playing anyway", flush=True)
+        unheard = {}
+        sent = play(pubs, latched, msgs, args.rate, args.loop, unheard=unheard)
         print(f"replay: done, {sent} messages published", flush=True)
+        for topic, n in sorted(unheard.items()):
+            print(f"replay: {n} messages on {topic} went out while it had no subscriber", flush=True)
         end = time.monotonic() + (args.hold if args.hold >= 0 else float("inf"))
         while time.monotonic() < end:
             ex.spin_once(timeout_sec=0.1)
