@@ -247,8 +247,9 @@ def test_the_replay_tool_republishes_the_scene_and_the_descriptions(demo_run, ro
             ros_client.create_subscription(String, "/robot_description", lambda m: got["robot"].append(m), LATCHED),
             ros_client.create_subscription(String, "/coop/system_description", lambda m: got["system"].append(m), LATCHED)]
     try:
-        r = subprocess.run([sys.executable, "-m", "coop_record.replay", str(demo_run["bag"]), "--rate", "20", "--delay", "2",
-                            "--hold", "2", "--topics", "/coop/scene/plan", "/robot_description", "/coop/system_description"],
+        r = subprocess.run([sys.executable, "-m", "coop_record.replay", str(demo_run["bag"]), "--rate", "20",
+                            "--wait-for-subscribers", "30", "--hold", "2",
+                            "--topics", "/coop/scene/plan", "/robot_description", "/coop/system_description"],
                            capture_output=True, text=True, timeout=180)
         assert r.returncode == 0, r.stderr
         assert wait_until(lambda: got["robot"] and got["system"] and got["scene"] > 10, 20), got
