@@ -107,7 +107,11 @@ def test_a_one_key_study_draws_T_against_it(tmp_path, config):
     results = run(study, tmp_path / "out", workers=1, config=config, progress=False)
     rows = pq.read_table(results).to_pylist()
     assert all(r["success"] for r in rows)
-    assert rows[1]["peak_torque_ratio"] > 1.5 * rows[0]["peak_torque_ratio"] and rows[1]["T"] >= rows[0]["T"]
+    assert rows[1]["peak_torque_ratio"] > 1.5 * rows[0]["peak_torque_ratio"]
+    # demo's torques do not bind, so both masses reach the same optimum; the heavier one's T came out
+    # 1.5e-14 s lower on CI's machine (rounding of the other rows along the SQP's path): no less time
+    # up to rounding, 1e-12 of T
+    assert rows[1]["T"] >= rows[0]["T"] * (1 - 1e-12)
     assert {p.name for p in plot(results.parent)} == {"T.png", "summary.md"}
 
 
