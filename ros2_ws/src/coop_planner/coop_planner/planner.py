@@ -112,6 +112,7 @@ class Defaults:
     random_candidates: int = Options.random_candidates
     solver: str = Options.solver                        # search.SOLVERS (a library setting, like the above)
     t_keep: float = Options.t_keep                      # the SQP's bound on T's steps (a library setting)
+    join_radius: float = Options.join_radius            # when a start has joined an earlier optimum (library)
     internal_forces: bool = parameter(Options.internal_forces, "Dynamic mode: also plan the internal (squeeze) "
                                       "wrench, so the limits hold under the torque_qp rule (False: under "
                                       "torque_optimal)", name="plan_internal_forces")
@@ -499,7 +500,7 @@ class Planner:
                        max_iterations=s.max_iterations, max_seconds=s.max_seconds, seed=s.seed,
                        knot_spacing=s.knot_spacing,
                        internal_forces=d.internal_forces and s.mode == "dynamic", solver=d.solver,
-                       t_keep=d.t_keep)
+                       t_keep=d.t_keep, join_radius=d.join_radius)
         return Search(problem, opts, progress)
 
     def resample(self, plan: Plan, t: np.ndarray):

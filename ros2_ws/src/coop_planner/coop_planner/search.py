@@ -99,7 +99,22 @@ class Options:
     cm unplanned): its good detour comes from a wild first step, which 0.2
     still allows. A warm start (one shape near its optimum) polishes
     without the bound: the same iterations, and on a goal moved 10 cm
-    closer to the cold plan's T."""
+    closer to the cold plan's T.
+    join_radius: a ranked start after the first is done once it has joined
+    an earlier start's optimum: an iterate nearly feasible (largest
+    violation ``JOIN_VIOLATION``), within join_radius of that optimum (RMS
+    of the scaled knot values, each in [0, 1]) and no better than it
+    (``stall_rtol``); 0: never. The multi-start's ranked shapes often lie
+    in one basin (demo's second start began 0.013 from the first's optimum
+    and ended at its T + 1.5e-5, after 21 iterations, half of the plan's
+    SQP). Measured with 0.03 against none: demo 40 -> 29 iterations,
+    vertical_3r_time_torque 57 -> 37, baxter_box_transfer 31 -> 16,
+    ur5_box_lift_turn 32 -> 24, the others 0-6 fewer; T the same except
+    baxter_box_transfer's +1.1e-4 (relative). 0.01 saved less
+    (vertical_3r_time_torque 52); 0.1 stopped seed_example3's second start
+    short (+1.2e-4). A second start that goes elsewhere, or finds a better
+    optimum nearby (seed_example1's, 8e-4 lower at 0.008 from the
+    first's), polishes on."""
     criterion: str = "min_time"
     mu: float = 0.5
     alpha: float = 0.5
@@ -120,6 +135,7 @@ class Options:
     internal_forces: bool = True
     solver: str = "sqp"
     t_keep: float = 0.2
+    join_radius: float = 0.03
 
 
 SOLVERS = ("sqp", "slsqp")
@@ -155,6 +171,9 @@ class _Stalled(Exception):
     """The start being polished no longer improves: it has converged."""
 
 
+# the largest row violation (units of each limit) at which an iterate may join an earlier start's optimum
+# (``Search._joins``): nearly feasible, so that its epigraph cost is close to its shape's closed-form one
+JOIN_VIOLATION = 1e-3
 CLEARANCE_TOLERANCE = 1e-6        # m: a sample this much inside the clearance still counts as clear
 ELBOW_MARGIN = math.radians(2.0)   # rad: shapes keep every elbow this far from straight / folded
 NU_BOX = 4.0      # bound on the scaled internal-wrench values (1 ~ a full torque limit's worth)
@@ -174,6 +193,8 @@ class Search:
             raise ValueError(f"unknown solver {options.solver!r}; solvers: {', '.join(SOLVERS)}")
         if not 0.0 <= options.t_keep < 1.0:
             raise ValueError(f"t_keep = {options.t_keep!r}; accepted: 0 <= t_keep < 1 (0: no bound)")
+        if not 0.0 <= options.join_radius < math.inf:
+            raise ValueError(f"join_radius = {options.join_radius!r}; accepted: a finite value >= 0 (0: never join)")
         self.need_dynamics = options.torque_limits or self.criterion.uses_torques
         self.span = np.where(np.isfinite(problem.upper - problem.lower), problem.upper - problem.lower, 1.0)
         self.limits = limits.of(problem, options.torque_limits, ELBOW_MARGIN)
@@ -584,10 +605,12 @@ class Search:
                        * self.nu_scale[part])
         return np.stack(out, axis=1)
 
-    def polish(self, x0: np.ndarray, T0: float, max_iter: int, stall: int | None = None, t_keep: float = 0.0) -> bool:
+    def polish(self, x0: np.ndarray, T0: float, max_iter: int, stall: int | None = None, t_keep: float = 0.0,
+               optima: list | None = None) -> bool:
         """The SQP (``sqp.minimize``) on the epigraph from (x0, T0); True if it converged. stall:
         the stall window (iterations; ``Options.stall_iterations`` by default); t_keep: the least
-        fraction of T a step leaves (``Options.t_keep``; 0: no bound)."""
+        fraction of T a step leaves (``Options.t_keep``; 0: no bound); optima: earlier starts' best
+        (cost, x) pairs this start stops at once it has joined one (``_joins``; None: none)."""
         n = len(x0)
         scale = T0
 
@@ -634,6 +657,8 @@ class Search:
             if len(history) > w and history[-1 - w] - history[-1] <= self.o.stall_rtol * abs(history[-1]) \
                     and _worst_violation(g(z)) <= self.o.stall_violation:
                 raise _Stalled()
+            if optima and self._joins(z[:n], f(z) * scale, g(z), optima):
+                raise _Stalled()
 
         history: list[float] = []
         s0, _ = self.evaluate(x0)
@@ -652,6 +677,25 @@ class Search:
                                 ftol=1e-9, keep=keep).success
         except _Stalled:
             return True
+
+    def _joins(self, x: np.ndarray, cost: float, rows: np.ndarray, optima: list) -> bool:
+        """Whether an iterate (scaled x, its epigraph cost and rows at the
+        iterate's T) has reached an earlier start's optimum ((cost, x)
+        pairs): nearly feasible (JOIN_VIOLATION), within
+        ``Options.join_radius`` of it (RMS of the scaled knot values) and no
+        better than it (within ``stall_rtol``) by either cost, the
+        iterate's or its shape's at its closed-form T (the lower of the
+        two: for minimum time the iterate's, for mixed criteria where the
+        iterate's T is off the shape's best the shape's). Polishing on would
+        only converge to that optimum again."""
+        if not (self.o.join_radius > 0 and optima and _worst_violation(rows) <= JOIN_VIOLATION):
+            return False
+        _, t = self.evaluate(x)
+        if t is None or not t.feasible:
+            return False
+        cost, k = min(cost, t.cost), self.n_knot
+        return any(np.sqrt(np.mean((x[:k] - xo[:k]) ** 2)) <= self.o.join_radius
+                   and cost >= co * (1 - self.o.stall_rtol) for co, xo in optima)
 
     # -- the whole search -----------------------------------------------------
     def candidates(self) -> list[np.ndarray]:
@@ -724,7 +768,8 @@ class Search:
                 # own, one of ur5_over_barrier's moved goals stalled at 2.73 s against 1.07 s)
                 self._start_best = (cost, x.copy()) if warm_start and math.isfinite(cost) else None
                 try:
-                    converged |= self.polish(x, T, max(1, left // (len(chosen) - i)), t_keep=t_keep)
+                    converged |= self.polish(x, T, max(1, left // (len(chosen) - i)), t_keep=t_keep,
+                                             optima=list(self.start_bests))
                 finally:
                     if self._start_best is not None:
                         self.start_bests.append(self._start_best)

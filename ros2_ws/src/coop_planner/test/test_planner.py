@@ -169,17 +169,23 @@ def test_a_candidate_is_skipped_only_where_its_final_cost_cannot_win(config, mon
 
 
 def test_the_same_shape_twice_is_compared_once(config, monkeypatch):
-    """seed_example2's two starts end 3e-7 apart (scaled knot values): the
-    final grid takes the first only, and the plan is the one comparing both
-    gives, to the difference between the two (their final T 3.5e-9 apart)."""
+    """seed_example2's two starts, each polished to its end, end 3e-7 apart
+    (scaled knot values): the final grid takes the first only, and the plan
+    is the one comparing both gives, to the difference between the two
+    (their final T 3.5e-9 apart). By default the second start stops where
+    it joins the first's optimum (``Options.join_radius``), at a shape no
+    better than it, which the final grid skips for another reason (its
+    search cost bounds its final one): join_radius 0 keeps the two shapes
+    this test is about."""
     import coop_planner.planner as planner_module
     calls = []
     final_timing = planner_module._final_timing
     monkeypatch.setattr(planner_module, "_final_timing", lambda *a, **k: calls.append(1) or final_timing(*a, **k))
-    once = Planner(config).plan(PlanRequest(scenario="seed_example2"))
+    defaults = Defaults(join_radius=0.0)
+    once = Planner(config, defaults).plan(PlanRequest(scenario="seed_example2"))
     n_once = len(calls)
     monkeypatch.setattr(planner_module, "SAME_SHAPE", -1.0)
-    both = Planner(config).plan(PlanRequest(scenario="seed_example2"))
+    both = Planner(config, defaults).plan(PlanRequest(scenario="seed_example2"))
     assert len(calls) - n_once == n_once + 1
     assert once.T == pytest.approx(both.T, rel=1e-8)
 

@@ -163,6 +163,46 @@ def test_a_bound_on_t_outside_its_range_is_refused(t_keep):
         Search(DoubleIntegrator(1.0, 2.0), Options(t_keep=t_keep))
 
 
+@pytest.mark.parametrize("join_radius", [-0.01, math.inf, math.nan])
+def test_a_join_radius_outside_its_range_is_refused(join_radius):
+    with pytest.raises(ValueError, match=r"accepted: a finite value >= 0 \(0: never join\)"):
+        Search(DoubleIntegrator(1.0, 2.0), Options(join_radius=join_radius))
+
+
+def test_an_iterate_joins_an_earlier_optimum_only_near_it_nearly_feasible_and_no_better():
+    """``Search._joins``: within join_radius (RMS of the scaled knot values),
+    the largest violation at most JOIN_VIOLATION, and no better than the
+    optimum by more than stall_rtol by either cost (the iterate's, its
+    shape's at the closed-form T); never with join_radius 0."""
+    from coop_planner.search import JOIN_VIOLATION
+    p = DoubleIntegrator(1.0, 2.0)
+    s = Search(p, Options(knots=4, torque_limits=False, join_radius=0.03))
+    xo = s.scaled(p.straight(4))
+    x = xo + 0.02
+    c = s.evaluate(x)[1].cost                              # the shape's cost at its closed-form T
+    rtol, ok = s.o.stall_rtol, np.array([0.2, -0.5 * JOIN_VIOLATION])
+    assert s._joins(x, c, ok, [(c, xo)])
+    assert s._joins(x, c * 1.5, ok, [(c * (1 + 0.5 * rtol), xo)])
+    assert not s._joins(x, c * (1 - 2 * rtol), ok, [(c, xo)])       # the iterate is better: polishes on
+    assert not s._joins(x, c * 1.5, ok, [(c * (1 + 2 * rtol), xo)])  # its shape is better: polishes on
+    assert not s._joins(x, c, np.array([0.2, -2 * JOIN_VIOLATION]), [(c, xo)])
+    assert not s._joins(xo + 0.031, c, ok, [(0.5 * c, xo)])        # outside the radius
+    assert s._joins(xo + 0.029, c, ok, [(0.5 * c, xo)])
+    assert not s._joins(x, c, ok, [])
+    assert s._joins(x, c, ok, [(0.5 * c, xo + 0.5), (c, xo)])      # any earlier optimum
+    s.o.join_radius = 0.0
+    assert not s._joins(x, c, ok, [(c, xo)])
+
+
+def test_a_second_start_that_joins_the_first_optimum_stops_there(config):
+    """demo's two ranked starts end in one optimum; the second stops once it
+    has joined it: fewer iterations, the same T (the first start's shape)."""
+    from coop_planner.planner import Defaults, Planner, PlanRequest
+    plans = [Planner(config, Defaults(join_radius=r)).plan(PlanRequest(scenario="demo")) for r in (0.0, 0.03)]
+    assert plans[1].iterations < plans[0].iterations - 5, [p.iterations for p in plans]
+    assert plans[1].T == pytest.approx(plans[0].T, rel=1e-6)
+
+
 @pytest.mark.parametrize("scenario,mode,criterion,internal", [
     ("demo", None, None, False), ("demo", None, "time_torque_power", True), ("seed_example2", "dynamic", None, True),
     ("seed_example1_around_post", None, "time_torque", False)])

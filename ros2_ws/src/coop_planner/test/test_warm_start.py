@@ -34,16 +34,18 @@ def demo_warm(planner, plan_of):
 @pytest.mark.parametrize("offset", [(0.01, 0.0, 0.0), (0.0, -0.01, 0.0), (-0.007, 0.007, 0.0)])
 def test_a_moved_goal_replans_warm_to_the_cold_optimum_in_a_fraction_of_the_iterations(planner, demo_warm, offset):
     """Goal 1 cm away: measured 12-17 iterations warm (one of them: 7 in
-    the polish, 10 in the exchange step's) against 40-45 cold (49-57
-    before the cold starts bounded T's steps, ``Options.t_keep``), T at
-    most 5e-5 above the cold plan's (the search's stall resolution is 1e-4;
-    below it where the warm polish runs on where a cold start stalled:
-    -1.3e-4 on one)."""
+    the polish, 10 in the exchange step's) against 28-34 cold (40-45
+    before a second start stopped where it joined the first's optimum,
+    ``Options.join_radius``; 49-57 before the cold starts bounded T's
+    steps, ``Options.t_keep``): warm x 1.6 < cold, where it was x 3 and
+    then x 2, as the cold side got faster. T at most 5e-5 above the cold
+    plan's (the search's stall resolution is 1e-4; below it where the warm
+    polish runs on where a cold start stopped: -2.2e-4 on one)."""
     req = moved_goal(planner, "demo", offset)
     cold, warm = planner.plan(req), planner.plan(req, warm=demo_warm)
     assert warm.warm == WARM_USED and cold.warm == ""
     assert warm.T < cold.T * (1.0 + 2e-4), (warm.T, cold.T)
-    assert warm.iterations * 2 < cold.iterations, (warm.iterations, cold.iterations)
+    assert warm.iterations * 1.6 < cold.iterations, (warm.iterations, cold.iterations)
     s = planner.settings(req)
     np.testing.assert_allclose(warm.object[0], s.start, atol=1e-9)      # the new endpoints, exactly
     np.testing.assert_allclose(warm.object[-1], s.goal, atol=1e-9)
