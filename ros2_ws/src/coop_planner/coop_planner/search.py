@@ -290,36 +290,50 @@ class Search:
         """(samples or None, timing or None) of a scaled decision vector; the
         best feasible shape is kept. Cached on x."""
         key = x.tobytes()
-        if key in self._cache:
-            return self._cache[key]
+        if key not in self._cache:
+            self._store(key, self._judge(x, *self._motion(x)))
+        return self._cache[key]
+
+    def _motion(self, x: np.ndarray, clearance: bool = True):
+        """(samples, timing) of x before its clearance is judged, (None,
+        None) where it has no samples (the reason kept); ``clearance``:
+        measure it with the samples (``_judge`` then judges it)."""
         self._check_budget()
         self.evaluations += 1
         try:
-            s = self.shape(self.knots_of(x), internal=self.nu_of(x))
+            s = self.shape(self.knots_of(x), internal=self.nu_of(x), clearance=clearance)
         except ShapeError as e:
             self.first_reason = self.first_reason or str(e)
-            out = (None, None)
+            return None, None
+        t = self.timing(s)
+        if t.S is not None:
+            s.cache["S"] = t.S            # the closed-form T already integrated them
+        if t.feasible and not self.elbow.holds(s):
+            t = dataclasses.replace(t, feasible=False, reason=self.elbow.reason)
+        return s, t
+
+    def _judge(self, x: np.ndarray, s, t):
+        """(s, t) with the clearance judged (s's measured clearance) and the
+        search's records kept: the best shape, the near-bests, the start's
+        best, the first reason a shape failed."""
+        if s is None:
+            return None, None
+        t = self._clear(s, x, t)
+        if not t.feasible:
+            self.first_reason = self.first_reason or t.reason
         else:
-            t = self.timing(s)
-            if t.S is not None:
-                s.cache["S"] = t.S            # the closed-form T already integrated them
-            if t.feasible and not self.elbow.holds(s):
-                t = dataclasses.replace(t, feasible=False, reason=self.elbow.reason)
-            t = self._clear(s, x, t)
-            if not t.feasible:
-                self.first_reason = self.first_reason or t.reason
-            else:
-                self.feasible += 1
-                if self.best is None or t.cost < self.best[0]:
-                    self.best = (t.cost, x.copy(), t)
-                self._keep(t.cost, x)
-                if self._start_best is None or t.cost < self._start_best[0]:
-                    self._start_best = (t.cost, x.copy())
-            out = (s, t)
+            self.feasible += 1
+            if self.best is None or t.cost < self.best[0]:
+                self.best = (t.cost, x.copy(), t)
+            self._keep(t.cost, x)
+            if self._start_best is None or t.cost < self._start_best[0]:
+                self._start_best = (t.cost, x.copy())
+        return s, t
+
+    def _store(self, key: bytes, out) -> None:
         if len(self._cache) > 256:
             self._cache.clear()
         self._cache[key] = out
-        return out
 
     def _clear(self, s, x: np.ndarray, t: Timing) -> Timing:
         """The timing, infeasible where a checked pair comes closer than the
@@ -738,12 +752,38 @@ class Search:
         return [(t.cost if t.feasible else math.inf, x, t.T)]
 
     def _rank(self, xs) -> list:
-        ranked = []
+        """The shapes of xs that hold every limit and the clearance, as
+        (cost, x, T), cheapest first: the first ``Options.starts`` of them
+        (all where fewer hold). The clearance, the costly check, is measured
+        in cost order and only until that many hold it: the same shapes in
+        the same order as measuring every one (the clearance makes a shape
+        infeasible, never cheaper). Measuring all, `demo`'s ranking measured
+        14 of its 15 shapes, half the ranking's time."""
+        geometry = getattr(self.p, "collision", None) is not None
+        timed = []
         for x in xs:
-            _, t = self.evaluate(x)
-            if t is not None and t.feasible:
+            key = x.tobytes()
+            s, t = self._cache[key] if key in self._cache else self._motion(x, clearance=not geometry)
+            if t is not None and not t.feasible:
+                self.first_reason = self.first_reason or t.reason
+            elif t is not None:
+                timed.append((t.cost, x, s, t))
+        timed.sort(key=lambda r: r[0])
+        ranked = []
+        for _, x, s, t in timed:
+            if len(ranked) >= self.o.starts:
+                break
+            key = x.tobytes()
+            if key in self._cache:                     # judged already (earlier, or a duplicate of xs)
+                _, t = self._cache[key]
+            else:
+                if geometry:
+                    self.p.measure_clearance(s)
+                self._store(key, self._judge(x, s, t))
+                _, t = self._cache[key]
+            if t.feasible:
                 ranked.append((t.cost, x, t.T))
-        return sorted(ranked, key=lambda r: r[0])
+        return ranked
 
     def run(self, warm: np.ndarray | None = None, internal: np.ndarray | None = None) -> Result:
         """Search from the initial shapes, or only from ``warm`` (knot values

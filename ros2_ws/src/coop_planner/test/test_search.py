@@ -163,6 +163,36 @@ def test_a_bound_on_t_outside_its_range_is_refused(t_keep):
         Search(DoubleIntegrator(1.0, 2.0), Options(t_keep=t_keep))
 
 
+@pytest.mark.parametrize("scenario", ["demo", "seed_example1_around_post", "ur5_over_barrier"])
+def test_the_ranking_measures_clearance_only_until_it_has_its_starts(config, scenario, monkeypatch):
+    """``Search._rank`` measures the clearance in cost order until
+    ``Options.starts`` shapes hold it, and ranks the same starts as every
+    shape evaluated in full (the clearance makes a shape infeasible, never
+    cheaper): a post and a barrier in the way, or nothing."""
+    from coop_planner.planner import Planner, PlanRequest
+    planner = Planner(config)
+    settings = planner.settings(PlanRequest(scenario=scenario))
+    lazy, full = planner._search(settings), planner._search(settings)
+    xs = lazy.candidates()
+    every = sorted(((t.cost, x) for x in xs for _, t in [full.evaluate(x)] if t is not None and t.feasible),
+                   key=lambda r: r[0])[:lazy.o.starts]
+    measured = []
+    measure = type(lazy.p).measure_clearance
+    monkeypatch.setattr(type(lazy.p), "measure_clearance", lambda p, s, *a: measured.append(1) or measure(p, s, *a))
+    ranked = lazy._rank(xs)
+    assert [(c, x.tobytes()) for c, x, _ in ranked] == [(c, x.tobytes()) for c, x in every]
+    timed = [t for x in xs for _, t in [full.evaluate(x)] if t is not None]
+    misses = sum(1 for t in timed if not t.feasible and t.reason.startswith("collision"))
+    holding = sum(1 for t in timed if t.feasible) + misses          # every limit but the clearance
+    assert len(measured) <= min(lazy.o.starts + misses, holding), (len(measured), misses, holding)
+    if scenario == "demo":                                          # nothing in the way: only the starts
+        assert len(measured) == lazy.o.starts < holding
+    if every:
+        assert lazy.best[0] == every[0][0]
+    else:                                                           # blocked: every shape measured
+        assert lazy.best is None and len(measured) == misses == holding
+
+
 @pytest.mark.parametrize("join_radius", [-0.01, math.inf, math.nan])
 def test_a_join_radius_outside_its_range_is_refused(join_radius):
     with pytest.raises(ValueError, match=r"accepted: a finite value >= 0 \(0: never join\)"):
