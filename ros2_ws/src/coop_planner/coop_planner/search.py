@@ -104,7 +104,7 @@ class Options:
     an earlier start's optimum: an iterate nearly feasible (largest
     violation ``JOIN_VIOLATION``), within join_radius of that optimum (RMS
     of the scaled knot values, each in [0, 1]) and no better than it
-    (``stall_rtol``); 0: never. The multi-start's ranked shapes often lie
+    (``stall_rtol``, by either cost: ``Search._joins``); 0: never. The multi-start's ranked shapes often lie
     in one basin (demo's second start began 0.013 from the first's optimum
     and ended at its T + 1.5e-5, after 21 iterations, half of the plan's
     SQP). Measured with 0.03 against none: demo 40 -> 29 iterations,
