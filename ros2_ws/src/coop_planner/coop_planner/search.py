@@ -758,7 +758,10 @@ class Search:
         in cost order and only until that many hold it: the same shapes in
         the same order as measuring every one (the clearance makes a shape
         infeasible, never cheaper). Measuring all, `demo`'s ranking measured
-        14 of its 15 shapes, half the ranking's time."""
+        14 of its 15 shapes, half the ranking's time; the polish then paid
+        part of that back, its clearances carrying fewer bounds from the
+        collision pool (``CollisionModel.clearance``): side by side `demo`
+        1.00-1.02x, Baxter 1.10-1.13x."""
         geometry = getattr(self.p, "collision", None) is not None
         timed = []
         for x in xs:
