@@ -388,6 +388,7 @@ def test_replay_waits_for_a_subscriber_and_says_what_nobody_heard(demo_run, ros_
     reaches a subscriber that existed before the replay, every message of it;
     a topic nobody subscribes to is named, with the messages it lost."""
     from geometry_msgs.msg import WrenchStamped
+    from coop_dynamics.loading import load_config
     from coop_dynamics.qos import STREAM
     from coop_record.reading import raw_messages
     bag = demo_run["bag"]
@@ -408,7 +409,6 @@ def test_replay_waits_for_a_subscriber_and_says_what_nobody_heard(demo_run, ros_
     finally:
         ros_client.destroy_subscription(sub)
     assert len(got) == recorded
-    from coop_dynamics.loading import load_config
     unheard = names.arm_stream(load_config().system_of("demo").arms[0].name, "grasp_wrench")
     out, recorded = replay(unheard, 0.5)
     assert recorded > 10

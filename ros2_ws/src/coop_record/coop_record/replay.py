@@ -15,8 +15,8 @@ asked for. ``--wait-for-subscribers S`` waits (at most S s, after
 as ROS 1's ``rosbag play --wait-for-subscribers`` did: a fixed delay is a
 guess that a loaded machine's discovery can outlast. Topics still without a
 subscriber are named, and at the end the replay says how many messages went
-out on a topic that had none. ``--hold`` keeps the latched publishers alive after the last
-message (-1: until Ctrl-C). A recording that cannot be read gives a one-line
+out on a topic that had none. ``--hold`` keeps the latched publishers alive
+after the last message (-1: until Ctrl-C). A recording that cannot be read gives a one-line
 reason and exit status 2.
 """
 from __future__ import annotations
