@@ -42,9 +42,25 @@ def client(ros_client, planner):
     return c
 
 
-def call(client, req, timeout=60.0):
-    fut = client.call_async(req)
-    assert wait_until(fut.done, timeout, period=0.002), "no answer within the budget"
+# what Fast DDS's service logs when it drops a response: the client's response reader was not matched
+# within 100 ms of the reply (discovery under load: ros2/ros2#1253, rmw_fastrtps#704)
+DROPPED_RESPONSE = "client will not receive response"
+
+
+def call(client, req, timeout=60.0, server=None):
+    """The response to req within timeout s. With ``server`` (the node's
+    NodeProcess): a response its rmw dropped, said in its log, is asked for
+    again once (CI's run of b99af88 lost the first response of a planner
+    started in its own namespace this way); any other missing answer fails."""
+    dropped = server.output().count(DROPPED_RESPONSE) if server is not None else 0
+    fut, resent = client.call_async(req), False
+    end = time.monotonic() + timeout
+    while not fut.done() and time.monotonic() < end:
+        wait_until(fut.done, 0.5, period=0.002)
+        if server is not None and not resent and not fut.done() \
+                and server.output().count(DROPPED_RESPONSE) > dropped:
+            fut, resent = client.call_async(req), True
+    assert fut.done(), "no answer within the budget"
     return fut.result()
 
 
@@ -171,12 +187,13 @@ def test_a_plan_nobody_subscribes_to_says_so(ros_client, tmp_path):
     try:
         proc.wait_for("ready:")
         assert c.wait_for_service(timeout_sec=20)
-        resp = call(c, PlanTransfer.Request(scenario="seed_example2"))
+        resp = call(c, PlanTransfer.Request(scenario="seed_example2"), server=proc)
         topics = [names.moved(names.trajectory(a), "/lonely") for a in resp.arm_names]
         assert resp.success and f"{NO_SUBSCRIBER} {', '.join(topics)} when published" in resp.message
         assert wait_until(lambda: "[WARN]" in proc.output() and NO_SUBSCRIBER in proc.output(), 10)
         subs = [ros_client.create_subscription(JointTrajectory, t, lambda m: None, COMMAND) for t in topics]
-        heard = lambda: NO_SUBSCRIBER not in call(c, PlanTransfer.Request(scenario="seed_example2")).message
+        heard = lambda: NO_SUBSCRIBER not in call(c, PlanTransfer.Request(scenario="seed_example2"),
+                                                  server=proc).message
         assert wait_until(heard, 30, period=0.5)
     finally:
         for sub in subs:
