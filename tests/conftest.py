@@ -113,6 +113,29 @@ def demo_run(tmp_path_factory):
     return demo.run(max_iterations=15, runs_dir=tmp_path_factory.mktemp("runs"), out=lambda *_: None)
 
 
+# what Fast DDS's service logs when it drops a response: the client's response reader was not matched
+# within 100 ms of the reply (discovery under load: ros2/ros2#1253, rmw_fastrtps#704)
+DROPPED_RESPONSE = "client will not receive response"
+
+
+def call(client, req, timeout=60.0, server=None):
+    """The response to a service request within timeout s (the system
+    tests' one service call). With ``server`` (the node's NodeProcess): a
+    response its rmw dropped, said in its log, is asked for again once
+    (CI's run of b99af88 lost the first response of a planner started in
+    its own namespace this way); any other missing answer fails."""
+    dropped = server.output().count(DROPPED_RESPONSE) if server is not None else 0
+    fut, resent = client.call_async(req), False
+    end = time.monotonic() + timeout
+    while not fut.done() and time.monotonic() < end:
+        wait_until(fut.done, 0.5, period=0.002)
+        if server is not None and not resent and not fut.done() \
+                and server.output().count(DROPPED_RESPONSE) > dropped:
+            fut, resent = client.call_async(req), True
+    assert fut.done(), "no answer within the budget"
+    return fut.result()
+
+
 def wait_until(predicate, timeout=20.0, period=0.02):
     end = time.monotonic() + timeout
     while time.monotonic() < end:

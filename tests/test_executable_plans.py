@@ -18,7 +18,7 @@ from coop_dynamics.qos import INPUT
 from coop_dynamics.loading import load_config
 from coop_msgs.msg import ClosedChainDynamics, PlanError
 from coop_msgs.srv import PlanTransfer
-from conftest import REPO, planner_and_dynamics, wait_until
+from conftest import REPO, call, planner_and_dynamics, wait_until
 
 R = PlanTransfer.Request
 STATES = "/coop_test/joint_states"
@@ -39,12 +39,6 @@ def io(ros_client, nodes):
     states = ros_client.create_publisher(JointState, STATES, 10)
     assert wait_until(lambda: states.get_subscription_count() > 0, 20)
     return client, states
-
-
-def call(client, req, timeout=60.0):
-    fut = client.call_async(req)
-    assert wait_until(fut.done, timeout), "no response"
-    return fut.result()
 
 
 def ns(stamp):

@@ -23,7 +23,7 @@ from coop_dynamics.loading import load_config
 from coop_msgs.action import PlanTransfer as PlanTransferAction
 from coop_msgs.msg import ClosedChainDynamics, PlanError, PlanSummary
 from coop_msgs.srv import PlanTransfer
-from conftest import REPO, NodeProcess, planner_and_dynamics, wait_until
+from conftest import REPO, NodeProcess, call, planner_and_dynamics, wait_until
 
 R = PlanTransfer.Request
 
@@ -57,12 +57,6 @@ def pipe(ros_client, nodes):
     dyn = Collector(ros_client, ClosedChainDynamics, "/coop/closed_chain_dynamics", INPUT)   # keeps every one
     summaries = Collector(ros_client, PlanSummary, "/coop/plan_summary", SUMMARY)
     return client, dyn, summaries
-
-
-def call(client, req, timeout=60.0):
-    future = client.call_async(req)
-    assert wait_until(future.done, timeout), "no response"
-    return future.result()
 
 
 def same_stamp(a, b):

@@ -19,7 +19,7 @@ from coop_dynamics.qos import LATCHED, SUMMARIES as SUMMARY
 from coop_dynamics.loading import load_config
 from coop_msgs.msg import ClosedChainDynamics, PlanError, PlanSummary
 from coop_msgs.srv import PlanTransfer
-from conftest import REPO, NodeProcess, node_env, wait_until
+from conftest import REPO, NodeProcess, call, node_env, wait_until
 
 CODES = {v for k, v in vars(PlanError).items() if k.isupper() and isinstance(v, int)}
 CONFIG = load_config(REPO / "config")
@@ -40,28 +40,6 @@ def client(ros_client, planner):
     c = ros_client.create_client(PlanTransfer, names.PLAN_SERVICE)
     assert c.wait_for_service(timeout_sec=20)
     return c
-
-
-# what Fast DDS's service logs when it drops a response: the client's response reader was not matched
-# within 100 ms of the reply (discovery under load: ros2/ros2#1253, rmw_fastrtps#704)
-DROPPED_RESPONSE = "client will not receive response"
-
-
-def call(client, req, timeout=60.0, server=None):
-    """The response to req within timeout s. With ``server`` (the node's
-    NodeProcess): a response its rmw dropped, said in its log, is asked for
-    again once (CI's run of b99af88 lost the first response of a planner
-    started in its own namespace this way); any other missing answer fails."""
-    dropped = server.output().count(DROPPED_RESPONSE) if server is not None else 0
-    fut, resent = client.call_async(req), False
-    end = time.monotonic() + timeout
-    while not fut.done() and time.monotonic() < end:
-        wait_until(fut.done, 0.5, period=0.002)
-        if server is not None and not resent and not fut.done() \
-                and server.output().count(DROPPED_RESPONSE) > dropped:
-            fut, resent = client.call_async(req), True
-    assert fut.done(), "no answer within the budget"
-    return fut.result()
 
 
 def check_plan(resp):

@@ -24,7 +24,7 @@ from coop_planner.messages import pose_msg
 from coop_planner.node import SUBSCRIBERS_MATCHED
 from coop_planner.start_state import StartTolerances
 from coop_sim.node import PUBLISHERS_MATCHED
-from conftest import REPO, NodeProcess, wait_until
+from conftest import REPO, NodeProcess, call, wait_until
 
 CONFIG = load_config(REPO / "config")
 OBJECT_BOUND = 0.5e-3      # m: closed-loop object error on dynamic plans (README, "Simulation")
@@ -70,9 +70,7 @@ class IO:
 
     def call(self, client, req, timeout=60.0):
         assert client.wait_for_service(timeout_sec=20)
-        fut = client.call_async(req)
-        assert wait_until(fut.done, timeout), "no response"
-        return fut.result()
+        return call(client, req, timeout)
 
     def next_tracking(self, since: int, timeout=20.0) -> TrackingSummary:
         assert wait_until(lambda: len(self.tracking) > since, timeout), "no tracking summary"
