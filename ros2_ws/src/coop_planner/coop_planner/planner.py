@@ -34,7 +34,7 @@ from .criteria import NAMES as CRITERIA
 from .problem import ClosedChainProblem, PlanningError, ShapeError, endpoint_coordinates
 from .search import Options, Search
 from .points import controller_times
-from .spline import SPACINGS, basis, dense_grid, knot_lambdas
+from .spline import SPACINGS, basis, dense_grid, knot_lambdas, rest_to_rest
 from .timescale import Timing
 
 MODES = ("dynamic", "kinematic")
@@ -113,6 +113,7 @@ class Defaults:
     solver: str = Options.solver                        # search.SOLVERS (a library setting, like the above)
     t_keep: float = Options.t_keep                      # the SQP's bound on T's steps (a library setting)
     join_radius: float = Options.join_radius            # when a start has joined an earlier optimum (library)
+    start_timing: str = Options.start_timing            # the initial shapes' knots along their paths (library)
     internal_forces: bool = parameter(Options.internal_forces, "Dynamic mode: also plan the internal (squeeze) "
                                       "wrench, so the limits hold under the torque_qp rule (False: under "
                                       "torque_optimal)", name="plan_internal_forces")
@@ -500,7 +501,7 @@ class Planner:
                        max_iterations=s.max_iterations, max_seconds=s.max_seconds, seed=s.seed,
                        knot_spacing=s.knot_spacing,
                        internal_forces=d.internal_forces and s.mode == "dynamic", solver=d.solver,
-                       t_keep=d.t_keep, join_radius=d.join_radius)
+                       t_keep=d.t_keep, join_radius=d.join_radius, start_timing=d.start_timing)
         return Search(problem, opts, progress)
 
     def resample(self, plan: Plan, t: np.ndarray):
@@ -518,13 +519,19 @@ class Planner:
 
 def warm_knots(warm: WarmStart, problem: ClosedChainProblem, K: int, spacing: str) -> np.ndarray:
     """Knot values (K, d) at ``spacing``'s abscissae of warm's object path
-    moved to the problem's endpoints: c(lambda) + (1 - lambda) (start -
-    c(0)) + lambda (goal - c(1)), each in its own chart (spatial rotations
-    relative to its start's orientation), within the problem's knot box."""
+    moved to the problem's endpoints: c(lambda) + (1 - w) (start - c(0)) +
+    w (goal - c(1)), w = ``spline.rest_to_rest``(lambda), each in its own
+    chart (spatial rotations relative to its start's orientation), within
+    the problem's knot box. With w = lambda, as before, the knots moved at
+    a speed the clamped ends cannot reach: demo's goal moved 1 cm in -y
+    started 10 % above the new optimum's T, against 4.5 % with w (the
+    three moved goals of test_warm_start: 10, 14, 12 iterations against 6,
+    13, 12)."""
     _, a, b = endpoint_coordinates(problem.planar, problem.rotates, warm.start, warm.goal)
     lam = knot_lambdas(K, spacing)[1:-1, None]
     c = basis(warm.knots, lam[:, 0], spacing=warm.knot_spacing)[0] @ np.vstack([a, warm.knot_values, b])
-    return np.clip(c + (1.0 - lam) * (problem.start - a) + lam * (problem.goal - b), problem.lower, problem.upper)
+    w = rest_to_rest(lam)
+    return np.clip(c + (1.0 - w) * (problem.start - a) + w * (problem.goal - b), problem.lower, problem.upper)
 
 
 def warm_internal(warm: WarmStart, K: int, spacing: str) -> np.ndarray | None:

@@ -515,18 +515,21 @@ class ClosedChainProblem:
             lo, hi = np.append(lo, a - math.pi / 2), np.append(hi, b + math.pi / 2)
         return lo, hi
 
-    def straight(self, K: int) -> np.ndarray:
-        """Knot values (K, d) on the straight line from start to goal."""
-        s = np.linspace(0.0, 1.0, K + 2)[1:-1, None]
+    def straight(self, K: int, fractions: np.ndarray | None = None) -> np.ndarray:
+        """Knot values (K, d) on the straight line from start to goal, at the
+        path fractions ``fractions`` (K,) (evenly spaced by default)."""
+        s = _fractions(K, fractions)[:, None]
         return self.start + s * (self.goal - self.start)
 
-    def joint_interpolations(self, K: int) -> list[np.ndarray]:
+    def joint_interpolations(self, K: int, fractions: np.ndarray | None = None) -> list[np.ndarray]:
         """Knot values (K, d) of the object path that each arm's straight
         joint-space interpolation between its start and goal joints gives
-        (the thesis's own construction, 5.2), where that path exists."""
+        (the thesis's own construction, 5.2), where that path exists, at the
+        interpolation's fractions ``fractions`` (K,) (evenly spaced by
+        default)."""
         ends = [solve_ik(self.chain, self.poses(np.array([e])), self.branches)
                 for e in (self.start, self.goal)]
-        s = np.linspace(0.0, 1.0, K + 2)[1:-1]
+        s = _fractions(K, fractions)
         out = []
         for a, am in enumerate(self.chain.arms):
             if not self.planar and self.rotates and self.chain.system.grasps[a].type != "rigid":
@@ -665,3 +668,7 @@ def _rows(s: JointSamples, rows: slice) -> JointSamples:
 def _fmt(c) -> str:
     return "(" + ", ".join(f"{v:.6g}" for v in c) + ")"
 
+
+def _fractions(K: int, fractions: np.ndarray | None) -> np.ndarray:
+    """The K path fractions of an initial shape's knots: ``fractions``, or evenly spaced (the thesis's)."""
+    return np.linspace(0.0, 1.0, K + 2)[1:-1] if fractions is None else np.asarray(fractions, float)

@@ -14,8 +14,9 @@ and T, the objective is F(T) (T itself for minimum time), and every
 
 An SQP (``sqp``: SLSQP's method with a dual active-set QP solver) solves
 it from several starts (a global phase ranks the thesis's own initial
-shapes, the straight object path and seeded random perturbations of them by
-their closed-form cost; the best few are polished), or from one given
+shapes, the straight object path and seeded random perturbations of them,
+their knots timed rest to rest along each path, by their closed-form cost;
+the best few are polished), or from one given
 shape only (``run(warm)``: an earlier plan's, a replanner's warm start).
 Derivatives: every
 sample depends only on its own (c, c', c''), so per-sample sensitivities,
@@ -44,7 +45,7 @@ from coop_dynamics.closure import IKError
 
 from . import criteria, limits, sqp
 from .problem import ShapeError, probe_steps
-from .spline import basis, dense_grid
+from .spline import basis, dense_grid, knot_lambdas, rest_to_rest
 from .timescale import Timing, time_scale
 
 
@@ -114,7 +115,19 @@ class Options:
     (vertical_3r_time_torque 52); 0.1 stopped seed_example3's second start
     short (+1.2e-4). A second start that goes elsewhere, or finds a better
     optimum nearby (seed_example1's, 8e-4 lower at 0.008 from the
-    first's), polishes on."""
+    first's), polishes on.
+    start_timing: where the initial shapes' knots sit along their paths
+    (``START_TIMINGS``): "rest_to_rest" (``spline.rest_to_rest``: the
+    fractions of a motion at constant acceleration then deceleration) or
+    "even" (fraction = lambda, the thesis's: the clamped ends must then
+    reach the middle's speed within one segment, and demo's initial shapes
+    had closed-form T 10-32x its optimum's). Measured rest to rest against
+    even: demo 29 -> 14 iterations, seed_example1_dynamic 61 -> 41,
+    seed_example1 21 -> 32 (its even start came down to the optimum in one
+    bounded step); on goals moved up to 3 cm 19 % fewer iterations
+    (planar), costs -0.4 .. +0.23 % per goal (Baxter 0.1-0.4 % lower).
+    The detours (``detour_candidates``) stay even: rest to rest they lost
+    ur5_over_barrier's good detour (+0.8 %)."""
     criterion: str = "min_time"
     mu: float = 0.5
     alpha: float = 0.5
@@ -136,6 +149,7 @@ class Options:
     solver: str = "sqp"
     t_keep: float = 0.2
     join_radius: float = 0.03
+    start_timing: str = "rest_to_rest"
 
 
 SOLVERS = ("sqp", "slsqp")
@@ -176,6 +190,9 @@ class _Stalled(Exception):
 JOIN_VIOLATION = 1e-3
 CLEARANCE_TOLERANCE = 1e-6        # m: a sample this much inside the clearance still counts as clear
 ELBOW_MARGIN = math.radians(2.0)   # rad: shapes keep every elbow this far from straight / folded
+# the path fraction at lambda of the initial shapes' knots (``Options.start_timing``): None, evenly spaced
+# (the thesis's), or ``spline.rest_to_rest``
+START_TIMINGS = {"even": None, "rest_to_rest": rest_to_rest}
 NU_BOX = 4.0      # bound on the scaled internal-wrench values (1 ~ a full torque limit's worth)
 
 
@@ -193,6 +210,8 @@ class Search:
             raise ValueError(f"unknown solver {options.solver!r}; solvers: {', '.join(SOLVERS)}")
         if not 0.0 <= options.t_keep < 1.0:
             raise ValueError(f"t_keep = {options.t_keep!r}; accepted: 0 <= t_keep < 1 (0: no bound)")
+        if options.start_timing not in START_TIMINGS:
+            raise ValueError(f"unknown start_timing {options.start_timing!r}; accepted: {', '.join(START_TIMINGS)}")
         if not 0.0 <= options.join_radius < math.inf:
             raise ValueError(f"join_radius = {options.join_radius!r}; accepted: a finite value >= 0 (0: never join)")
         self.need_dynamics = options.torque_limits or self.criterion.uses_torques
@@ -714,11 +733,12 @@ class Search:
     # -- the whole search -----------------------------------------------------
     def candidates(self) -> list[np.ndarray]:
         """Initial shapes (scaled): the straight path, each arm's joint-space
-        interpolation, and seeded random perturbations of them."""
-        K, p = self.o.knots, self.p
-        base = [p.straight(K)]
+        interpolation (their knots along them as ``Options.start_timing``
+        says), and seeded random perturbations of them."""
+        K, p, fractions = self.o.knots, self.p, self._fractions()
+        base = [p.straight(K, fractions)]
         try:
-            base += p.joint_interpolations(K)
+            base += p.joint_interpolations(K, fractions)
         except IKError:            # an endpoint an arm cannot interpolate from
             pass
         rng = np.random.default_rng(self.o.seed)
@@ -739,6 +759,11 @@ class Search:
         out = [self.scaled(b) for b in base]
         out += [self.scaled(b + rng.normal(size=b.shape) * amp) for b in base]
         return [np.clip(x, 0.0, 1.0) for x in out]
+
+    def _fractions(self) -> np.ndarray | None:
+        """The path fractions (K,) of the initial shapes' knots (``Options.start_timing``; None: even)."""
+        timing = START_TIMINGS[self.o.start_timing]
+        return None if timing is None else timing(knot_lambdas(self.o.knots, self.o.knot_spacing)[1:-1])
 
     def _warm(self, knots: np.ndarray) -> list:
         """The one start of a warm search: (cost, x, T), T from its closed form

@@ -36,6 +36,17 @@ def knot_lambdas(K: int, spacing: str = "uniform") -> np.ndarray:
     raise ValueError(f"unknown knot spacing {spacing!r}; spacings: {', '.join(SPACINGS)}")
 
 
+def rest_to_rest(lam: np.ndarray) -> np.ndarray:
+    """The path fraction at lambda of a motion from rest to rest at constant
+    acceleration then deceleration: 2 lambda^2, then 1 - 2 (1 - lambda)^2.
+    Knots placed along a path at these fractions make a shape that speeds
+    up and slows down as a fast motion does; evenly placed (fraction =
+    lambda), the clamped ends must reach the middle's speed within one
+    segment."""
+    lam = np.asarray(lam, float)
+    return np.where(lam < 0.5, 2.0 * lam ** 2, 1.0 - 2.0 * (1.0 - lam) ** 2)
+
+
 def _spline(lam, y):
     """Clamped (zero first derivative at both ends) spline through (lam, y)."""
     zero = np.zeros(y.shape[1:])

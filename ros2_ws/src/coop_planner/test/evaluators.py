@@ -25,12 +25,16 @@ def problems(planner, name: str):
 
 def initial_paths(planner, settings, problem, count: int = 8):
     """Object paths of the search's initial shapes (the straight path, each
-    arm's joint interpolation, seeded random perturbations): (lambda, c,
+    arm's joint interpolation, seeded random perturbations), the first
+    ``count`` of each start timing (``search.START_TIMINGS``): (lambda, c,
     c', c'') on its grid."""
+    from coop_planner.search import START_TIMINGS
     search = planner._search(settings)
-    for x in search.candidates()[:count]:
-        y = np.vstack([problem.start, search.knots_of(x), problem.goal])
-        yield (search.lam, *(B @ y for B in search.basis))
+    for timing in START_TIMINGS:
+        search.o.start_timing = timing
+        for x in search.candidates()[:count]:
+            y = np.vstack([problem.start, search.knots_of(x), problem.goal])
+            yield (search.lam, *(B @ y for B in search.basis))
 
 
 def values_checked(planner, name: str, fields, rtol: float = 1e-9) -> int:

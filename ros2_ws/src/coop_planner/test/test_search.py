@@ -26,10 +26,11 @@ class DoubleIntegrator:
     def samples(self, lam, c, cp, cpp, dynamic=True, near=None, internal=False):
         return JointSamples(lam, c, None, c, cp, cpp)
 
-    def straight(self, K):
-        return np.linspace(0, 1, K + 2)[1:-1, None] * self.goal
+    def straight(self, K, fractions=None):
+        s = np.linspace(0, 1, K + 2)[1:-1] if fractions is None else fractions
+        return s[:, None] * self.goal
 
-    def joint_interpolations(self, K):
+    def joint_interpolations(self, K, fractions=None):
         return []
 
 
@@ -224,12 +225,17 @@ def test_an_iterate_joins_an_earlier_optimum_only_near_it_nearly_feasible_and_no
     assert not s._joins(x, c, ok, [(c, xo)])
 
 
-def test_a_second_start_that_joins_the_first_optimum_stops_there(config):
+@pytest.mark.parametrize("start_timing,saved", [("even", 5), ("rest_to_rest", 3)])
+def test_a_second_start_that_joins_the_first_optimum_stops_there(config, start_timing, saved):
     """demo's two ranked starts end in one optimum; the second stops once it
-    has joined it: fewer iterations, the same T (the first start's shape)."""
+    has joined it: fewer iterations, the same T (the first start's shape).
+    Measured: 40 -> 29 iterations from evenly timed starts, 19 -> 14 from
+    rest-to-rest ones (``Options.start_timing``), which begin nearer the
+    optimum and so have less to save."""
     from coop_planner.planner import Defaults, Planner, PlanRequest
-    plans = [Planner(config, Defaults(join_radius=r)).plan(PlanRequest(scenario="demo")) for r in (0.0, 0.03)]
-    assert plans[1].iterations < plans[0].iterations - 5, [p.iterations for p in plans]
+    plans = [Planner(config, Defaults(join_radius=r, start_timing=start_timing)).plan(PlanRequest(scenario="demo"))
+             for r in (0.0, 0.03)]
+    assert plans[1].iterations < plans[0].iterations - saved, [p.iterations for p in plans]
     assert plans[1].T == pytest.approx(plans[0].T, rel=1e-6)
 
 

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from coop_planner import planner as planner_module
 from coop_planner import search as search_module
 from coop_planner.planner import WARM_USED, Defaults, Planner, PlanRequest, PlanningError, WarmStart
 
@@ -33,19 +34,21 @@ def demo_warm(planner, plan_of):
 
 @pytest.mark.parametrize("offset", [(0.01, 0.0, 0.0), (0.0, -0.01, 0.0), (-0.007, 0.007, 0.0)])
 def test_a_moved_goal_replans_warm_to_the_cold_optimum_in_a_fraction_of_the_iterations(planner, demo_warm, offset):
-    """Goal 1 cm away: measured 12-17 iterations warm (one of them: 7 in
-    the polish, 10 in the exchange step's) against 28-34 cold (40-45
-    before a second start stopped where it joined the first's optimum,
-    ``Options.join_radius``; 49-57 before the cold starts bounded T's
-    steps, ``Options.t_keep``): warm x 1.6 < cold, where it was x 3 and
-    then x 2, as the cold side got faster. T at most 5e-5 above the cold
-    plan's (the search's stall resolution is 1e-4; below it where the warm
-    polish runs on where a cold start stopped: -2.2e-4 on one)."""
+    """Goal 1 cm away: measured 6-13 iterations warm (one of them: 8 in
+    the polish, 5 in the exchange step's) against 16-19 cold: warm x 1.4 <
+    cold, where it was x 3, x 2 and x 1.6 as the cold side got faster (a
+    second start stopped where it joined the first's optimum,
+    ``Options.join_radius``: 40-45 -> 28-34; the cold starts timed rest to
+    rest, ``Options.start_timing``: -> 16-19). The warm side has a floor:
+    the stall window after its polish converges (4) and the exchange
+    step's polish (5). T at most 5e-5 above the cold plan's (the search's
+    stall resolution is 1e-4; below it where the warm polish runs on where
+    a cold start stopped: -1.4e-4 on one)."""
     req = moved_goal(planner, "demo", offset)
     cold, warm = planner.plan(req), planner.plan(req, warm=demo_warm)
     assert warm.warm == WARM_USED and cold.warm == ""
     assert warm.T < cold.T * (1.0 + 2e-4), (warm.T, cold.T)
-    assert warm.iterations * 1.6 < cold.iterations, (warm.iterations, cold.iterations)
+    assert warm.iterations * 1.4 < cold.iterations, (warm.iterations, cold.iterations)
     s = planner.settings(req)
     np.testing.assert_allclose(warm.object[0], s.start, atol=1e-9)      # the new endpoints, exactly
     np.testing.assert_allclose(warm.object[-1], s.goal, atol=1e-9)
@@ -69,12 +72,16 @@ def test_a_plan_with_other_knots_warms_a_request_with_its_own(planner, demo_warm
 def test_a_start_is_not_stalled_while_it_climbs_back(config, monkeypatch):
     """A goal 10 cm away, warm from demo's plan as planned without a bound
     on T's steps (``Options.t_keep`` = 0; the warm start from the default
-    plan does not overshoot): the warm start's first step overshoots T far
-    down and the SQP climbs back, its shapes no better meanwhile. Counting
-    those iterations as a stall (stall_violation = inf, as before) ended
-    the search after 5 iterations at T 3.0x the cold optimum (1.734 s
-    against 0.5842 s); counted only near feasibility, the warm plan reaches
-    0.5843 s in 32 iterations (cold: 73)."""
+    plan does not overshoot), its path moved to the new goal evenly in
+    lambda (``warm_knots``' w = lambda, as it was: its ends then move
+    faster than the clamped spline can, the shape starts far from its
+    optimum): the warm start's first step overshoots T far down and the
+    SQP climbs back, its shapes no better meanwhile. Counting those
+    iterations as a stall (stall_violation = inf, as before) ended the
+    search after 5 iterations at T 3.0x the cold optimum (1.734 s against
+    0.5842 s); counted only near feasibility, the warm plan reaches 0.5843
+    s in 32 iterations (cold: 29, 73 from evenly timed starts)."""
+    monkeypatch.setattr(planner_module, "rest_to_rest", lambda lam: lam)
     planner = Planner(config, Defaults(t_keep=0.0))
     demo_warm = WarmStart.of(planner.plan(PlanRequest(scenario="demo")))
     req = moved_goal(planner, "demo", 0.1 * np.array([-0.821256, 0.570560, 0.0]))
