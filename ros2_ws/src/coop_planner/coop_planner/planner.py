@@ -63,6 +63,7 @@ MAX_TRANSFER_S = 600.0    # s: the longest transfer planned (60,000 points at th
                           # 6.7e-239 gave T = 7e59 s, whose points no array could hold)
 QUATERNION_TOLERANCE = 1e-3  # |q| - 1 accepted (4-digit quaternions typed by hand); q is normalised
 FINAL_DENSITY = 10        # final grid = FINAL_DENSITY x the search grid's samples per segment
+PEAK_BAND = 1e-3          # the final grid refines around every local maximum of a limit ratio above 1 - this
 SAME_SHAPE = 1e-6         # scaled decision values: two starts that ended this close found the same shape
                           # (measured: baxter_box_transfer's two starts 3.5e-7 apart, other presets' 2e-4 or more)
 PLANNING_RULE = "torque_optimal"   # the linear rule whose H / T^2 + G split the search limits
@@ -740,11 +741,22 @@ def _active(ratios: list[np.ndarray], near: float) -> np.ndarray:
     return np.flatnonzero(np.max([R.max(axis=1) for R in ratios], axis=0) > near)
 
 
-def _peaks(ratios: list[np.ndarray], near: float) -> np.ndarray:
+def _peaks(ratios: list[np.ndarray], near: float, band: float = PEAK_BAND) -> np.ndarray:
     """Grid indices where a joint's velocity, acceleration or torque ratio
-    (``_ratios``) peaks above ``near``: one per limit and joint."""
-    return np.unique([int(np.argmax(R[:, j])) for R in ratios
-                      for j in np.flatnonzero(R.max(axis=0) > near)]).astype(int)
+    (``_ratios``) peaks: its largest where above ``near``, and every local
+    maximum within ``band`` of the limit. A plan can ride a limit at many
+    local maxima, each of which may peak above it between samples:
+    seed_example3's dynamic plan rode one joint's velocity limit at 15
+    (0.99990-1.0), and the one the largest sample did not mark rose to
+    1 + 4.1e-6 between the final grid's samples."""
+    out = [np.empty(0, int)]
+    for R in ratios:
+        out += [np.argmax(R[:, j], keepdims=True) for j in np.flatnonzero(R.max(axis=0) > near)]
+        if len(R) >= 3:
+            mid = R[1:-1]
+            local = (mid >= R[:-2]) & (mid >= R[2:]) & (mid > 1.0 - band)
+            out.append(np.flatnonzero(local.any(axis=1)) + 1)
+    return np.unique(np.concatenate(out)).astype(int)
 
 
 def sample_times(T: float, period: float) -> np.ndarray:

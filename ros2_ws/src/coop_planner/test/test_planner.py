@@ -367,3 +367,21 @@ def test_a_start_without_a_goal_is_missing_pose(config):
     with pytest.raises(PlanningError) as e:
         planner.plan(PlanRequest(scenario="demo", start=start))
     assert e.value.code == "MISSING_POSE" and "goal pose missing" in str(e.value)
+
+
+def test_the_final_grid_refines_every_local_maximum_near_a_limit():
+    """``_peaks``: each joint's largest ratio above ``near``, and every local
+    maximum within PEAK_BAND of the limit, since any of them may rise above
+    it between samples (seed_example3's dynamic plan rode a velocity limit
+    at 15 local maxima; one its largest sample did not mark rose to 1 +
+    4.1e-6 on a ten times denser grid). Maxima farther below are left."""
+    from coop_planner import planner as planner_module
+    lam = np.linspace(0.0, 1.0, 201)
+    riding = 1.0 - 2e-5 * (1.0 - np.cos(12 * np.pi * lam)) ** 2      # maxima of 1 at lambda = 1/6 .. 5/6
+    riding[100] += 1e-6                                                # the largest, at 1/2
+    below = 0.99 - 0.005 * np.cos(4 * np.pi * lam)                     # maxima 0.995 at 1/4 and 3/4
+    below[50] += 1e-4                                                  # the largest, at 1/4
+    far = 0.5 + 0.1 * np.sin(2 * np.pi * lam)                          # never near
+    got = planner_module._peaks([np.stack([riding, below, far], axis=1)], near=0.98)
+    maxima = np.flatnonzero((riding[1:-1] >= riding[:-2]) & (riding[1:-1] >= riding[2:])) + 1
+    assert len(maxima) == 5 and set(got) == set(maxima) | {50}, got
