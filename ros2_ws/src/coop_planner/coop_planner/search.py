@@ -194,6 +194,13 @@ ELBOW_MARGIN = math.radians(2.0)   # rad: shapes keep every elbow this far from 
 # (the thesis's), or ``spline.rest_to_rest``
 START_TIMINGS = {"even": None, "rest_to_rest": rest_to_rest}
 NU_BOX = 4.0      # bound on the scaled internal-wrench values (1 ~ a full torque limit's worth)
+# The SQP's first curvature of the scaled internal-wrench values (the shape's and T's: 1, the identity).
+# The rows are linear in them (H + E nu_H, G + E nu_G), the Lagrangian has little curvature there, and the
+# identity held their steps short: the squeeze polish crawled on for 20-30 iterations. Measured on the
+# three squeezing presets (seed_example1_dynamic, seed_example2 and seed_example3 dynamic) and five goals
+# moved up to 3 cm each: 1046 -> 827 iterations, costs -1.0e-3 .. +5.7e-4 per goal (mean -2.1e-4);
+# 0.3: 961, up to +1.3e-3; 0.03: 752, up to +2.0e-3 (mean +5.7e-5).
+NU_CURVATURE = 0.1
 
 
 class Search:
@@ -706,8 +713,10 @@ class Search:
                                      options={"maxiter": max_iter, "ftol": 1e-9}).success)
             keep = np.full(len(z0), np.nan)
             keep[-1] = t_keep
+            B0 = np.eye(n + 1)
+            B0[self.n_knot:n, self.n_knot:n] *= NU_CURVATURE
             return sqp.minimize(f, df, g, dg, z0, box[:, 0], box[:, 1], callback=callback, max_iter=max_iter,
-                                ftol=1e-9, keep=keep).success
+                                ftol=1e-9, keep=keep, B0=B0).success
         except _Stalled:
             return True
 

@@ -45,7 +45,7 @@ class Result:
 
 def minimize(f: Callable, df: Callable, g: Callable, dg: Callable, z0: np.ndarray, lb: np.ndarray,
              ub: np.ndarray, callback: Callable | None = None, max_iter: int = 100,
-             ftol: float = 1e-9, keep: np.ndarray | None = None) -> Result:
+             ftol: float = 1e-9, keep: np.ndarray | None = None, B0: np.ndarray | None = None) -> Result:
     """Minimise f subject to g >= 0 and the box [lb, ub] from z0.
 
     f(z) -> float, df(z) -> (n,), g(z) -> (m,), dg(z) -> (m, n); callback(z)
@@ -54,11 +54,14 @@ def minimize(f: Callable, df: Callable, g: Callable, dg: Callable, z0: np.ndarra
     violation below it). keep: per variable (positive ones) the least
     fraction of its value one step leaves it (a bound of the QP's step,
     like the box; NaN: none): a trust bound for a variable whose rows'
-    linearisation holds only near it."""
+    linearisation holds only near it. B0: the first approximation (n, n),
+    positive definite, of the Lagrangian's Hessian, and the one a restart
+    returns to (the identity by default, as SLSQP)."""
     z = np.clip(np.asarray(z0, float), lb, ub)
     n = len(z)
     fz, gz, dfz, J = f(z), g(z), df(z), dg(z)
-    B = np.eye(n)
+    B0 = np.eye(n) if B0 is None else np.asarray(B0, float)
+    B = B0
     rho = np.zeros(len(gz))
     reset, dual = False, None
     for k in range(max_iter):
@@ -73,7 +76,7 @@ def minimize(f: Callable, df: Callable, g: Callable, dg: Callable, z0: np.ndarra
         if step is None:
             if reset:
                 return Result(z, False, k, "the line search failed")
-            B, reset = np.eye(n), True                 # SLSQP's restart: forget the curvature once
+            B, reset = B0, True                        # SLSQP's restart: forget the curvature once
             continue
         reset = False
         alpha, z_new, f_new, g_new = step

@@ -125,3 +125,23 @@ def test_nan_keeps_no_bound():
     free = sqp.minimize(f, df, g, dg, z0, lb, ub)
     nan = sqp.minimize(f, df, g, dg, z0, lb, ub, keep=np.full(4, np.nan))
     assert np.array_equal(free.z, nan.z) and free.iterations == nan.iterations
+
+
+def test_the_first_curvature_given_is_the_one_used():
+    """A quadratic f = 1/2 z'Qz - b'z with one linear row: started from Q
+    itself (B0), the first QP is the problem, and one step solves it; from
+    the identity the BFGS model needs several. The optimum is the same."""
+    Q = np.diag([100.0, 1.0, 0.01])
+    b = np.array([1.0, 2.0, 0.5])
+    f = lambda z: 0.5 * z @ Q @ z - b @ z                                           # noqa: E731
+    df = lambda z: Q @ z - b                                                         # noqa: E731
+    g = lambda z: np.array([10.0 - z.sum()])                                         # noqa: E731
+    dg = lambda z: -np.ones((1, 3))                                                  # noqa: E731
+    box = np.full(3, -100.0), np.full(3, 100.0)
+    exact = sqp.minimize(f, df, g, dg, np.zeros(3), *box, B0=Q)
+    plain = sqp.minimize(f, df, g, dg, np.zeros(3), *box)
+    assert exact.success and plain.success
+    assert exact.iterations <= 2 < plain.iterations, (exact.iterations, plain.iterations)
+    np.testing.assert_allclose(exact.z, plain.z, atol=1e-6)
+    np.testing.assert_allclose(exact.z, np.linalg.solve(Q, b) - (np.linalg.solve(Q, b).sum() - 10.0)
+                               * np.linalg.solve(Q, np.ones(3)) / np.linalg.solve(Q, np.ones(3)).sum(), atol=1e-6)
