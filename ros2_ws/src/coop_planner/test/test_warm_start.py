@@ -122,13 +122,17 @@ def test_a_warm_start_that_dips_below_the_clearance_is_polished_clear(planner, p
 
 def test_a_squeezing_plan_warms_its_squeeze_too(planner, plan_of):
     """seed_example1_dynamic squeezes the object: the warm start's squeeze
-    polish starts from the earlier plan's internal wrench (measured 25
-    iterations against 37 from none, the cold search 77), to the cold T."""
+    polish starts from the earlier plan's internal wrench, and keeps what
+    it gained: T 3.1e-4 below the warm plan from none and the cold plan.
+    Iterations: measured 24 against 23 from none, the cold search 26
+    (before the squeeze's variables started at a tenth of the identity's
+    curvature, ``search.NU_CURVATURE``: 25 against 37 and 77); from either
+    wrench the squeeze now ends at its stall window's floor (12)."""
     cold = plan_of("seed_example1_dynamic")
     assert cold.internal is not None
     warm = WarmStart.of(cold)
     with_squeeze = planner.plan(PlanRequest(scenario="seed_example1_dynamic"), warm=warm)
     without = planner.plan(PlanRequest(scenario="seed_example1_dynamic"),
                            warm=dataclasses.replace(warm, internal=None))
-    assert with_squeeze.internal is not None and with_squeeze.iterations < without.iterations < cold.iterations
-    assert with_squeeze.T < cold.T * (1.0 + 2e-4)
+    assert with_squeeze.internal is not None and with_squeeze.iterations <= cold.iterations
+    assert with_squeeze.T < without.T and with_squeeze.T < cold.T * (1.0 + 2e-4), (with_squeeze.T, without.T, cold.T)
