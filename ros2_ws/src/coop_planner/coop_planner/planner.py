@@ -114,7 +114,7 @@ class Defaults:
     solver: str = Options.solver                        # search.SOLVERS (a library setting, like the above)
     t_keep: float = Options.t_keep                      # the SQP's bound on T's steps (a library setting)
     join_radius: float = Options.join_radius            # when a start has joined an earlier optimum (library)
-    start_timing: str = Options.start_timing            # the initial shapes' knots along their paths (library)
+    start_timings: tuple = Options.start_timings        # the initial shapes' knots along their paths (library)
     internal_forces: bool = parameter(Options.internal_forces, "Dynamic mode: also plan the internal (squeeze) "
                                       "wrench, so the limits hold under the torque_qp rule (False: under "
                                       "torque_optimal)", name="plan_internal_forces")
@@ -502,7 +502,7 @@ class Planner:
                        max_iterations=s.max_iterations, max_seconds=s.max_seconds, seed=s.seed,
                        knot_spacing=s.knot_spacing,
                        internal_forces=d.internal_forces and s.mode == "dynamic", solver=d.solver,
-                       t_keep=d.t_keep, join_radius=d.join_radius, start_timing=d.start_timing)
+                       t_keep=d.t_keep, join_radius=d.join_radius, start_timings=d.start_timings)
         return Search(problem, opts, progress)
 
     def resample(self, plan: Plan, t: np.ndarray):

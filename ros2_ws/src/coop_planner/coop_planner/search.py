@@ -15,7 +15,8 @@ and T, the objective is F(T) (T itself for minimum time), and every
 An SQP (``sqp``: SLSQP's method with a dual active-set QP solver) solves
 it from several starts (a global phase ranks the thesis's own initial
 shapes, the straight object path and seeded random perturbations of them,
-their knots timed rest to rest along each path, by their closed-form cost;
+their knots timed evenly and rest to rest along each path, by their
+closed-form cost;
 the best few are polished), or from one given
 shape only (``run(warm)``: an earlier plan's, a replanner's warm start).
 Derivatives: every
@@ -116,18 +117,26 @@ class Options:
     short (+1.2e-4). A second start that goes elsewhere, or finds a better
     optimum nearby (seed_example1's, 8e-4 lower at 0.008 from the
     first's), polishes on.
-    start_timing: where the initial shapes' knots sit along their paths
-    (``START_TIMINGS``): "rest_to_rest" (``spline.rest_to_rest``: the
-    fractions of a motion at constant acceleration then deceleration) or
-    "even" (fraction = lambda, the thesis's: the clamped ends must then
-    reach the middle's speed within one segment, and demo's initial shapes
-    had closed-form T 10-32x its optimum's). Measured rest to rest against
-    even: demo 29 -> 14 iterations, seed_example1_dynamic 61 -> 41,
-    seed_example1 21 -> 32 (its even start came down to the optimum in one
-    bounded step); on goals moved up to 3 cm 19 % fewer iterations
-    (planar), costs -0.4 .. +0.23 % per goal (Baxter 0.1-0.4 % lower).
-    The detours (``detour_candidates``) stay even: rest to rest they lost
-    ur5_over_barrier's good detour (+0.8 %)."""
+    start_timings: how the initial shapes' knots sit along their paths
+    (keys of ``START_TIMINGS``): the base shapes (the straight path, each
+    arm's joint interpolation) under each, in this order, and the random
+    perturbations of all of them. "rest_to_rest" (``spline.rest_to_rest``:
+    the fractions of a motion at constant acceleration then deceleration)
+    suits shapes whose acceleration or torques bind; "even" (fraction =
+    lambda, the thesis's) those whose velocities bind (a rest-to-rest
+    motion peaks at twice the mean speed) but not an acceleration: evenly
+    placed, the clamped ends must reach the middle's speed within one
+    segment, and demo's initial shapes had closed-form T 10-32x its
+    optimum's. The ranking takes the better of each. Measured against
+    "even" alone: demo 29 -> 14 iterations, seed_example1_dynamic 46 -> 26,
+    seed_example1 21 -> 33 (its even start came down to the optimum in one
+    bounded step); on goals moved up to 3 cm 20 % fewer iterations on six
+    planar presets, 10 % on the UR5 pair's and Baxter's box transfers,
+    costs -0.4 .. +0.23 % per goal (mean +2.9e-5 planar, -1.1e-3 URDF).
+    "rest_to_rest" alone lost seed_example3 with 4 uniform knots 1.6 %
+    (its evenly timed joint interpolation ranked first at 1.63 s, against
+    2.26 s rest to rest). The detours (``detour_candidates``) stay even:
+    rest to rest they lost ur5_over_barrier's good detour (+0.8 %)."""
     criterion: str = "min_time"
     mu: float = 0.5
     alpha: float = 0.5
@@ -149,7 +158,7 @@ class Options:
     solver: str = "sqp"
     t_keep: float = 0.2
     join_radius: float = 0.03
-    start_timing: str = "rest_to_rest"
+    start_timings: tuple = ("rest_to_rest", "even")
 
 
 SOLVERS = ("sqp", "slsqp")
@@ -190,7 +199,7 @@ class _Stalled(Exception):
 JOIN_VIOLATION = 1e-3
 CLEARANCE_TOLERANCE = 1e-6        # m: a sample this much inside the clearance still counts as clear
 ELBOW_MARGIN = math.radians(2.0)   # rad: shapes keep every elbow this far from straight / folded
-# the path fraction at lambda of the initial shapes' knots (``Options.start_timing``): None, evenly spaced
+# the path fraction at lambda of the initial shapes' knots (``Options.start_timings``): None, evenly spaced
 # (the thesis's), or ``spline.rest_to_rest``
 START_TIMINGS = {"even": None, "rest_to_rest": rest_to_rest}
 NU_BOX = 4.0      # bound on the scaled internal-wrench values (1 ~ a full torque limit's worth)
@@ -217,8 +226,9 @@ class Search:
             raise ValueError(f"unknown solver {options.solver!r}; solvers: {', '.join(SOLVERS)}")
         if not 0.0 <= options.t_keep < 1.0:
             raise ValueError(f"t_keep = {options.t_keep!r}; accepted: 0 <= t_keep < 1 (0: no bound)")
-        if options.start_timing not in START_TIMINGS:
-            raise ValueError(f"unknown start_timing {options.start_timing!r}; accepted: {', '.join(START_TIMINGS)}")
+        if not options.start_timings or not set(options.start_timings) <= set(START_TIMINGS):
+            raise ValueError(f"start_timings = {options.start_timings!r}; accepted: one or more of "
+                             f"{', '.join(START_TIMINGS)}")
         if not 0.0 <= options.join_radius < math.inf:
             raise ValueError(f"join_radius = {options.join_radius!r}; accepted: a finite value >= 0 (0: never join)")
         self.need_dynamics = options.torque_limits or self.criterion.uses_torques
@@ -742,14 +752,16 @@ class Search:
     # -- the whole search -----------------------------------------------------
     def candidates(self) -> list[np.ndarray]:
         """Initial shapes (scaled): the straight path, each arm's joint-space
-        interpolation (their knots along them as ``Options.start_timing``
-        says), and seeded random perturbations of them."""
-        K, p, fractions = self.o.knots, self.p, self._fractions()
-        base = [p.straight(K, fractions)]
-        try:
-            base += p.joint_interpolations(K, fractions)
-        except IKError:            # an endpoint an arm cannot interpolate from
-            pass
+        interpolation, each under every one of ``Options.start_timings``),
+        and seeded random perturbations of them."""
+        K, p, base = self.o.knots, self.p, []
+        for timing in self.o.start_timings:
+            fractions = self._fractions(timing)
+            base.append(p.straight(K, fractions))
+            try:
+                base += p.joint_interpolations(K, fractions)
+            except IKError:            # an endpoint an arm cannot interpolate from
+                pass
         rng = np.random.default_rng(self.o.seed)
         amp = np.maximum(np.abs(p.goal - p.start), 0.05) * 0.3
         out = [self.scaled(b) for b in base]
@@ -769,10 +781,10 @@ class Search:
         out += [self.scaled(b + rng.normal(size=b.shape) * amp) for b in base]
         return [np.clip(x, 0.0, 1.0) for x in out]
 
-    def _fractions(self) -> np.ndarray | None:
-        """The path fractions (K,) of the initial shapes' knots (``Options.start_timing``; None: even)."""
-        timing = START_TIMINGS[self.o.start_timing]
-        return None if timing is None else timing(knot_lambdas(self.o.knots, self.o.knot_spacing)[1:-1])
+    def _fractions(self, timing: str) -> np.ndarray | None:
+        """The path fractions (K,) of initial shapes' knots under ``timing`` (``START_TIMINGS``; None: even)."""
+        law = START_TIMINGS[timing]
+        return None if law is None else law(knot_lambdas(self.o.knots, self.o.knot_spacing)[1:-1])
 
     def _warm(self, knots: np.ndarray) -> list:
         """The one start of a warm search: (cost, x, T), T from its closed form

@@ -31,7 +31,7 @@ def initial_paths(planner, settings, problem, count: int = 8):
     from coop_planner.search import START_TIMINGS
     search = planner._search(settings)
     for timing in START_TIMINGS:
-        search.o.start_timing = timing
+        search.o.start_timings = (timing,)
         for x in search.candidates()[:count]:
             y = np.vstack([problem.start, search.knots_of(x), problem.goal])
             yield (search.lam, *(B @ y for B in search.basis))

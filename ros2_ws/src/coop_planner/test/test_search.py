@@ -225,15 +225,43 @@ def test_an_iterate_joins_an_earlier_optimum_only_near_it_nearly_feasible_and_no
     assert not s._joins(x, c, ok, [(c, xo)])
 
 
-@pytest.mark.parametrize("start_timing,saved", [("even", 5), ("rest_to_rest", 3)])
-def test_a_second_start_that_joins_the_first_optimum_stops_there(config, start_timing, saved):
+@pytest.mark.parametrize("start_timings", [(), ("evenly",), ("even", "rest")])
+def test_unknown_or_no_start_timings_are_refused(start_timings):
+    with pytest.raises(ValueError, match="start_timings"):
+        Search(DoubleIntegrator(1.0, 2.0), Options(start_timings=start_timings))
+
+
+def test_the_ranking_takes_the_faster_of_both_start_timings(config):
+    """The initial shapes come in both timings (``Options.start_timings``)
+    and the ranking picks by closed-form cost: where the accelerations bind
+    (demo) a rest-to-rest shape starts (14 iterations against 29 from even
+    ones alone), where only velocities do (seed_example3 with 4 uniform
+    knots, its evenly timed joint interpolation 1.63 s against 2.26 s rest
+    to rest) an even one, whose plan is 1.6 % faster than the rest-to-rest
+    starts' alone. Either way within the search's stall resolution (1e-4,
+    ``Options.stall_rtol``) of the better timing alone (demo: +1.5e-5
+    against the even starts' optimum, reached in twice the iterations)."""
+    from coop_planner.planner import Defaults, Planner, PlanRequest
+    timings = {"both": ("rest_to_rest", "even"), "rest": ("rest_to_rest",), "even": ("even",)}
+    for req in (PlanRequest(scenario="demo"), PlanRequest(scenario="seed_example3", knots=4, knot_spacing="uniform")):
+        plans = {k: Planner(config, Defaults(start_timings=v)).plan(req) for k, v in timings.items()}
+        assert plans["both"].cost <= min(plans["rest"].cost, plans["even"].cost) * (1 + Options.stall_rtol), \
+            {k: p.cost for k, p in plans.items()}
+        if req.scenario == "demo":
+            assert plans["both"].iterations < 0.6 * plans["even"].iterations
+        else:
+            assert plans["both"].T < plans["rest"].T * (1 - 0.01)
+
+
+@pytest.mark.parametrize("start_timings,saved", [(("even",), 5), (("rest_to_rest", "even"), 3)])
+def test_a_second_start_that_joins_the_first_optimum_stops_there(config, start_timings, saved):
     """demo's two ranked starts end in one optimum; the second stops once it
     has joined it: fewer iterations, the same T (the first start's shape).
     Measured: 40 -> 29 iterations from evenly timed starts, 19 -> 14 from
-    rest-to-rest ones (``Options.start_timing``), which begin nearer the
+    rest-to-rest ones (``Options.start_timings``), which begin nearer the
     optimum and so have less to save."""
     from coop_planner.planner import Defaults, Planner, PlanRequest
-    plans = [Planner(config, Defaults(join_radius=r, start_timing=start_timing)).plan(PlanRequest(scenario="demo"))
+    plans = [Planner(config, Defaults(join_radius=r, start_timings=start_timings)).plan(PlanRequest(scenario="demo"))
              for r in (0.0, 0.03)]
     assert plans[1].iterations < plans[0].iterations - saved, [p.iterations for p in plans]
     assert plans[1].T == pytest.approx(plans[0].T, rel=1e-6)

@@ -39,7 +39,7 @@ def test_a_moved_goal_replans_warm_to_the_cold_optimum_in_a_fraction_of_the_iter
     cold, where it was x 3, x 2 and x 1.6 as the cold side got faster (a
     second start stopped where it joined the first's optimum,
     ``Options.join_radius``: 40-45 -> 28-34; the cold starts timed rest to
-    rest, ``Options.start_timing``: -> 16-19). The warm side has a floor:
+    rest, ``Options.start_timings``: -> 16-19). The warm side has a floor:
     the stall window after its polish converges (4) and the exchange
     step's polish (5). T at most 5e-5 above the cold plan's (the search's
     stall resolution is 1e-4; below it where the warm polish runs on where
