@@ -63,7 +63,8 @@ MAX_TRANSFER_S = 600.0    # s: the longest transfer planned (60,000 points at th
                           # 6.7e-239 gave T = 7e59 s, whose points no array could hold)
 QUATERNION_TOLERANCE = 1e-3  # |q| - 1 accepted (4-digit quaternions typed by hand); q is normalised
 FINAL_DENSITY = 10        # final grid = FINAL_DENSITY x the search grid's samples per segment
-PEAK_BAND = 1e-3          # the final grid refines around every local maximum of a limit ratio above 1 - this
+PEAK_BAND = 1e-3          # the final grid refines around every local maximum of a limit ratio above 1 - this,
+RIDING_SAMPLES = 8        # with this many samples a round (``_riding``)
 SAME_SHAPE = 1e-6         # scaled decision values: two starts that ended this close found the same shape
                           # (measured: baxter_box_transfer's two starts 3.5e-7 apart, other presets' 2e-4 or more)
 PLANNING_RULE = "torque_optimal"   # the linear rule whose H / T^2 + G split the search limits
@@ -690,7 +691,8 @@ def _final_timing(search: Search, knots: np.ndarray, internal: np.ndarray | None
     sample where each joint's velocity, acceleration or torque ratio peaks at
     the current T (ratios above ``near``), 20 more samples between its
     neighbours, ``rounds`` times; so too around the clearance's closest
-    approaches (``_dips``). The peaks between samples are then found to
+    approaches (``_dips``), and with RIDING_SAMPLES around every other
+    local maximum within PEAK_BAND of a limit (``_riding``). The peaks between samples are then found to
     about (h / 400)^2 of the grid step h, so the limits and the clearance
     hold on any grid. Also the closest approach (``_closest``: raises
     _Closer where a pair comes closer than the clearance; closest_time as lambda) and the
@@ -710,11 +712,17 @@ def _final_timing(search: Search, knots: np.ndarray, internal: np.ndarray | None
         ratios = _ratios(search, s, t.T)
         peaks = _peaks(ratios, near)
         refine = np.union1d(peaks, _dips(search, s))
-        if r == rounds or not len(refine):
+        riding = np.setdiff1d(_riding(ratios), refine)
+        if r == rounds or not (len(refine) or len(riding)):
             act = _active(ratios, ACTIVE)
             return t, close, np.union1d(lam[act[::THIN]], lam[peaks])
-        extra = [np.linspace(lam[max(k - 1, 0)], lam[min(k + 1, len(lam) - 1)], 22)[1:-1] for k in refine]
+        extra = [_between(lam, k, 20) for k in refine] + [_between(lam, k, RIDING_SAMPLES) for k in riding]
         lam = np.unique(np.concatenate([lam] + extra))
+
+
+def _between(lam: np.ndarray, k: int, n: int) -> np.ndarray:
+    """n lambdas evenly between grid sample k's neighbours (ends excluded)."""
+    return np.linspace(lam[max(k - 1, 0)], lam[min(k + 1, len(lam) - 1)], n + 2)[1:-1]
 
 
 def _dips(search: Search, s, band: float = 1e-3) -> np.ndarray:
@@ -741,21 +749,30 @@ def _active(ratios: list[np.ndarray], near: float) -> np.ndarray:
     return np.flatnonzero(np.max([R.max(axis=1) for R in ratios], axis=0) > near)
 
 
-def _peaks(ratios: list[np.ndarray], near: float, band: float = PEAK_BAND) -> np.ndarray:
+def _peaks(ratios: list[np.ndarray], near: float) -> np.ndarray:
     """Grid indices where a joint's velocity, acceleration or torque ratio
-    (``_ratios``) peaks: its largest where above ``near``, and every local
-    maximum within ``band`` of the limit. A plan can ride a limit at many
-    local maxima, each of which may peak above it between samples:
-    seed_example3's dynamic plan rode one joint's velocity limit at 15
-    (0.99990-1.0), and the one the largest sample did not mark rose to
-    1 + 4.1e-6 between the final grid's samples."""
+    (``_ratios``) peaks above ``near``: one per limit and joint."""
+    return np.unique([int(np.argmax(R[:, j])) for R in ratios
+                      for j in np.flatnonzero(R.max(axis=0) > near)]).astype(int)
+
+
+def _riding(ratios: list[np.ndarray], band: float = PEAK_BAND) -> np.ndarray:
+    """Grid indices of every local maximum of a limit ratio (``_ratios``)
+    within ``band`` of the limit. A plan can ride a limit at many local
+    maxima, and each may rise above it between samples, not only each
+    joint's largest (``_peaks``): seed_example3's dynamic plan rode one
+    joint's velocity limit at 15 (0.99990-1.0), and one the largest sample
+    did not mark rose to 1 + 4.1e-6 between the final grid's samples. The
+    final grid refines around them with RIDING_SAMPLES samples a round:
+    after 3 rounds the samples around such a peak are (2 / 9)^3 h ~ h / 90
+    apart (h: the final grid's step), so what the peak rises above its
+    samples falls ~1e4 times (4e-6 -> 5e-10); 20, as around the largest,
+    cost that plan 30 % more time."""
     out = [np.empty(0, int)]
     for R in ratios:
-        out += [np.argmax(R[:, j], keepdims=True) for j in np.flatnonzero(R.max(axis=0) > near)]
         if len(R) >= 3:
             mid = R[1:-1]
-            local = (mid >= R[:-2]) & (mid >= R[2:]) & (mid > 1.0 - band)
-            out.append(np.flatnonzero(local.any(axis=1)) + 1)
+            out.append(np.flatnonzero(((mid >= R[:-2]) & (mid >= R[2:]) & (mid > 1.0 - band)).any(axis=1)) + 1)
     return np.unique(np.concatenate(out)).astype(int)
 
 

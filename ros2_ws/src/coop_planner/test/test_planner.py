@@ -370,11 +370,12 @@ def test_a_start_without_a_goal_is_missing_pose(config):
 
 
 def test_the_final_grid_refines_every_local_maximum_near_a_limit():
-    """``_peaks``: each joint's largest ratio above ``near``, and every local
-    maximum within PEAK_BAND of the limit, since any of them may rise above
-    it between samples (seed_example3's dynamic plan rode a velocity limit
-    at 15 local maxima; one its largest sample did not mark rose to 1 +
-    4.1e-6 on a ten times denser grid). Maxima farther below are left."""
+    """``_riding``: every local maximum of a limit ratio within PEAK_BAND of
+    the limit, not only each joint's largest (``_peaks``), since any of them
+    may rise above it between samples (seed_example3's dynamic plan rode a
+    velocity limit at 15 local maxima; one its largest sample did not mark
+    rose to 1 + 4.1e-6 on a ten times denser grid). Maxima farther below
+    are left to ``_peaks``, which marks each joint's largest."""
     from coop_planner import planner as planner_module
     lam = np.linspace(0.0, 1.0, 201)
     riding = 1.0 - 2e-5 * (1.0 - np.cos(12 * np.pi * lam)) ** 2      # maxima of 1 at lambda = 1/6 .. 5/6
@@ -382,6 +383,7 @@ def test_the_final_grid_refines_every_local_maximum_near_a_limit():
     below = 0.99 - 0.005 * np.cos(4 * np.pi * lam)                     # maxima 0.995 at 1/4 and 3/4
     below[50] += 1e-4                                                  # the largest, at 1/4
     far = 0.5 + 0.1 * np.sin(2 * np.pi * lam)                          # never near
-    got = planner_module._peaks([np.stack([riding, below, far], axis=1)], near=0.98)
+    R = [np.stack([riding, below, far], axis=1)]
     maxima = np.flatnonzero((riding[1:-1] >= riding[:-2]) & (riding[1:-1] >= riding[2:])) + 1
-    assert len(maxima) == 5 and set(got) == set(maxima) | {50}, got
+    assert len(maxima) == 5 and set(planner_module._riding(R)) == set(maxima)
+    assert set(planner_module._peaks(R, near=0.98)) == {100, 50}
