@@ -63,8 +63,8 @@ MAX_TRANSFER_S = 600.0    # s: the longest transfer planned (60,000 points at th
                           # 6.7e-239 gave T = 7e59 s, whose points no array could hold)
 QUATERNION_TOLERANCE = 1e-3  # |q| - 1 accepted (4-digit quaternions typed by hand); q is normalised
 FINAL_DENSITY = 10        # final grid = FINAL_DENSITY x the search grid's samples per segment
-PEAK_BAND = 1e-3          # the final grid refines around every local maximum of a limit ratio above 1 - this,
-RIDING_SAMPLES = 8        # with this many samples a round (``_riding``)
+PEAK_BAND = 1e-3          # the final grid refines around every local maximum of a limit ratio above 1 - this
+RIDING_SAMPLES = 8        # samples a round around each of those (``_riding``)
 SAME_SHAPE = 1e-6         # scaled decision values: two starts that ended this close found the same shape
                           # (measured: baxter_box_transfer's two starts 3.5e-7 apart, other presets' 2e-4 or more)
 PLANNING_RULE = "torque_optimal"   # the linear rule whose H / T^2 + G split the search limits
@@ -692,9 +692,9 @@ def _final_timing(search: Search, knots: np.ndarray, internal: np.ndarray | None
     the current T (ratios above ``near``), 20 more samples between its
     neighbours, ``rounds`` times; so too around the clearance's closest
     approaches (``_dips``), and with RIDING_SAMPLES around every other
-    local maximum within PEAK_BAND of a limit (``_riding``). The peaks between samples are then found to
-    about (h / 400)^2 of the grid step h, so the limits and the clearance
-    hold on any grid. Also the closest approach (``_closest``: raises
+    local maximum within PEAK_BAND of a limit (``_riding``). The peaks
+    between samples are then found to about (h / 400)^2 of the grid step
+    h, so the limits and the clearance hold on any grid. Also the closest approach (``_closest``: raises
     _Closer where a pair comes closer than the clearance; closest_time as lambda) and the
     lambdas where the limits are active (``ACTIVE``; every THIN-th of them
     and each peak: the exchange step's samples, ``Search.refine_on``)."""

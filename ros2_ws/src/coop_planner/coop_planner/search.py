@@ -16,8 +16,7 @@ An SQP (``sqp``: SLSQP's method with a dual active-set QP solver) solves
 it from several starts (a global phase ranks the thesis's own initial
 shapes, the straight object path and seeded random perturbations of them,
 their knots timed evenly and rest to rest along each path, by their
-closed-form cost;
-the best few are polished), or from one given
+closed-form cost; the best few are polished), or from one given
 shape only (``run(warm)``: an earlier plan's, a replanner's warm start).
 Derivatives: every
 sample depends only on its own (c, c', c''), so per-sample sensitivities,
@@ -751,9 +750,9 @@ class Search:
 
     # -- the whole search -----------------------------------------------------
     def candidates(self) -> list[np.ndarray]:
-        """Initial shapes (scaled): the straight path, each arm's joint-space
-        interpolation, each under every one of ``Options.start_timings``),
-        and seeded random perturbations of them."""
+        """Initial shapes (scaled): the straight path and each arm's
+        joint-space interpolation, each under every one of
+        ``Options.start_timings``, and seeded random perturbations of them."""
         K, p, base = self.o.knots, self.p, []
         for timing in self.o.start_timings:
             fractions = self._fractions(timing)
