@@ -378,6 +378,7 @@ class Planner:
         problem.check_endpoints(s.mode == "dynamic")
         internal = None if warm is None else warm_internal(warm, s.knots, s.knot_spacing)
         warm = None if warm is None else warm_knots(warm, problem, s.knots, s.knot_spacing)
+        warm_shape = (warm, internal)
         warm_note = "" if warm is None else WARM_USED        # Plan.warm
         for round_ in range(CLEARANCE_ROUNDS):
             res = search.run(warm, internal if round_ == 0 else None)
@@ -420,6 +421,10 @@ class Planner:
             if better is None or not better.final.cost < final.cost:
                 break
             (knots, internal), final, close, peaks = better.shape, better.final, better.close, better.peaks
+        if warm_note == WARM_USED:         # never worse than the warm start's own shape (a repeated request)
+            kept = _warm_kept(search, *warm_shape, final)
+            if kept is not None:
+                (knots, internal), final, close = kept.shape, kept.final, kept.close
         T = final.T
         if "closest_time" in close:
             close = dict(close, closest_time=close["closest_time"] * T)
@@ -632,6 +637,21 @@ def _final_choice(search: Search, res, compare: int | None = None, alternatives:
         raise min(closer, key=lambda e: e.short)
     raise PlanningError("INFEASIBLE", f"none of the {len(candidates)} best shapes holds on the final grid; "
                         f"the best: {errors[0]}")
+
+
+def _warm_kept(search: Search, knots: np.ndarray, internal: np.ndarray | None, final: Timing):
+    """The warm start's own shape (knots, internal) as a _Choice where it
+    holds on the final grid at a lower cost than ``final`` (the polished
+    plan's), else None. The polish optimises the search grid's cost; where
+    the warm start is itself a final-grid optimum (a repeated request, the
+    plan of an exchange step) the polish can leave it for a search-grid
+    optimum that leans on peaks between samples: seed_example3 repeated
+    warm came out 1.3e-3 slower than the plan it started from."""
+    try:
+        kept = _Choice((knots, internal), *_final_timing(search, knots, internal))
+    except PlanningError:                   # _Closer included: it misses the clearance between samples
+        return None
+    return kept if kept.final.cost < final.cost else None
 
 
 def _search_cost_is_a_lower_bound(search: Search) -> bool:

@@ -61,6 +61,18 @@ def test_the_same_request_warm_stops_within_the_stall_window(planner, plan_of, d
     assert abs(warm.T / cold.T - 1.0) < 1e-5
 
 
+@pytest.mark.parametrize("scenario", ["seed_example3", "demo", "seed_example1_dynamic"])
+def test_a_repeated_request_warm_is_never_worse_than_its_plan(planner, plan_of, scenario):
+    """The warm start's own shape is timed on the final grid too and kept
+    where the polish ends worse (``_warm_kept``): the polish optimises the
+    search grid's cost, and from seed_example3's plan, itself a final-grid
+    optimum, it moved to a search-grid optimum that leans on peaks between
+    samples, 1.3e-3 slower than the plan it started from."""
+    cold = plan_of(scenario)
+    warm = planner.plan(PlanRequest(scenario=scenario), warm=WarmStart.of(cold))
+    assert warm.warm == WARM_USED and warm.cost <= cold.cost, (warm.cost, cold.cost)
+
+
 def test_a_plan_with_other_knots_warms_a_request_with_its_own(planner, demo_warm):
     """The earlier path is resampled at the request's knots (8 cosine -> 4 uniform)."""
     req = dataclasses.replace(moved_goal(planner, "demo", (0.01, 0.0, 0.0)), knots=4, knot_spacing="uniform")
