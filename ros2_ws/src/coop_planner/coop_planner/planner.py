@@ -646,7 +646,14 @@ def _warm_kept(search: Search, knots: np.ndarray, internal: np.ndarray | None, f
     the warm start is itself a final-grid optimum (a repeated request, the
     plan of an exchange step) the polish can leave it for a search-grid
     optimum that leans on peaks between samples: seed_example3 repeated
-    warm came out 1.3e-3 slower than the plan it started from."""
+    warm came out 1.3e-3 slower than the plan it started from. Skipped
+    where its search-grid cost already bounds its final one from below
+    and is no lower than ``final``'s (a moved goal's start, mostly: the
+    final grid costs a planar warm plan about 9 ms, its search grid 1)."""
+    if _search_cost_is_a_lower_bound(search) and (internal is None or search.nu_parts):
+        _, t = search.evaluate(search.decision(knots, internal))
+        if t is None or not t.feasible or t.cost >= final.cost:
+            return None
     try:
         kept = _Choice((knots, internal), *_final_timing(search, knots, internal))
     except PlanningError:                   # _Closer included: it misses the clearance between samples
