@@ -118,22 +118,33 @@ def demo_run(tmp_path_factory):
 DROPPED_RESPONSE = "client will not receive response"
 
 
+RESEND_AFTER = 5.0     # s without an answer, once a drop is logged, before the request is asked for again
+
+
 def call(client, req, timeout=60.0, server=None):
     """The response to a service request within timeout s (the system
-    tests' one service call). With ``server`` (the node's NodeProcess): a
-    response its rmw dropped, said in its log, is asked for again once
-    (CI's run of b99af88 lost the first response of a planner started in
-    its own namespace this way); any other missing answer fails."""
+    tests' one service call). With ``server`` (the node's NodeProcess):
+    once its log shows a response its rmw dropped (the reply path was not
+    matched yet), the request is asked for again, and again every
+    RESEND_AFTER s without an answer; any request's answer counts. CI's
+    run of b99af88 lost the first response of a planner started in its
+    own namespace this way; the run of c2ca59b lost the one asked for
+    again 0.5 s later as well, without a second drop in the log. Without a
+    logged drop, a missing answer fails."""
     dropped = server.output().count(DROPPED_RESPONSE) if server is not None else 0
-    fut, resent = client.call_async(req), False
+    futures, asked = [client.call_async(req)], None
+    answered = lambda: next((f for f in futures if f.done()), None)      # noqa: E731
     end = time.monotonic() + timeout
-    while not fut.done() and time.monotonic() < end:
-        wait_until(fut.done, 0.5, period=0.002)
-        if server is not None and not resent and not fut.done() \
-                and server.output().count(DROPPED_RESPONSE) > dropped:
-            fut, resent = client.call_async(req), True
-    assert fut.done(), "no answer within the budget"
-    return fut.result()
+    while answered() is None and time.monotonic() < end:
+        wait_until(lambda: answered() is not None, 0.5, period=0.002)
+        now = time.monotonic()
+        if server is not None and answered() is None and server.output().count(DROPPED_RESPONSE) > dropped \
+                and (asked is None or now - asked >= RESEND_AFTER):
+            futures.append(client.call_async(req))
+            asked = now
+    done = answered()
+    assert done is not None, "no answer within the budget"
+    return done.result()
 
 
 def wait_until(predicate, timeout=20.0, period=0.02):
