@@ -385,7 +385,9 @@ def test_replay_into_a_fresh_dynamics_node_gives_the_recorded_dynamics(demo_run,
 
 def test_replay_waits_for_a_subscriber_and_says_what_nobody_heard(demo_run, ros_client):
     """--wait-for-subscribers: a volatile stream replayed without a delay
-    reaches a subscriber that existed before the replay, every message of it;
+    reaches a subscriber that existed before the replay, every message of it
+    (the replay ends only once its subscribers have acknowledged them all:
+    CI's run of e04baf8, ending at once, lost the last 38 of 611);
     a topic nobody subscribes to is named, with the messages it lost."""
     from geometry_msgs.msg import WrenchStamped
     from coop_dynamics.loading import load_config
@@ -404,7 +406,7 @@ def test_replay_waits_for_a_subscriber_and_says_what_nobody_heard(demo_run, ros_
     sub = ros_client.create_subscription(WrenchStamped, names.OBJECT_WRENCH, got.append, STREAM)
     try:
         out, recorded = replay(names.OBJECT_WRENCH, 30)
-        assert recorded > 10 and "no subscriber" not in out, out
+        assert recorded > 10 and "no subscriber" not in out and "not acknowledged" not in out, out
         assert wait_until(lambda: len(got) >= recorded, 20), (len(got), recorded)
     finally:
         ros_client.destroy_subscription(sub)

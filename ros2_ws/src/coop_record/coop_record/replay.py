@@ -63,6 +63,7 @@ def select(messages, include, exclude, start_offset: float):
 
 
 ACK_TIMEOUT = 5.0        # s a latched message waits for its subscribers before the next overwrites it
+DRAIN_TIMEOUT = 10.0     # s the replay waits at its end for its subscribers to acknowledge every message
 
 
 def publishers(node, msgs, log=print) -> tuple[dict, set]:
@@ -98,6 +99,18 @@ def wait_for_subscribers(pubs: dict, timeout: float, poll: float = 0.05) -> list
         if not missing or time.monotonic() >= deadline:
             return missing
         time.sleep(poll)
+
+
+def drain(pubs: dict, timeout: float = DRAIN_TIMEOUT) -> list:
+    """Wait at most ``timeout`` s until every matched subscriber of every
+    publisher has acknowledged every message (reliable writers keep what
+    is unacknowledged; a replay that ended at once took the tail of a
+    stream with it: CI's run of e04baf8 lost 38 of 611 messages of a
+    volatile stream into a loaded subscriber); the topics still waiting."""
+    from rclpy.duration import Duration
+    end = time.monotonic() + timeout
+    return sorted(t for t, p in pubs.items() if p is not None and p.get_subscription_count() > 0
+                  and not p.wait_for_all_acked(Duration(seconds=max(0.0, end - time.monotonic()))))
 
 
 def play(pubs: dict, latched: set, msgs, rate: float, loop: bool, log=print, unheard: dict | None = None) -> int:
@@ -175,6 +188,10 @@ def main(argv=None):
                       f"playing anyway", flush=True)
         unheard = {}
         sent = play(pubs, latched, msgs, args.rate, args.loop, unheard=unheard)
+        late = drain(pubs)
+        if late:
+            print(f"replay: {', '.join(late)}: a subscriber had not acknowledged every message "
+                  f"{DRAIN_TIMEOUT:g} s after the last one; it may not get the rest", flush=True)
         print(f"replay: done, {sent} messages published", flush=True)
         for topic, n in sorted(unheard.items()):
             print(f"replay: {n} messages on {topic} went out while it had no subscriber", flush=True)
