@@ -650,9 +650,12 @@ def _warm_kept(search: Search, knots: np.ndarray, internal: np.ndarray | None, f
     where its search-grid cost already bounds its final one from below
     and is no lower than ``final``'s (a moved goal's start, mostly: the
     final grid costs a planar warm plan about 9 ms, its search grid 1)."""
-    if _search_cost_is_a_lower_bound(search) and (internal is None or search.nu_parts):
-        _, t = search.evaluate(search.decision(knots, internal))
-        if t is None or not t.feasible or t.cost >= final.cost:
+    if _search_cost_is_a_lower_bound(search):
+        try:                                # the shape's timing alone: no budget, no search records
+            t = search.timing(search.shape(knots, internal=internal, clearance=False))
+        except ShapeError:
+            return None
+        if not t.feasible or t.cost >= final.cost:
             return None
     try:
         kept = _Choice((knots, internal), *_final_timing(search, knots, internal))

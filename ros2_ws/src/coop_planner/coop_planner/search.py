@@ -755,7 +755,7 @@ class Search:
         ``Options.start_timings``, and seeded random perturbations of them."""
         K, p, base = self.o.knots, self.p, []
         for timing in self.o.start_timings:
-            fractions = self._fractions(timing)
+            fractions = self._start_fractions(timing)
             base.append(p.straight(K, fractions))
             try:
                 base += p.joint_interpolations(K, fractions)
@@ -780,7 +780,7 @@ class Search:
         out += [self.scaled(b + rng.normal(size=b.shape) * amp) for b in base]
         return [np.clip(x, 0.0, 1.0) for x in out]
 
-    def _fractions(self, timing: str) -> np.ndarray | None:
+    def _start_fractions(self, timing: str) -> np.ndarray | None:
         """The path fractions (K,) of initial shapes' knots under ``timing`` (``START_TIMINGS``; None: even)."""
         law = START_TIMINGS[timing]
         return None if law is None else law(knot_lambdas(self.o.knots, self.o.knot_spacing)[1:-1])
