@@ -8,10 +8,12 @@ The method is Kraft's SLSQP (the algorithm of scipy's ``SLSQP``): a damped
 BFGS approximation of the Lagrangian's Hessian, one QP per iteration on the
 linearised rows, an L1 merit function with SLSQP's penalty update and its
 backtracking line search. What differs is the QP solver: DAQP (a dual
-active-set solver for small dense QPs), whose work grows with the rows that
-become active, not with all of them; SLSQP's least-squares QP transforms every
-row on every iteration. A linearisation with no feasible point is solved with
-its rows soft (DAQP's soft constraints), as SLSQP relaxes it.
+active-set solver for small dense QPs), whose iterations grow with the rows
+that become active, not with all of them; SLSQP's least-squares QP transforms
+every row on every iteration. Rows far from active sit out of a QP until its
+step would violate them (``_qp``: the same step). A linearisation with no
+feasible point is solved with its rows soft (DAQP's soft constraints), as
+SLSQP relaxes it.
 
 Pure numpy and daqp; knows nothing of the planner (tests: plain problems with
 known optima).
@@ -30,6 +32,7 @@ MIN_STEP = 0.1                  # a backtracking step shrinks by at most this fa
 LINE_SEARCH_TRIALS = 10
 ROUNDING = 1e-14                # merit changes below this (relative) are rounding: a step that close to a
                                 # solution is accepted (its slope is too small to show a decrease)
+SCREEN = 0.5                    # rows with g above this sit out a QP until its step would violate them (``_qp``)
 QP_OPTIMAL = (1, 2)             # DAQP's exit flags of an optimal (2: soft constraints violated) solution
 
 
@@ -96,20 +99,55 @@ def _qp(B, dfz, J, gz, lo, hi, dual=None):
     box and the rows: the next QP's warm start) of min 1/2 d'Bd + df'd
     subject to J d >= -g and lo <= d <= hi, warm-started from ``dual``; rows
     soft where the linearisation has no feasible point. (None, None, None)
-    if DAQP fails."""
+    if DAQP fails.
+
+    Rows far from active (g >= SCREEN) sit out, unless the warm start has
+    them active: the QP is solved on the others, and again with every row
+    its step violates added, until it violates none. The QP on fewer rows
+    is a relaxation of the whole one, so a step that meets every row is
+    the whole QP's solution (to DAQP's tolerance). DAQP's every iteration
+    checks each row it is given: seed_example3's exchange step polished on
+    5304 rows, of which 40-80 were near active."""
+    m, n = J.shape
+    rows = gz < SCREEN
+    if dual is not None:
+        rows |= dual[n:] != 0.0
+    soft = False
+    while True:
+        idx = np.flatnonzero(rows)
+        start = None if dual is None else np.concatenate([dual[:n], dual[n + idx]])
+        d, lam_in, dual_in, soft = _qp_rows(B, dfz, J[idx], gz[idx], lo, hi, start, soft)
+        if d is None:
+            return None, None, None
+        out = ~rows & (J @ d + gz < 0.0)
+        dual = np.zeros(n + m)
+        dual[:n], dual[n + idx] = dual_in[:n], dual_in[n:]
+        if not out.any():
+            lam = np.zeros(m)
+            lam[idx] = lam_in
+            return d, lam, dual
+        rows |= out
+
+
+def _qp_rows(B, dfz, J, gz, lo, hi, dual, soft):
+    """``_qp`` on the rows given: (step, multipliers, DAQP's, soft), the
+    rows soft if ``soft`` or if they have no feasible point."""
     m, n = J.shape
     upper = np.concatenate([hi, np.full(m, INF)])
     lower = np.concatenate([lo, -gz])
     A = np.ascontiguousarray(J)
-    x, _, flag, info = daqp.solve(B, dfz, A, upper, lower, dual_start=dual) if dual is not None \
-        else daqp.solve(B, dfz, A, upper, lower)
+    flag = None
+    if not soft:
+        x, _, flag, info = daqp.solve(B, dfz, A, upper, lower, dual_start=dual) if dual is not None \
+            else daqp.solve(B, dfz, A, upper, lower)
     if flag not in QP_OPTIMAL:
+        soft = True
         sense = np.concatenate([np.zeros(n, np.int32), np.full(m, 8, np.int32)])
         x, _, flag, info = daqp.solve(B, dfz, A, upper, lower, sense)
         if flag not in QP_OPTIMAL:
-            return None, None, None
+            return None, None, None, soft
     # DAQP: B d + df + [I; J]' lam = 0, a lower row active with lam <= 0
-    return np.asarray(x), np.maximum(0.0, -np.asarray(info["lam"])[n:]), np.asarray(info["lam"])
+    return np.asarray(x), np.maximum(0.0, -np.asarray(info["lam"])[n:]), np.asarray(info["lam"]), soft
 
 
 def _violation(gz: np.ndarray) -> float:

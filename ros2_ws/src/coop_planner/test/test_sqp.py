@@ -65,6 +65,42 @@ def test_random_problems_agree_with_scipy_slsqp(seed):
     assert g(ours.z).min() >= -1e-8 and np.all(ours.z >= lb) and np.all(ours.z <= ub)
 
 
+@pytest.mark.parametrize("seed", range(6))
+def test_a_qp_on_the_near_rows_is_the_qp_on_all_rows(seed):
+    """``_qp`` leaves rows with g >= SCREEN out until its step violates
+    one, then solves again with those added: its step and multipliers are
+    those of DAQP on every row at once, also where the first step crosses
+    rows that sat out (the rows' far side is within the box's reach) and
+    where the rows have no feasible point (soft)."""
+    import daqp
+    rng = np.random.default_rng(seed)
+    n, m = 6, 400
+    M = rng.normal(size=(n, n))
+    B = M @ M.T + np.eye(n)
+    df = -30.0 * np.eye(n)[0] + rng.normal(size=n)         # the unconstrained step: far along +x_0
+    J = rng.normal(size=(m, n))
+    g = rng.uniform(0.0, 3.0, size=m)
+    near = g < sqp.SCREEN
+    J[near, 0] = np.abs(J[near, 0])                        # the near rows let x_0 grow; the far ones stop it
+    J[~near, 0] = -2.0 - np.abs(J[~near, 0])
+    if seed >= 4:                                          # contradictory rows: no feasible step
+        g = rng.uniform(-5.0, -1.0, size=m)
+        J[m // 2:] = -J[:m // 2]
+    lo, hi = -np.full(n, 2.0), np.full(n, 2.0)
+    d, lam, dual = sqp._qp(B, df, J, g, lo, hi)
+    assert d is not None
+    sense = None if seed < 4 else np.concatenate([np.zeros(n, np.int32), np.full(m, 8, np.int32)])
+    args = (B, df, J, np.concatenate([hi, np.full(m, sqp.INF)]), np.concatenate([lo, -g]))
+    ref, _, flag, info = daqp.solve(*args) if sense is None else daqp.solve(*args, sense)
+    assert flag in sqp.QP_OPTIMAL
+    np.testing.assert_allclose(d, ref, atol=1e-6)
+    np.testing.assert_allclose(lam, np.maximum(0.0, -np.asarray(info["lam"])[n:]), atol=1e-6)
+    if seed < 4:
+        left_out = g >= sqp.SCREEN
+        assert left_out.sum() > m // 2                     # most rows sat out of the first QP ...
+        assert np.any(left_out & (np.abs(J @ d + g) < 1e-9))  # ... and one of them is active at the solution
+
+
 def test_a_linearisation_without_a_feasible_point_is_relaxed():
     """At x = 0 the row x^2 - 1 >= 0 linearises to -1 >= 0 (no feasible step):
     its row goes soft, and the solver still reaches the optimum x = 3."""
