@@ -101,6 +101,7 @@ class ClosedChainProblem:
         self.margin = CLEARANCE_MARGIN
         self.padding = CLEARANCE_PADDING       # m: what the search keeps beyond the clearance
         self.room = math.inf                   # m: the endpoints' closest pair beyond the clearance (check_endpoints)
+        self._endpoint_joints: dict = {}       # "start" / "goal": each arm's joints there, or the IKError (``endpoint_joints``)
         system = chain.system
         self.rotates, self.planar = system.object_rotates, system.planar
         self.coordinates, self.start, self.goal = endpoint_coordinates(system.planar, self.rotates, start, goal)
@@ -527,8 +528,7 @@ class ClosedChainProblem:
         (the thesis's own construction, 5.2), where that path exists, at the
         interpolation's fractions ``fractions`` (K,) (evenly spaced by
         default)."""
-        ends = [solve_ik(self.chain, self.poses(np.array([e])), self.branches)
-                for e in (self.start, self.goal)]
+        ends = [self.endpoint_joints(label) for label in ("start", "goal")]
         s = _fractions(K, fractions)
         out = []
         for a, am in enumerate(self.chain.arms):
@@ -545,6 +545,22 @@ class ClosedChainProblem:
             out.append(np.array(knots))
         return out
 
+    def endpoint_joints(self, label: str) -> list[np.ndarray]:
+        """Each arm's joints (1, n_a) at the "start" or "goal" pose
+        (``solve_ik`` on the problem's branches; raises its IKError), solved
+        once per problem: the endpoint checks and every start timing's joint
+        interpolations ask for them (on the UR5 pair, 2.7 ms a solve)."""
+        if label not in self._endpoint_joints:
+            pose = self.start if label == "start" else self.goal
+            try:
+                self._endpoint_joints[label] = solve_ik(self.chain, self.poses(np.array([pose])), self.branches)
+            except IKError as err:
+                self._endpoint_joints[label] = err
+        got = self._endpoint_joints[label]
+        if isinstance(got, IKError):
+            raise got
+        return got
+
     # -- endpoint checks ------------------------------------------------------
     def check_endpoints(self, dynamic: bool) -> None:
         """Raise PlanningError when the start or goal is out of reach, beyond
@@ -558,7 +574,7 @@ class ClosedChainProblem:
         for label, e in (("start", self.start), ("goal", self.goal)):
             c = np.array([e])
             try:
-                Qs = solve_ik(self.chain, self.poses(c), self.branches)
+                Qs = self.endpoint_joints(label)
             except IKError as err:
                 code = "JOINT_LIMIT" if err.kind == "joint_limit" else "UNREACHABLE"
                 raise PlanningError(code, f"{label} pose {_fmt(e)}: {err}") from None
