@@ -65,8 +65,13 @@ class Options:
 
     criterion, mu, alpha: the criterion (``criteria.NAMES``) and its weights;
     torque_limits: dynamic mode; knots: interior knots K; per_segment: search
-    grid intervals per knot segment; random_candidates / starts: size of the
-    global phase and number of polished starts; max_iterations: SQP
+    grid intervals per knot segment; random_candidates: seeded random
+    perturbations of the base shapes, ranked only where fewer than
+    ``starts`` of the base shapes hold every limit (measured: on 45
+    requests, 13 presets with goals moved up to 3 cm, none ranked among the
+    best two of all, and timing them was most of the ranking: a third of
+    the ranking's shapes on the UR5 pair, 4-5 ms each); starts: the number of
+    polished starts; max_iterations: SQP
     iterations over all starts; max_seconds: wall-time budget; seed: random
     seed; zero_end_acceleration: also clamp the end accelerations;
     knot_spacing: the knots' abscissae (``spline.SPACINGS``);
@@ -749,10 +754,11 @@ class Search:
                    and cost >= co * (1 - self.o.stall_rtol) for co, xo in optima)
 
     # -- the whole search -----------------------------------------------------
-    def candidates(self) -> list[np.ndarray]:
+    def candidates(self, random: bool = True) -> list[np.ndarray]:
         """Initial shapes (scaled): the straight path and each arm's
         joint-space interpolation, each under every one of
-        ``Options.start_timings``, and seeded random perturbations of them."""
+        ``Options.start_timings``, and (if ``random``) seeded random
+        perturbations of them."""
         K, p, base = self.o.knots, self.p, []
         for timing in self.o.start_timings:
             fractions = self._start_fractions(timing)
@@ -764,7 +770,7 @@ class Search:
         rng = np.random.default_rng(self.o.seed)
         amp = np.maximum(np.abs(p.goal - p.start), 0.05) * 0.3
         out = [self.scaled(b) for b in base]
-        for i in range(self.o.random_candidates):
+        for i in range(self.o.random_candidates if random else 0):
             b = base[i % len(base)]
             out.append(self.scaled(b + rng.normal(size=b.shape) * amp))
         return [np.clip(x, 0.0, 1.0) for x in out]
@@ -793,8 +799,17 @@ class Search:
         if t is None or not math.isfinite(t.T):          # not even a timing: search afresh
             why = (t.reason if t is not None else self.first_reason) or "no timing"
             self.warm_missed = f"its shape has no timing here ({why}), searched cold"
-            return self._rank(self.candidates())
+            return self._rank_cold()
         return [(t.cost if t.feasible else math.inf, x, t.T)]
+
+    def _rank_cold(self) -> list:
+        """``_rank`` of the base shapes, and of the random perturbations too
+        where fewer than ``Options.starts`` of those hold (the base shapes'
+        timings are cached: the same ranking as of all at once, but for a
+        perturbation better than the base shapes, which the measurements in
+        ``Options`` never met)."""
+        ranked = self._rank(self.candidates(random=False))
+        return ranked if len(ranked) >= self.o.starts else self._rank(self.candidates())
 
     def _rank(self, xs) -> list:
         """The shapes of xs that hold every limit and the clearance, as
@@ -840,7 +855,7 @@ class Search:
         (``nu_of``'s form) the squeeze polish starts from (default none)."""
         stop, converged = "converged", False
         try:
-            ranked = self._warm(warm) if warm is not None else self._rank(self.candidates())
+            ranked = self._warm(warm) if warm is not None else self._rank_cold()
             if not ranked and self.closest_miss is not None:        # blocked: try around the obstacles
                 ranked = self._rank(self.detour_candidates())
             if not ranked and self.closest_miss is not None:        # still blocked: push the nearest miss clear

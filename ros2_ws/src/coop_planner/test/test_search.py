@@ -45,6 +45,22 @@ def test_minimum_time_within_half_a_percent_of_bang_bang(d, a_max):
     assert math.sqrt(6 * d / a_max) > 1.2 * res.timing.T
 
 
+@pytest.mark.parametrize("timings,starts,perturbations", [(("even",), 1, False), (("even",), 2, True),
+                                                          (("rest_to_rest", "even"), 2, False)])
+def test_random_perturbations_are_ranked_only_where_too_few_base_shapes_hold(timings, starts, perturbations):
+    """The double integrator has one base shape per start timing (its
+    straight path): the random perturbations are timed, and can be
+    polished, only where those are fewer than the starts asked for."""
+    search = Search(DoubleIntegrator(1.0, 2.0), Options(knots=4, torque_limits=False, start_timings=timings,
+                                                          starts=starts, max_iterations=60))
+    ranked, rank = [], search._rank
+    search._rank = lambda xs: ranked.append(len(xs)) or rank(xs)
+    res = search.run()
+    assert res.timing is not None and res.starts == starts
+    base = len(timings)
+    assert ranked == ([base, base + Options.random_candidates] if perturbations else [base])
+
+
 def test_basis_reproduces_the_spline():
     rng = np.random.default_rng(1)
     lam = np.linspace(0, 1, 57)
