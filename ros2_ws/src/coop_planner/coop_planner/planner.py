@@ -31,7 +31,7 @@ from coop_dynamics.parameters import fields, parameter
 from coop_dynamics.system import Config, PlanDefaults, Scenario, planar_pose
 
 from .criteria import NAMES as CRITERIA
-from .problem import ClosedChainProblem, PlanningError, ShapeError, endpoint_coordinates
+from .problem import CLEARANCE_PADDING, ClosedChainProblem, PlanningError, ShapeError, endpoint_coordinates
 from .search import Options, Search
 from .points import controller_times
 from .spline import SPACINGS, basis, dense_grid, knot_lambdas, rest_to_rest
@@ -388,6 +388,8 @@ class Planner:
                 if res.timing is None and search.warm_missed is None:        # the warm start led nowhere
                     warm_note = f"its polish found no feasible shape ({search.first_reason}), searched cold"
                     res = search.run()
+            elif round_ > 0 and res.timing is None:         # the last round's shape cannot be padded: afresh
+                res = search.run()
             if res.timing is None:
                 raise _no_shape(search, res)
             try:
@@ -568,9 +570,12 @@ def _no_shape(search: Search, res) -> PlanningError:
         return PlanningError("CANCELLED", "cancelled before any feasible shape was found")
     if search.closest_miss is not None:
         short, _, _, where = search.closest_miss
+        p = search.p
+        kept = (f" (the search keeps {p.target:.4f} m: {p.target - p.clearance:.4f} m more than the clearance, "
+                "where the final grid found pairs closer between its samples)" if p.padding > CLEARANCE_PADDING else "")
         return PlanningError("COLLISION", f"no collision-free shape found ({res.evaluations} shapes tried, the "
                              f"straight path, detours around the obstacles and their polish); the closest "
-                             f"misses by {short:.4f} m {where}")
+                             f"misses by {short:.4f} m {where}{kept}")
     return PlanningError("INFEASIBLE", "no feasible trajectory shape found "
                          f"({res.evaluations} shapes tried): {search.first_reason or 'unknown'}")
 

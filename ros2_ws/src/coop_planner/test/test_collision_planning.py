@@ -218,6 +218,27 @@ def test_a_dip_that_moves_along_the_barrier_is_followed(planner, config, monkeyp
     assert Planner(config).plan(req).T > 1.5
 
 
+def test_a_padded_round_that_cannot_polish_the_last_shape_searches_afresh(planner, config):
+    """ur5_over_barrier with its goal 28 mm lower and 2 mm aside (a
+    moved-goal sweep's; its last digits decide it: rounded to 1e-8 m it
+    plans either way): the best shape dips below the clearance
+    between the search's samples at both barrier crossings in turn, past
+    DIP_ROUNDS; the next round pads the search's target to what the
+    endpoints keep (10.4 mm), where that shape is 5.3 mm short and its
+    polish finds no shape that holds. That round ended the plan with a
+    COLLISION error; it now searches afresh, which plans 1.12 s, clear on a
+    ten times denser grid."""
+    from test_warm_start import pose
+    s = planner.settings(PlanRequest(scenario="ur5_over_barrier"))
+    goal = ((0.0017519360424621145, 0.19791075732614352, 0.321871314307549), pose(s.goal)[1])
+    req = PlanRequest(scenario="ur5_over_barrier", start=pose(s.start), goal=goal)
+    plan = Planner(config).plan(req)
+    assert plan.T < 1.2
+    cm = CollisionModel(planner.chain("two_ur5"), config.scenarios["ur5_over_barrier"].environment)
+    Q, X = _joints_and_poses(planner, plan, dense_times(plan))
+    assert cm.all_distances(Q, X).min() >= plan.clearance
+
+
 @pytest.mark.parametrize("value", [-0.1, 2.0, math.nan])
 def test_bad_clearance_has_its_code(planner, value):
     with pytest.raises(PlanningError) as e:
