@@ -36,6 +36,7 @@ from coop_dynamics.ring import NearestRing
 
 CLEARANCE_MARGIN = 0.05    # m: pairs farther apart than clearance + this do not shape a plan
 CLEARANCE_PADDING = 1e-4   # m: the search keeps this much more (its grid's samples; the final grid checks between)
+ENDPOINT_PATH_SAMPLES = 41  # samples of the straight path along which a goal's IK follows the start's (``endpoint_joints``)
 PROBE_STEP = 1e-7          # a difference's step per coordinate, relative: times max(1, |the coordinate's values|)
 STEP_FROM_START = 0.5      # rad: URDF arms' Newton joints this close to their start are the same branch
 SOLVED_POOL = 1024         # URDF arms: samples solved before (object coordinates -> joints), Newton's other start
@@ -549,17 +550,37 @@ class ClosedChainProblem:
         """Each arm's joints (1, n_a) at the "start" or "goal" pose
         (``solve_ik`` on the problem's branches; raises its IKError), solved
         once per problem: the endpoint checks and every start timing's joint
-        interpolations ask for them (on the UR5 pair, 2.7 ms a solve)."""
+        interpolations ask for them (on the UR5 pair, 2.7 ms a solve). A
+        URDF arm's numeric IK starts from its posture; where that fails at
+        the goal, the goal's joints are followed from the start's along the
+        straight path (``ENDPOINT_PATH_SAMPLES``), as a shape's samples
+        reach them: ur5_box_lift_turn's goal moved 12 mm was out of reach
+        from the right arm's posture (residual 0.15), in reach from the
+        start's joints and from the preset goal's."""
         if label not in self._endpoint_joints:
             pose = self.start if label == "start" else self.goal
             try:
                 self._endpoint_joints[label] = solve_ik(self.chain, self.poses(np.array([pose])), self.branches)
             except IKError as err:
-                self._endpoint_joints[label] = err
+                self._endpoint_joints[label] = self._followed_goal(err) if label == "goal" else err
         got = self._endpoint_joints[label]
         if isinstance(got, IKError):
             raise got
         return got
+
+    def _followed_goal(self, err: IKError):
+        """The goal's joints at the end of the straight path's IK from the
+        start (``endpoint_joints``), or err where that fails too; the path's
+        samples join the solved ones, from which the compiled samples'
+        Newton iterations start (the goal's endpoint checks among them)."""
+        c = self.start + np.linspace(0.0, 1.0, ENDPOINT_PATH_SAMPLES)[:, None] * (self.goal - self.start)
+        try:
+            Qs = solve_ik(self.chain, self.poses(c), self.branches)
+        except IKError:
+            return err
+        if self._solved is not None:               # the compiled samples' Newton starts there (``_starts``)
+            self._solved.add(c, Q=np.hstack(Qs))
+        return [Q[-1:] for Q in Qs]
 
     # -- endpoint checks ------------------------------------------------------
     def check_endpoints(self, dynamic: bool) -> None:

@@ -409,3 +409,29 @@ def test_the_exchange_step_takes_one_active_sample_per_bin():
     assert len(set(where)) == len(where) == len(set(np.searchsorted(bins, lam[ratio > 0.98])))
     assert np.argmin(np.abs(lam - 0.51)) in got                         # the bin's largest ratio
     assert len(got) < len(np.flatnonzero(ratio > 0.98)) // 4
+
+
+def test_a_goal_out_of_reach_from_the_arms_posture_is_followed_from_the_start(config):
+    """ur5_box_lift_turn's goal moved 12 mm: the right arm's numeric IK from
+    its posture does not converge there (residual 0.15), and the request
+    was refused as UNREACHABLE (a moved-goal sweep met it). Followed along
+    the straight path from the start's joints (``endpoint_joints``) the goal
+    is in reach; the request plans, and its last point holds the object at
+    the goal."""
+    from coop_dynamics.closure import IKError, ik_numeric, tool_targets
+    from test_warm_start import pose
+    planner = Planner(config)
+    s = planner.settings(PlanRequest(scenario="ur5_box_lift_turn"))
+    goal = s.goal.copy()
+    goal[:3, 3] = [0.008361315567772433, 0.10799468991216067, 0.5516751717499206]
+    req = PlanRequest(scenario="ur5_box_lift_turn", start=pose(s.start), goal=pose(goal))
+    chain = planner.chain(s.scenario.system)
+    right = chain.arms[1]
+    with pytest.raises(IKError, match="did not converge"):                 # the premise: not from the posture
+        ik_numeric(right, chain.system.grasps[1].type, tool_targets(chain, goal[None])[1],
+                   np.array(right.spec.posture), planar=False)
+    plan = planner.plan(req)
+    np.testing.assert_allclose(plan.object[-1], goal, atol=1e-9)
+    pos, rot = closure_residual(chain, [arm_terms(am, q[-1:], dynamics=False).pose
+                                        for am, q in zip(chain.arms, plan.Q)])
+    assert pos.max() < 1e-9 and rot.max() < 1e-9
