@@ -48,13 +48,15 @@ DIP_ROUNDS = 4            # polishes of a shape that dipped below the clearance 
 # The exchange step: where the final grid's cost exceeds the search grid's by more than EXCHANGE_GAP
 # (relative), the search's optimum leans on limits that peak between its samples; the chosen shape is
 # polished again (``Search.refine_on``) with the final grid's samples where a limit ratio exceeds ACTIVE
-# added (one per THIN of the unrefined final grid's intervals: the largest there, ``_active``; and each
-# joint's peak), EXCHANGE_ROUNDS times. Measured: seed_example2
+# added (every THIN-th of them, and each joint's peak), EXCHANGE_ROUNDS times. Measured: seed_example2
 # dynamic 1.47 % -> 0.93 % above the converged optimum (its family's own optimum: 0.91 %), seed_example3
 # kinematic 2.4 % -> 1.0 %, at up to 2x the planning time where it runs (a second round or every active
 # sample: T within 0.01 % of this, up to 4x the time). Planar chains only (closed-form IK): with URDF
 # arms' numeric IK the added samples made planning 3-7x slower for T within 0.1 % (ur5_box_lift_turn
-# 1.7 -> 11 s).
+# 1.7 -> 11 s). The refinements' clusters around each peak put most samples there (seed_example3
+# dynamic: 274, 1e-7 apart at the closest); one per THIN unrefined intervals (the largest ratio)
+# planned that preset 1.32x faster but seed_example3 with 4 uniform knots 0.15 % slower (10 samples
+# against 48); dropping those closer than 0.2 of a final-grid step changed no T and saved ~5 %.
 EXCHANGE_ROUNDS = 1
 EXCHANGE_GAP = 5e-4
 ACTIVE = 0.98
@@ -732,10 +734,9 @@ def _final_timing(search: Search, knots: np.ndarray, internal: np.ndarray | None
     between samples are then found to about (h / 400)^2 of the grid step
     h, so the limits and the clearance hold on any grid. Also the closest approach (``_closest``: raises
     _Closer where a pair comes closer than the clearance; closest_time as lambda) and the
-    lambdas where the limits are active (``ACTIVE``; one per THIN of the
-    unrefined grid's intervals, ``_active``, and each peak: the exchange
-    step's samples, ``Search.refine_on``)."""
-    lam = base = dense_grid(search.o.knots, search.o.per_segment * FINAL_DENSITY, search.o.knot_spacing)
+    lambdas where the limits are active (``ACTIVE``; every THIN-th of them
+    and each peak: the exchange step's samples, ``Search.refine_on``)."""
+    lam = dense_grid(search.o.knots, search.o.per_segment * FINAL_DENSITY, search.o.knot_spacing)
     s = None
     for r in range(rounds + 1):
         try:
@@ -751,7 +752,8 @@ def _final_timing(search: Search, knots: np.ndarray, internal: np.ndarray | None
         refine = np.union1d(peaks, _dips(search, s))
         riding = np.setdiff1d(_riding(ratios), refine)
         if r == rounds or not (len(refine) or len(riding)):
-            return t, close, np.union1d(lam[_active(ratios, ACTIVE, base[::THIN], lam)], lam[peaks])
+            act = _active(ratios, ACTIVE)
+            return t, close, np.union1d(lam[act[::THIN]], lam[peaks])
         extra = [_between(lam, k, 20) for k in refine] + [_between(lam, k, RIDING_SAMPLES) for k in riding]
         lam = np.unique(np.concatenate([lam] + extra))
 
@@ -780,19 +782,9 @@ def _ratios(search: Search, s, T: float) -> list[np.ndarray]:
     return [r for r in (lim.ratios(s, T) for lim in search.limits) if r is not None]
 
 
-def _active(ratios: list[np.ndarray], near: float, bins: np.ndarray, lam: np.ndarray) -> np.ndarray:
-    """Grid indices (of lam) where a limit ratio (``_ratios``) exceeds
-    ``near``, at most one between two neighbouring lambdas of bins: the one
-    with the largest ratio there (a refined grid's samples around a peak
-    are one place: taking every THIN-th active sample of the refined grid,
-    seed_example3's dynamic exchange step polished on 274 added samples,
-    1e-7 apart at the closest, 6x the search grid's rows)."""
-    top = np.max([R.max(axis=1) for R in ratios], axis=0)
-    act = np.flatnonzero(top > near)
-    where = np.searchsorted(bins, lam[act])
-    order = np.lexsort((-top[act], where))        # per bin, the largest ratio first
-    first = np.diff(where[order], prepend=-1) != 0
-    return np.sort(act[order][first])
+def _active(ratios: list[np.ndarray], near: float) -> np.ndarray:
+    """Grid indices where any limit ratio (``_ratios``) exceeds ``near``."""
+    return np.flatnonzero(np.max([R.max(axis=1) for R in ratios], axis=0) > near)
 
 
 def _peaks(ratios: list[np.ndarray], near: float) -> np.ndarray:

@@ -389,28 +389,6 @@ def test_the_final_grid_refines_every_local_maximum_near_a_limit():
     assert set(planner_module._peaks(R, near=0.98)) == {100, 50}
 
 
-def test_the_exchange_step_takes_one_active_sample_per_bin():
-    """``_active``: the final grid's samples where a limit ratio exceeds
-    ACTIVE, at most one between two neighbouring bin lambdas, the one with
-    the largest ratio. The final grid's refinements put clusters of samples
-    around each peak; every THIN-th active sample of the refined grid gave
-    seed_example3's dynamic exchange step 274 added samples, 1e-7 apart at
-    the closest."""
-    from coop_planner import planner as planner_module
-    base = np.linspace(0.0, 1.0, 41)
-    cluster = np.linspace(0.5 - 0.025, 0.5 + 0.025, 23)[1:-1]          # a refined peak at 1/2
-    lam = np.unique(np.concatenate([base, cluster]))
-    ratio = 1.0 - 0.5 * (lam - 0.5) ** 2                                # active (> 0.98) on |lam - 1/2| < 0.2
-    ratio[np.argmin(np.abs(lam - 0.51))] += 1e-3                        # the largest: off the base grid
-    bins = base[::4]
-    got = planner_module._active([ratio[:, None]], 0.98, bins, lam)
-    assert np.all(ratio[got] > 0.98) and set(np.flatnonzero(ratio > 0.98)) >= set(got)
-    where = np.searchsorted(bins, lam[got])
-    assert len(set(where)) == len(where) == len(set(np.searchsorted(bins, lam[ratio > 0.98])))
-    assert np.argmin(np.abs(lam - 0.51)) in got                         # the bin's largest ratio
-    assert len(got) < len(np.flatnonzero(ratio > 0.98)) // 4
-
-
 def test_a_goal_out_of_reach_from_the_arms_posture_is_followed_from_the_start(config):
     """ur5_box_lift_turn's goal moved 12 mm: the right arm's numeric IK from
     its posture does not converge there (residual 0.15), and the request

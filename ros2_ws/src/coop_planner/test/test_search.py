@@ -158,23 +158,15 @@ def test_both_solvers_reach_the_same_double_integrator_optimum(d, a_max):
 
 @pytest.mark.parametrize("scenario,mode", [("seed_example1", "kinematic"), ("seed_example2", "dynamic")])
 def test_both_solvers_plan_the_same_closed_chain_transfer(config, scenario, mode):
-    """A preset's search (its squeeze polish included) by either solver,
-    the SQP without its bound on T's steps (SLSQP has none; with it
-    seed_example1 ends in another local optimum, 1.9e-4 above): the same
-    optimum on the search grid to 1e-5 (each converges to its own rounding
-    of it; seed_example2 dynamic's agree to 1e-10). Their plans (the
-    exchange step and the final grid after it) the same T to 1e-4: two
-    shapes 4e-6 apart in search cost differ more on the final grid, where
-    a limit peaks between the exchange step's samples (seed_example2
-    dynamic: 7.4e-5; before the exchange step took one active sample per
-    bin, 7.8e-6)."""
+    """A preset's plan (the squeeze polish and the exchange step included)
+    by either solver, the SQP without its bound on T's steps (SLSQP has
+    none; with it seed_example1 ends in another local optimum, 1.9e-4
+    above): the same T to 1e-5 (each converges to its own rounding of the
+    same local optimum)."""
     from coop_planner.planner import Defaults, Planner, PlanRequest
-    planners = [Planner(config, Defaults(solver=solver, t_keep=0.0)) for solver in ("sqp", "slsqp")]
-    request = PlanRequest(scenario=scenario, mode=mode)
-    optima = [p._search(p.settings(request)).run().timing.T for p in planners]
-    assert optima[0] == pytest.approx(optima[1], rel=1e-5)
-    Ts = [p.plan(request).T for p in planners]
-    assert Ts[0] == pytest.approx(Ts[1], rel=1e-4)
+    Ts = [Planner(config, Defaults(solver=solver, t_keep=0.0)).plan(PlanRequest(scenario=scenario, mode=mode)).T
+          for solver in ("sqp", "slsqp")]
+    assert Ts[0] == pytest.approx(Ts[1], rel=1e-5)
 
 
 def test_an_unknown_solver_is_refused():
