@@ -102,7 +102,8 @@ def test_a_start_is_not_stalled_while_it_climbs_back(config, monkeypatch):
     init = search_module.Search.__init__
     monkeypatch.setattr(search_module.Search, "__init__", lambda self, p, o, progress=None: init(
         self, p, dataclasses.replace(o, stall_violation=np.inf), progress))
-    assert planner.plan(req, warm=demo_warm).T > 2.0 * cold.T
+    monkeypatch.setattr(planner_module, "_base_cost", lambda search, below: np.inf)   # the stall rule alone:
+    assert planner.plan(req, warm=demo_warm).T > 2.0 * cold.T      # the initial shapes' guard would search cold
 
 
 def test_a_warm_shape_without_timing_here_searches_cold_and_says_why(planner, plan_of, demo_warm):
@@ -112,6 +113,22 @@ def test_a_warm_shape_without_timing_here_searches_cold_and_says_why(planner, pl
     plan = planner.plan(PlanRequest(scenario="demo"), warm=far)
     assert plan.warm.startswith("its shape has no timing here (") and plan.warm.endswith("searched cold")
     assert plan.T == pytest.approx(plan_of("demo").T, rel=1e-9)
+
+
+def test_a_warm_polish_stuck_above_the_initial_shapes_searches_cold_too_and_says_so(planner, demo_warm):
+    """demo's goal moved 15 cm, near the workspace's edge: the warm start's
+    polish stalled at once at T 2.06 s (5 iterations), 2.6x the cold
+    plan's 0.79 s, where the initial shapes start at 1.21 s. A warm polish
+    that ends above the best initial shape searches cold too (in the same
+    search, whose best is the better of both) and says so in Plan.warm.
+    Moved 1 cm, the initial shapes are far above the warm polish's end and
+    it stays alone."""
+    req = moved_goal(planner, "demo", (0.105, 0.105, 0.0))
+    cold, warm = planner.plan(req), planner.plan(req, warm=demo_warm)
+    assert "above the initial shapes'" in warm.warm and "searched cold too" in warm.warm
+    assert warm.T <= cold.T * (1.0 + 1e-6), (warm.T, cold.T)
+    near = planner.plan(moved_goal(planner, "demo", (0.01, 0.0, 0.0)), warm=demo_warm)
+    assert near.warm == WARM_USED
 
 
 def test_a_plan_of_another_system_is_refused(planner, demo_warm):
