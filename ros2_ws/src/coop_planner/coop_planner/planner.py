@@ -622,7 +622,10 @@ def _final_choice(search: Search, res, compare: int | None = None, alternatives:
     search samples), the first of the others that does; with the first
     candidate ahead of the chosen one that missed only its clearance
     (``_Choice.missed``). Raises _Closer when the only failures are pairs
-    closer than the clearance."""
+    closer than the clearance, or the best shape's is (the others may fail
+    otherwise: ur5_over_barrier with its goal moved 1 cm and a longer stall
+    window had one of nine fail the final grid's numeric IK, and the plan
+    ended INFEASIBLE where its best shape, polished clear, plans)."""
     candidates = [(res.knots, res.internal)] + (res.alternatives if alternatives else [])
     costs = [res.timing.cost] + res.alternative_costs
     compare = 1 + res.n_start_bests if compare is None else compare
@@ -647,7 +650,7 @@ def _final_choice(search: Search, res, compare: int | None = None, alternatives:
     if good:
         return dataclasses.replace(min(good, key=lambda g: g.final.cost), missed=missed)
     closer = [e for e in errors if isinstance(e, _Closer)]
-    if closer and len(closer) == len(errors):
+    if closer and (len(closer) == len(errors) or errors[0] is closer[0]):   # the best dips: polish it clear
         raise min(closer, key=lambda e: e.short)
     raise PlanningError("INFEASIBLE", f"none of the {len(candidates)} best shapes holds on the final grid; "
                         f"the best: {errors[0]}")

@@ -239,6 +239,35 @@ def test_a_padded_round_that_cannot_polish_the_last_shape_searches_afresh(planne
     assert cm.all_distances(Q, X).min() >= plan.clearance
 
 
+def test_a_dipping_best_shape_is_polished_clear_though_another_candidate_fails_otherwise(config, monkeypatch):
+    """ur5_over_barrier with its goal moved 1 cm (bench_replan's first
+    direction) and a longer stall window (8): the best shape dips below the
+    clearance between the search's samples, as do seven of the other eight
+    candidates; the eighth fails the final grid's numeric IK. The plan
+    ended INFEASIBLE ("none of the 9 best shapes holds on the final grid")
+    because not every failure was a dip; the best shape's dip now goes to
+    the dip polish, which plans it (1.07 s, clear on a ten times denser
+    grid)."""
+    from coop_planner import search as search_module
+    from test_warm_start import pose
+    init = search_module.Search.__init__
+    monkeypatch.setattr(search_module.Search, "__init__", lambda self, p, o, progress=None: init(
+        self, p, dataclasses.replace(o, stall_iterations=8), progress))
+    planner = Planner(config)
+    s = planner.settings(PlanRequest(scenario="ur5_over_barrier"))
+    rng = np.random.default_rng(0)
+    rng.normal(size=3)                                          # bench_replan's draws: the repeated request's
+    d = rng.normal(size=3)
+    goal = pose(s.goal)
+    req = PlanRequest(scenario="ur5_over_barrier", start=pose(s.start),
+                      goal=(tuple(np.add(goal[0], 0.01 * d / np.linalg.norm(d))), goal[1]))
+    plan = planner.plan(req)
+    assert plan.T < 1.1
+    cm = CollisionModel(planner.chain("two_ur5"), config.scenarios["ur5_over_barrier"].environment)
+    Q, X = _joints_and_poses(planner, plan, dense_times(plan))
+    assert cm.all_distances(Q, X).min() >= plan.clearance
+
+
 @pytest.mark.parametrize("value", [-0.1, 2.0, math.nan])
 def test_bad_clearance_has_its_code(planner, value):
     with pytest.raises(PlanningError) as e:
