@@ -32,7 +32,7 @@ from coop_dynamics.system import Config, PlanDefaults, Scenario, planar_pose
 
 from .criteria import NAMES as CRITERIA
 from .problem import CLEARANCE_PADDING, ClosedChainProblem, PlanningError, ShapeError, endpoint_coordinates
-from .search import CLEARANCE_TOLERANCE, Options, Search
+from .search import Options, Search
 from .points import controller_times
 from .spline import SPACINGS, basis, dense_grid, knot_lambdas, rest_to_rest
 from .timescale import Timing
@@ -391,8 +391,12 @@ class Planner:
                     warm_note = f"its polish found no feasible shape ({search.first_reason}), searched cold"
                     res = search.run()
                 elif res.timing is not None and search.warm_missed is None:
-                    base = _base_cost(search, below=res.timing.cost)
-                    if base < res.timing.cost:          # stuck far from the optimum: the cold search too
+                    # stuck far from the optimum (demo warm-started 15 cm from its goal, near the workspace's
+                    # edge, stalled at once at 2.06 s; its base shapes start at 1.21 s, cold: 0.79 s): cold too.
+                    # Measured on warm plans from goals moved 1 cm (none searched cold), two runs: 0.98-1.09x
+                    # their time, seed_example2's 17 ms plans 1.15-1.17x.
+                    base = search.base_cost(below=res.timing.cost)
+                    if base < res.timing.cost:
                         warm_note = (f"its polish ended at cost {res.timing.cost:.4g}, above the initial shapes' "
                                      f"{base:.4g}: searched cold too")
                         res = search.run()              # the same search: its best stays the best of both
@@ -679,37 +683,6 @@ def _warm_kept(search: Search, knots: np.ndarray, internal: np.ndarray | None, f
     except PlanningError:                   # _Closer included: it misses the clearance between samples
         return None
     return kept if kept.final.cost < final.cost else None
-
-
-def _base_cost(search: Search, below: float) -> float:
-    """The cost on the search grid of the cheapest of the search's base
-    shapes (the straight path and each arm's joint interpolation in every
-    start timing, ``Search.candidates``) that holds the limits and the
-    clearance, where one costs less than ``below``; else inf. Their
-    clearance is measured only for those cheaper than ``below``, cheapest
-    first. A warm polish that ends above it is stuck far from the optimum
-    (demo's plan warm-started 15 cm from its goal, near the workspace's
-    edge, stalled at once at T 2.06 s; its base shapes start at 1.21 s,
-    the cold plan is 0.79 s). Measured on warm plans from goals moved 1 cm
-    (none searched cold), two runs: 0.98-1.09x their time,
-    `seed_example2`'s 17 ms plans 1.15-1.17x."""
-    timed = []
-    for x in search.candidates(random=False):
-        try:
-            s = search.shape(search.knots_of(x), clearance=False)
-        except ShapeError:
-            continue
-        t = search.timing(s)
-        if t.feasible and t.cost < below and search.elbow.holds(s):
-            timed.append((t.cost, s))
-    p = search.p
-    for cost, s in sorted(timed, key=lambda r: r[0]):
-        if getattr(p, "collision", None) is None:
-            return cost
-        p.measure_clearance(s)
-        if p.target - s.clearance.min() <= CLEARANCE_TOLERANCE:
-            return cost
-    return math.inf
 
 
 def _search_cost_is_a_lower_bound(search: Search) -> bool:

@@ -345,12 +345,46 @@ class Search:
         except ShapeError as e:
             self.first_reason = self.first_reason or str(e)
             return None, None
+        return s, self._timed(s)
+
+    def _timed(self, s) -> Timing:
+        """The timing of samples s, infeasible where an elbow leaves its margin."""
         t = self.timing(s)
         if t.S is not None:
             s.cache["S"] = t.S            # the closed-form T already integrated them
         if t.feasible and not self.elbow.holds(s):
             t = dataclasses.replace(t, feasible=False, reason=self.elbow.reason)
-        return s, t
+        return t
+
+    def _short(self, s) -> tuple[int, float]:
+        """(sample, m) of s's closest pair and how far it is inside the search's target."""
+        k = int(np.argmin(s.clearance))
+        return k, self.p.target - s.clearance[k]
+
+    def base_cost(self, below: float) -> float:
+        """The cost on the search grid of the cheapest base shape (the
+        straight path and each arm's joint interpolation in every start
+        timing: ``candidates(random=False)``) that holds the limits and the
+        clearance, where one costs less than ``below``; else inf. Its
+        clearance is measured only for shapes cheaper than ``below``,
+        cheapest first; no budget, no search records (a check of a warm
+        polish's end: ``planner.Planner.plan``)."""
+        timed = []
+        for x in self.candidates(random=False):
+            try:
+                s = self.shape(self.knots_of(x), clearance=False)
+            except ShapeError:
+                continue
+            t = self._timed(s)
+            if t.feasible and t.cost < below:
+                timed.append((t.cost, s))
+        for cost, s in sorted(timed, key=lambda r: r[0]):
+            if getattr(self.p, "collision", None) is not None:
+                self.p.measure_clearance(s)
+                if self._short(s)[1] > CLEARANCE_TOLERANCE:
+                    continue
+            return cost
+        return math.inf
 
     def _judge(self, x: np.ndarray, s, t):
         """(s, t) with the clearance judged (s's measured clearance) and the
@@ -383,8 +417,7 @@ class Search:
         if s.clearance is None:
             return t
         p = self.p
-        k = int(np.argmin(s.clearance))
-        short = p.target - s.clearance[k]
+        k, short = self._short(s)
         if short <= CLEARANCE_TOLERANCE:
             return t
         where = f"at lambda {s.lam[k]:.3f} (object at {_xyz(s.X[k])}): {p.gap(int(s.pair[k]), s.clearance[k])}"
@@ -803,11 +836,11 @@ class Search:
         return [(t.cost if t.feasible else math.inf, x, t.T)]
 
     def _rank_cold(self) -> list:
-        """``_rank`` of the base shapes, and of the random perturbations too
-        where fewer than ``Options.starts`` of those hold (the base shapes'
-        timings are cached: the same ranking as of all at once, but for a
-        perturbation better than the base shapes, which the measurements in
-        ``Options`` never met)."""
+        """``_rank`` of the base shapes, and of all the initial shapes
+        where fewer than ``Options.starts`` of those hold (the same ranking
+        as of all at once, but for a perturbation better than the base
+        shapes, which the measurements in ``Options`` never met; on that
+        rare path the base shapes not judged in full are timed again)."""
         ranked = self._rank(self.candidates(random=False))
         return ranked if len(ranked) >= self.o.starts else self._rank(self.candidates())
 

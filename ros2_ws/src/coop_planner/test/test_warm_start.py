@@ -102,7 +102,7 @@ def test_a_start_is_not_stalled_while_it_climbs_back(config, monkeypatch):
     init = search_module.Search.__init__
     monkeypatch.setattr(search_module.Search, "__init__", lambda self, p, o, progress=None: init(
         self, p, dataclasses.replace(o, stall_violation=np.inf), progress))
-    monkeypatch.setattr(planner_module, "_base_cost", lambda search, below: np.inf)   # the stall rule alone:
+    monkeypatch.setattr(search_module.Search, "base_cost", lambda self, below: np.inf)   # the stall rule alone:
     assert planner.plan(req, warm=demo_warm).T > 2.0 * cold.T      # the initial shapes' guard would search cold
 
 
