@@ -88,6 +88,21 @@ class Options:
     (the largest, in units of each limit; a step that overshoots T downwards is followed by a climb back
     in which the shapes need not improve: measured on a warm start, the stall test ended it at T 3.0x its
     neighbour's optimum);
+    stall_gap: nor at an iterate whose epigraph cost lies more than this fraction below both the
+    start's best and the search's (``Search._heading_lower``): its shape is infeasible, but the SQP is
+    still on its way to a cheaper one. On ur5_over_barrier's moved goals the iterates crossed the
+    barrier at T 0.97 s, inside the search's target by under 1 mm, while the start's best shape stood
+    at 1.26 s: the stall test ended the start there and the plan took 1.26 s (1.34-1.53 s on three
+    goals moved 1 cm). Measured with ``CLEARANCE_TOLERANCE`` on 15 moved goals (1-3 cm): median T
+    1.056 -> 1.036 s, the worst of those that plan around the barrier 1.53 -> 1.07 s (six goals
+    0.7-32 % faster, three 0.04-1.9 % slower), 733 -> 727 iterations; on a goal whose detours all fail
+    (3 cm) the plan stays poor, 2.65 -> 5.03 s (the best shape fails the final grid and a worse one
+    is taken); the planar presets and the other URDF presets, two to five goals each, bitwise the
+    same. Judged against the start's best alone (not the search's), a second start polishing towards
+    a worse optimum went on too (the preset's own goal 35 -> 56 iterations, T the same). A warm
+    start's polish (``run(warm)``) keeps the rule before: one that stalls high searches cold too
+    (``planner.Planner.plan``), which did better (demo's goal moved 15 cm: with the gap the warm
+    polish went on alone to T 0.7935 s in 60 iterations; stalling, then cold, 0.7927 s in 43);
     internal_forces: (dynamic mode) after the shape search, polish the best
     shape together with a planned internal wrench (``Search.refine_internal``);
     solver: ``SOLVERS``, "sqp" (``sqp.minimize``) or "slsqp" (scipy's SLSQP,
@@ -158,6 +173,7 @@ class Options:
     stall_rtol: float = 1e-4
     squeeze_stall_iterations: int = 12
     stall_violation: float = 1.0
+    stall_gap: float = 0.01
     internal_forces: bool = True
     solver: str = "sqp"
     t_keep: float = 0.2
@@ -201,7 +217,17 @@ class _Stalled(Exception):
 # the largest row violation (units of each limit) at which an iterate may join an earlier start's optimum
 # (``Search._joins``): nearly feasible, so that its epigraph cost is close to its shape's closed-form one
 JOIN_VIOLATION = 1e-3
-CLEARANCE_TOLERANCE = 1e-6        # m: a sample this much inside the clearance still counts as clear
+# m: a sample this much inside the search's target (the clearance plus its padding) still counts as clear.
+# The SQP converges onto a target row to about a micrometre (ur5_over_barrier's box over the barrier: its
+# iterates settled 1.3 um inside); at 1e-6 they were judged infeasible and the start ended at an earlier,
+# slower shape (with ``Options.stall_gap``, two goals moved 1 cm: 1.37 and 1.05 s, against 1.03 s at 1e-5
+# both). The final grid checks the
+# clearance itself, which the padding (``problem.CLEARANCE_PADDING``, 100 um) keeps apart from this.
+CLEARANCE_TOLERANCE = 1e-5
+# m: the same from a warm shape (``Search.run(warm)``: an earlier plan's, or the best one polished again under a
+# wider padding). It starts at a final-grid optimum, and at 1e-5 its polish went on into search-grid shapes that
+# dip between the samples (ur5_over_barrier's repeated request 5 -> 20 iterations, the same T).
+WARM_CLEARANCE_TOLERANCE = 1e-6
 ELBOW_MARGIN = math.radians(2.0)   # rad: shapes keep every elbow this far from straight / folded
 # the path fraction at lambda of the initial shapes' knots (``Options.start_timings``): None, evenly spaced
 # (the thesis's), or ``spline.rest_to_rest``
@@ -253,6 +279,7 @@ class Search:
         self.nu_parts = 0           # internal-wrench splines in x: 0, 1 (H) or 2 (H and G)
         self.nu_scale = np.ones(2)
         self.started = 0            # starts polished so far (a refine_on continues the count)
+        self.clear_tolerance = CLEARANCE_TOLERANCE     # m (``run`` sets it: WARM_CLEARANCE_TOLERANCE from a warm shape)
         self.warm_missed = None     # why a warm start's shape had no timing (``run(warm)`` then searched afresh)
 
     def _grid(self, lam: np.ndarray) -> None:
@@ -381,7 +408,7 @@ class Search:
         for cost, s in sorted(timed, key=lambda r: r[0]):
             if getattr(self.p, "collision", None) is not None:
                 self.p.measure_clearance(s)
-                if self._short(s)[1] > CLEARANCE_TOLERANCE:
+                if self._short(s)[1] > self.clear_tolerance:
                     continue
             return cost
         return math.inf
@@ -418,7 +445,7 @@ class Search:
             return t
         p = self.p
         k, short = self._short(s)
-        if short <= CLEARANCE_TOLERANCE:
+        if short <= self.clear_tolerance:
             return t
         where = f"at lambda {s.lam[k]:.3f} (object at {_xyz(s.X[k])}): {p.gap(int(s.pair[k]), s.clearance[k])}"
         if t.feasible:
@@ -693,11 +720,13 @@ class Search:
         return np.stack(out, axis=1)
 
     def polish(self, x0: np.ndarray, T0: float, max_iter: int, stall: int | None = None, t_keep: float = 0.0,
-               optima: list | None = None) -> bool:
+               optima: list | None = None, gap: float | None = None) -> bool:
         """The SQP (``sqp.minimize``) on the epigraph from (x0, T0); True if it converged. stall:
         the stall window (iterations; ``Options.stall_iterations`` by default); t_keep: the least
         fraction of T a step leaves (``Options.t_keep``; 0: no bound); optima: earlier starts' best
-        (cost, x) pairs this start stops at once it has joined one (``_joins``; None: none)."""
+        (cost, x) pairs this start stops at once it has joined one (``_joins``; None: none); gap:
+        ``Options.stall_gap`` by default (inf: a stall counts however cheap the iterate)."""
+        gap = self.o.stall_gap if gap is None else gap
         n = len(x0)
         scale = T0
 
@@ -742,7 +771,7 @@ class Search:
             history.append(self._start_best[0] if self._start_best is not None else math.inf)
             w = stall or self.o.stall_iterations
             if len(history) > w and history[-1 - w] - history[-1] <= self.o.stall_rtol * abs(history[-1]) \
-                    and _worst_violation(g(z)) <= self.o.stall_violation:
+                    and _worst_violation(g(z)) <= self.o.stall_violation and not self._heading_lower(f(z) * scale, gap):
                 raise _Stalled()
             if optima and self._joins(z[:n], f(z) * scale, g(z), optima):
                 raise _Stalled()
@@ -766,6 +795,14 @@ class Search:
                                 ftol=1e-9, keep=keep, B0=B0).success
         except _Stalled:
             return True
+
+    def _heading_lower(self, cost: float, gap: float) -> bool:
+        """Whether an iterate's epigraph cost lies more than the fraction
+        ``gap`` (``Options.stall_gap``) below both the start's best shape's
+        and the search's: then the start has not stalled."""
+        best = min(self._start_best[0] if self._start_best is not None else math.inf,
+                   self.best[0] if self.best is not None else math.inf)
+        return cost < best * (1.0 - gap)
 
     def _joins(self, x: np.ndarray, cost: float, rows: np.ndarray, optima: list) -> bool:
         """Whether an iterate (scaled x, its epigraph cost and rows at the
@@ -887,6 +924,7 @@ class Search:
         earlier plan's); ``internal``: the planned internal wrench
         (``nu_of``'s form) the squeeze polish starts from (default none)."""
         stop, converged = "converged", False
+        self.clear_tolerance = CLEARANCE_TOLERANCE if warm is None else WARM_CLEARANCE_TOLERANCE
         try:
             ranked = self._warm(warm) if warm is not None else self._rank_cold()
             if not ranked and self.closest_miss is not None:        # blocked: try around the obstacles
@@ -905,7 +943,7 @@ class Search:
                 self._start_best = (cost, x.copy()) if warm_start and math.isfinite(cost) else None
                 try:
                     converged |= self.polish(x, T, max(1, left // (len(chosen) - i)), t_keep=t_keep,
-                                             optima=list(self.start_bests))
+                                             optima=list(self.start_bests), gap=math.inf if warm_start else None)
                 finally:
                     if self._start_best is not None:
                         self.start_bests.append(self._start_best)

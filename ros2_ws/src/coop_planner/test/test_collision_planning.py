@@ -198,11 +198,13 @@ def test_a_better_shape_that_dips_between_samples_is_polished_not_dropped(planne
 def test_a_dip_that_moves_along_the_barrier_is_followed(planner, config, monkeypatch):
     """ur5_over_barrier with its goal 9 mm aside: the best shape dips below
     the clearance between the search's samples where the box crosses the
-    barrier (lambda 0.25-0.30); polished clear there, it dips at the other
-    crossing (0.72-0.74), then at both. With DIP_ROUNDS = 2 the planner gave
-    up on it and took the other start's shape (T 2.16 s); with 4 rounds a
-    plan of 1.04 s (the preset's own goal: 1.03 s), clear on a ten times
-    denser grid."""
+    barrier; polished clear there, it dips again. Measured before
+    ``Options.stall_gap``: it dipped at one crossing (lambda 0.25-0.30),
+    then at the other (0.72-0.74), then at both, and with DIP_ROUNDS = 2 the
+    planner gave up on it and took the other start's shape (T 2.16 s); with
+    4 rounds a plan of 1.04 s (the preset's own goal: 1.03 s). Now: 1.04 s
+    with 2-4 rounds, clear on a ten times denser grid; with one round the
+    planner gives up on that shape after its first polish (1.056 s)."""
     from coop_planner import planner as planning
     from test_warm_start import pose
     s = planner.settings(PlanRequest(scenario="ur5_over_barrier"))
@@ -214,8 +216,8 @@ def test_a_dip_that_moves_along_the_barrier_is_followed(planner, config, monkeyp
     cm = CollisionModel(planner.chain("two_ur5"), config.scenarios["ur5_over_barrier"].environment)
     Q, X = _joints_and_poses(planner, plan, dense_times(plan))
     assert cm.all_distances(Q, X).min() >= plan.clearance
-    monkeypatch.setattr(planning, "DIP_ROUNDS", 2)
-    assert Planner(config).plan(req).T > 1.5
+    monkeypatch.setattr(planning, "DIP_ROUNDS", 1)
+    assert Planner(config).plan(req).T > 1.01 * plan.T
 
 
 def test_a_padded_round_that_cannot_polish_the_last_shape_searches_afresh(planner, config):
@@ -262,6 +264,25 @@ def test_a_dipping_best_shape_is_polished_clear_though_another_candidate_fails_o
     req = PlanRequest(scenario="ur5_over_barrier", start=pose(s.start),
                       goal=(tuple(np.add(goal[0], 0.01 * d / np.linalg.norm(d))), goal[1]))
     plan = planner.plan(req)
+    assert plan.T < 1.1
+    cm = CollisionModel(planner.chain("two_ur5"), config.scenarios["ur5_over_barrier"].environment)
+    Q, X = _joints_and_poses(planner, plan, dense_times(plan))
+    assert cm.all_distances(Q, X).min() >= plan.clearance
+
+
+def test_a_start_does_not_stall_while_its_iterates_cross_cheaper_inside_the_target(config, planner):
+    """ur5_over_barrier with its goal moved 1 cm (a seeded direction): the
+    first start's iterates cross the barrier at T 0.97 s, inside the
+    search's target (the clearance plus its padding) by under 1 mm, then by
+    about a micrometre, while its best clear shape stays at 1.34 s. The
+    stall test ended the start there, and shapes 1.3 um inside the target
+    did not count as clear: the plan took 1.34 s. It now plans 1.03 s
+    (``Options.stall_gap``, ``search.CLEARANCE_TOLERANCE``), clear on a
+    ten times denser grid."""
+    from test_warm_start import pose
+    s = planner.settings(PlanRequest(scenario="ur5_over_barrier"))
+    goal = ((-0.003386863612276537, 0.19184094286273345, 0.3546860368652686), pose(s.goal)[1])
+    plan = Planner(config).plan(PlanRequest(scenario="ur5_over_barrier", start=pose(s.start), goal=goal))
     assert plan.T < 1.1
     cm = CollisionModel(planner.chain("two_ur5"), config.scenarios["ur5_over_barrier"].environment)
     Q, X = _joints_and_poses(planner, plan, dense_times(plan))

@@ -135,8 +135,8 @@ def test_the_same_plans_or_faster_ones(planner, name):
     differ: the numeric path differences the clearance on coarser probes)
     no slower, to the resolution of the search's stopping rule
     (``Options.stall_rtol``: both paths reach ur5_over_barrier's optimum,
-    1.03282 and 1.03277 s). Both plans hold every limit (the planner's
-    dense check)."""
+    1.0328 s, within it). Both plans hold every limit (the planner's dense
+    check)."""
     a = planner.plan(PlanRequest(scenario=name))
     b = Planner(CONFIG, compiled=False).plan(PlanRequest(scenario=name))
     if CONFIG.scenarios[name].environment:
