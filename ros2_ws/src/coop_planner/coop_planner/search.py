@@ -221,12 +221,14 @@ JOIN_VIOLATION = 1e-3
 # The SQP converges onto a target row to about a micrometre (ur5_over_barrier's box over the barrier: its
 # iterates settled 1.3 um inside); at 1e-6 they were judged infeasible and the start ended at an earlier,
 # slower shape (with ``Options.stall_gap``, two goals moved 1 cm: 1.37 and 1.05 s, against 1.03 s at 1e-5
-# both). The final grid checks the
-# clearance itself, which the padding (``problem.CLEARANCE_PADDING``, 100 um) keeps apart from this.
+# both). The final grid checks the clearance itself, which the padding (``problem.CLEARANCE_PADDING``,
+# 100 um) keeps apart from this.
 CLEARANCE_TOLERANCE = 1e-5
-# m: the same from a warm shape (``Search.run(warm)``: an earlier plan's, or the best one polished again under a
-# wider padding). It starts at a final-grid optimum, and at 1e-5 its polish went on into search-grid shapes that
-# dip between the samples (ur5_over_barrier's repeated request 5 -> 20 iterations, the same T).
+# m: the same from a warm shape (``Search.run(warm)``: an earlier plan's, or the best one polished again
+# under a wider padding). It starts at a final-grid optimum, and at 1e-5 its polish went on into
+# search-grid shapes that dip between the samples (ur5_over_barrier's repeated request 5 -> 20
+# iterations, the same T); in the padded rounds of cold searches 1e-6 also did better (two of 15 moved
+# goals 1.9 % and 0.2 % faster, the others the same).
 WARM_CLEARANCE_TOLERANCE = 1e-6
 ELBOW_MARGIN = math.radians(2.0)   # rad: shapes keep every elbow this far from straight / folded
 # the path fraction at lambda of the initial shapes' knots (``Options.start_timings``): None, evenly spaced
