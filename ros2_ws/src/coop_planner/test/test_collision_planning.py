@@ -28,6 +28,22 @@ def _joints_and_poses(planner, plan, t):
     return Q, X
 
 
+def _closest_on_a_dense_grid(planner, config, plan) -> float:
+    """m: the smallest distance of every checked pair of ur5_over_barrier's
+    plan on a ten times denser grid (``dense_times``)."""
+    cm = CollisionModel(planner.chain("two_ur5"), config.scenarios["ur5_over_barrier"].environment)
+    Q, X = _joints_and_poses(planner, plan, dense_times(plan))
+    return cm.all_distances(Q, X).min()
+
+
+def _barrier_request(planner, position) -> PlanRequest:
+    """ur5_over_barrier's request with its goal at ``position`` (m, world
+    frame; the goal's orientation kept)."""
+    from test_warm_start import pose
+    s = planner.settings(PlanRequest(scenario="ur5_over_barrier"))
+    return PlanRequest(scenario="ur5_over_barrier", start=pose(s.start), goal=(tuple(position), pose(s.goal)[1]))
+
+
 @pytest.mark.parametrize("scenario", PRESETS)
 def test_clearance_holds_on_a_ten_times_denser_grid(planner, plan_of, config, scenario):
     """Every checked pair, measured exactly (every pair, no pruning), keeps
@@ -147,9 +163,7 @@ def test_a_request_can_ask_for_more_clearance(planner, plan_of, config):
     assert base.min_clearance < want
     plan = planner.plan(PlanRequest(scenario="ur5_over_barrier", clearance=want))
     assert plan.clearance == want and plan.min_clearance >= want
-    cm = CollisionModel(planner.chain("two_ur5"), config.scenarios["ur5_over_barrier"].environment)
-    Q, X = _joints_and_poses(planner, plan, dense_times(plan))
-    assert cm.all_distances(Q, X).min() >= want
+    assert _closest_on_a_dense_grid(planner, config, plan) >= want
 
 
 def test_the_search_never_keeps_more_than_the_endpoints_do(planner):
@@ -190,9 +204,7 @@ def test_a_better_shape_that_dips_between_samples_is_polished_not_dropped(planne
     monkeypatch.setattr(planning, "DIP_ROUNDS", 0)
     fallback = Planner(config).plan(PlanRequest(scenario="ur5_over_barrier"))
     assert plan.T < fallback.T * (1 - 0.01)
-    cm = CollisionModel(planner.chain("two_ur5"), config.scenarios["ur5_over_barrier"].environment)
-    Q, X = _joints_and_poses(planner, plan, dense_times(plan))
-    assert cm.all_distances(Q, X).min() >= plan.clearance
+    assert _closest_on_a_dense_grid(planner, config, plan) >= plan.clearance
 
 
 def test_a_dip_that_moves_along_the_barrier_is_followed(planner, config, monkeypatch):
@@ -206,16 +218,11 @@ def test_a_dip_that_moves_along_the_barrier_is_followed(planner, config, monkeyp
     with 2-4 rounds, clear on a ten times denser grid; with one round the
     planner gives up on that shape after its first polish (1.056 s)."""
     from coop_planner import planner as planning
-    from test_warm_start import pose
-    s = planner.settings(PlanRequest(scenario="ur5_over_barrier"))
-    goal = pose(s.goal)
-    req = PlanRequest(scenario="ur5_over_barrier", start=pose(s.start),
-                      goal=(tuple(np.add(goal[0], [-0.00896702, -0.00441664, 0.00029284])), goal[1]))
+    goal = planner.settings(PlanRequest(scenario="ur5_over_barrier")).goal[:3, 3]
+    req = _barrier_request(planner, np.add(goal, [-0.00896702, -0.00441664, 0.00029284]))
     plan = Planner(config).plan(req)
     assert plan.T < 1.1
-    cm = CollisionModel(planner.chain("two_ur5"), config.scenarios["ur5_over_barrier"].environment)
-    Q, X = _joints_and_poses(planner, plan, dense_times(plan))
-    assert cm.all_distances(Q, X).min() >= plan.clearance
+    assert _closest_on_a_dense_grid(planner, config, plan) >= plan.clearance
     monkeypatch.setattr(planning, "DIP_ROUNDS", 1)
     assert Planner(config).plan(req).T > 1.01 * plan.T
 
@@ -230,15 +237,10 @@ def test_a_padded_round_that_cannot_polish_the_last_shape_searches_afresh(planne
     polish finds no shape that holds. That round ended the plan with a
     COLLISION error; it now searches afresh, which plans 1.12 s, clear on a
     ten times denser grid."""
-    from test_warm_start import pose
-    s = planner.settings(PlanRequest(scenario="ur5_over_barrier"))
-    goal = ((0.0017519360424621145, 0.19791075732614352, 0.321871314307549), pose(s.goal)[1])
-    req = PlanRequest(scenario="ur5_over_barrier", start=pose(s.start), goal=goal)
+    req = _barrier_request(planner, (0.0017519360424621145, 0.19791075732614352, 0.321871314307549))
     plan = Planner(config).plan(req)
     assert plan.T < 1.2
-    cm = CollisionModel(planner.chain("two_ur5"), config.scenarios["ur5_over_barrier"].environment)
-    Q, X = _joints_and_poses(planner, plan, dense_times(plan))
-    assert cm.all_distances(Q, X).min() >= plan.clearance
+    assert _closest_on_a_dense_grid(planner, config, plan) >= plan.clearance
 
 
 def test_a_dipping_best_shape_is_polished_clear_though_another_candidate_fails_otherwise(config, monkeypatch):
@@ -251,23 +253,17 @@ def test_a_dipping_best_shape_is_polished_clear_though_another_candidate_fails_o
     the dip polish, which plans it (1.07 s, clear on a ten times denser
     grid)."""
     from coop_planner import search as search_module
-    from test_warm_start import pose
     init = search_module.Search.__init__
     monkeypatch.setattr(search_module.Search, "__init__", lambda self, p, o, progress=None: init(
         self, p, dataclasses.replace(o, stall_iterations=8), progress))
     planner = Planner(config)
-    s = planner.settings(PlanRequest(scenario="ur5_over_barrier"))
     rng = np.random.default_rng(0)
     rng.normal(size=3)                                          # bench_replan's draws: the repeated request's
     d = rng.normal(size=3)
-    goal = pose(s.goal)
-    req = PlanRequest(scenario="ur5_over_barrier", start=pose(s.start),
-                      goal=(tuple(np.add(goal[0], 0.01 * d / np.linalg.norm(d))), goal[1]))
-    plan = planner.plan(req)
+    goal = planner.settings(PlanRequest(scenario="ur5_over_barrier")).goal[:3, 3]
+    plan = planner.plan(_barrier_request(planner, np.add(goal, 0.01 * d / np.linalg.norm(d))))
     assert plan.T < 1.1
-    cm = CollisionModel(planner.chain("two_ur5"), config.scenarios["ur5_over_barrier"].environment)
-    Q, X = _joints_and_poses(planner, plan, dense_times(plan))
-    assert cm.all_distances(Q, X).min() >= plan.clearance
+    assert _closest_on_a_dense_grid(planner, config, plan) >= plan.clearance
 
 
 def test_a_start_does_not_stall_while_its_iterates_cross_cheaper_inside_the_target(config, planner):
@@ -279,14 +275,10 @@ def test_a_start_does_not_stall_while_its_iterates_cross_cheaper_inside_the_targ
     did not count as clear: the plan took 1.34 s. It now plans 1.03 s
     (``Options.stall_gap``, ``search.CLEARANCE_TOLERANCE``), clear on a
     ten times denser grid."""
-    from test_warm_start import pose
-    s = planner.settings(PlanRequest(scenario="ur5_over_barrier"))
-    goal = ((-0.003386863612276537, 0.19184094286273345, 0.3546860368652686), pose(s.goal)[1])
-    plan = Planner(config).plan(PlanRequest(scenario="ur5_over_barrier", start=pose(s.start), goal=goal))
+    goal = (-0.003386863612276537, 0.19184094286273345, 0.3546860368652686)
+    plan = Planner(config).plan(_barrier_request(planner, goal))
     assert plan.T < 1.1
-    cm = CollisionModel(planner.chain("two_ur5"), config.scenarios["ur5_over_barrier"].environment)
-    Q, X = _joints_and_poses(planner, plan, dense_times(plan))
-    assert cm.all_distances(Q, X).min() >= plan.clearance
+    assert _closest_on_a_dense_grid(planner, config, plan) >= plan.clearance
 
 
 @pytest.mark.parametrize("value", [-0.1, 2.0, math.nan])
