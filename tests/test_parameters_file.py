@@ -3,7 +3,6 @@ section repeats its node's defaults exactly, names no parameter the node
 does not declare, and matches the node in its namespace (a node started
 with the file declares the file's values: checked on a real node)."""
 import pathlib
-import time
 
 import pytest
 import yaml
@@ -51,7 +50,7 @@ def test_a_node_in_its_namespace_takes_the_files_values(tmp_path, ros_client):
     other): a dynamics node started with a copy of the file that changes
     max_pending declares that value, at /coop/dynamics and at /lab/dynamics."""
     from rcl_interfaces.srv import GetParameters
-    from conftest import NodeProcess
+    from conftest import NodeProcess, call
     doc = dict(PARAMS)
     doc[f"/**/{names.DYNAMICS_NODE}"] = {"ros__parameters": {**PARAMS[f"/**/{names.DYNAMICS_NODE}"]["ros__parameters"],
                                                              "max_pending": 7}}
@@ -63,11 +62,9 @@ def test_a_node_in_its_namespace_takes_the_files_values(tmp_path, ros_client):
             node.wait_for("ready:")
             client = ros_client.create_client(GetParameters, f"{ns}/{names.DYNAMICS_NODE}/get_parameters")
             assert client.wait_for_service(timeout_sec=20), ns
-            future = client.call_async(GetParameters.Request(names=["max_pending", "stream_timeout"]))
-            end = time.monotonic() + 20
-            while not future.done() and time.monotonic() < end:
-                time.sleep(0.02)
-            values = [v.integer_value or v.double_value for v in future.result().values]
+            response = call(client, GetParameters.Request(names=["max_pending", "stream_timeout"]), timeout=20.0,
+                            server=node)
+            values = [v.integer_value or v.double_value for v in response.values]
             assert values == [7, 30.0], (ns, values)
             ros_client.destroy_client(client)
         finally:
