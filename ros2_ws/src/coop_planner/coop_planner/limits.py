@@ -139,7 +139,7 @@ class Acceleration:
 
 class Torque:
     """|H / T^2 + G| <= 1 (torques normalised by their limits): rows +-H,
-    +-G (the +H block first, then -H: ``Search._dg_dnu`` relies on it)."""
+    +-G (the +H block first, then -H: ``row_jacobian.InternalColumns`` relies on it)."""
     name = "torque"
 
     def interval(self, s) -> TorqueInterval:

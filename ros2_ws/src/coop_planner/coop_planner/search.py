@@ -45,6 +45,7 @@ from coop_dynamics.closure import IKError
 
 from . import criteria, limits, sqp
 from .problem import ShapeError, probe_steps
+from .row_jacobian import EpigraphJacobian, InternalColumns
 from .spline import basis, dense_grid, knot_lambdas, rest_to_rest
 from .timescale import Timing, time_scale
 
@@ -290,7 +291,7 @@ class Search:
         self.lam = lam
         self.basis = basis(o.knots, lam, o.zero_end_acceleration, o.knot_spacing)
         self.Bi = np.stack([B[:, 1:-1] for B in self.basis])    # (3, N, K): d(c, c', c'')/d knots
-        self.Bk = np.ascontiguousarray(self.Bi.transpose(1, 2, 0))[:, None]     # (N, 1, K, 3): the same per sample
+        self.Bk = np.ascontiguousarray(self.Bi.transpose(1, 2, 0))     # (N, K, 3): the same per sample
         self.w = criteria.trapezoid_weights(lam)
 
     # -- one shape ------------------------------------------------------------
@@ -576,16 +577,16 @@ class Search:
                 D[o, c] = (fun(sp) - base) / step
         return D
 
-    def _to_knots(self, D: np.ndarray) -> np.ndarray:
-        """Chain rule: (N, M, 3, d) local sensitivities of M rows per sample
-        -> (N M, K d) in x: per sample and row, (K, 3) basis @ (3, d)."""
-        J = np.matmul(self.Bk, D)
-        J *= self.span
-        N, M, K, d = J.shape
-        return J.reshape(N * M, K * d)
-
     def constraint_jacobian(self, x: np.ndarray, T: float):
-        """d g / d (x, T) at a shape (None if it is not evaluable)."""
+        """d g / d (x, T) at a shape, dense (None if it is not evaluable):
+        ``constraint_operator``'s matrix."""
+        J = self.constraint_operator(x, T)
+        return None if J is None else J.dense()
+
+    def constraint_operator(self, x: np.ndarray, T: float, t_scale: float = 1.0):
+        """d g / d (x, T / t_scale) at a shape as an operator
+        (``row_jacobian.EpigraphJacobian``: the SQP forms only the rows it
+        reads), None if the shape is not evaluable."""
         s, _ = self.evaluate(x)
         if s is None:
             return None
@@ -595,10 +596,10 @@ class Search:
         else:
             dA = self._local(s, lambda si: self._ab(si)[0]).transpose(2, 3, 0, 1)
             dB = self._local(s, lambda si: self._ab(si)[1]).transpose(2, 3, 0, 1)
-        blocks = [-self._to_knots(dA / (T * T) + dB)]
-        if len(x) > self.n_knot:
-            blocks.append(self._dg_dnu(s, T))
-        return np.hstack(blocks + [self._dg_dT(s, T)[:, None]])
+        L = dA / (-T * T)
+        L -= dB
+        internal = self._internal_columns(s, T) if len(x) > self.n_knot else None
+        return EpigraphJacobian(L, self.Bk, self.span, self._dg_dT(s, T) * t_scale, internal)
 
     def _row_derivatives(self, s):
         """d A, d B / d(local variables): (N, M, 3, d) each, in ``_ab``'s
@@ -655,21 +656,13 @@ class Search:
                 out[:, c] = (sp.clearance - s.clearance) / step
         return out
 
-    def _dg_dnu(self, s, T: float) -> np.ndarray:
+    def _internal_columns(self, s, T: float) -> InternalColumns:
         """d g / d (scaled internal-wrench values): the +-H and +-G columns of
-        ``_ab`` move by +-E(lambda) times the splines' basis, exactly."""
-        A, _ = self._ab(s)
-        N, M = A.shape
-        n = s.H.shape[1]
-        D = np.einsum("nji,nk->njki", s.E, self._nu_basis(s.lam))          # (N, n, K + 2, n_int)
-        col = s.cache["columns"]["torque"].start                         # +H, then -H (``limits.Torque``)
-        out = np.zeros((N, M, self.nu_parts) + D.shape[2:])
-        for part, factor in ((0, 1.0 / (T * T)), (1, 1.0)):
-            if part < self.nu_parts:
-                d = -D * factor * self.nu_scale[part]
-                out[:, col:col + n, part] = d
-                out[:, col + n:col + 2 * n, part] = -d
-        return out.reshape(N * M, -1)
+        ``_ab`` move by +-E(lambda) times the splines' basis, exactly
+        (``limits.Torque``'s rows: +H first, then -H)."""
+        factor = np.array([1.0 / (T * T), 1.0])[:self.nu_parts]
+        return InternalColumns(s.E, self._nu_basis(s.lam), s.cache["columns"]["torque"].start,
+                               -factor * self.nu_scale[:self.nu_parts])
 
     def cost_gradient(self, x: np.ndarray, T: float):
         """d F / d (x, T) at a shape (None if it is not evaluable)."""
@@ -742,10 +735,10 @@ class Search:
 
         def dg(z):
             x, T = split(z)
-            J = self.constraint_jacobian(x, T)
+            J = self.constraint_operator(x, T, t_scale=scale)
             if J is None:
                 return np.zeros((self._m, n + 1))
-            return np.hstack([J[:, :-1], J[:, -1:] * scale])
+            return J.dense() if self.o.solver == "slsqp" else J
 
         def f(z):
             x, T = split(z)

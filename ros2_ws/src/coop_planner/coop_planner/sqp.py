@@ -13,7 +13,10 @@ that become active, not with all of them; SLSQP's least-squares QP transforms
 every row on every iteration. Rows far from active sit out of a QP until its
 step would violate them (``_qp``: the same step). A linearisation with no
 feasible point is solved with its rows soft (DAQP's soft constraints), as
-SLSQP relaxes it.
+SLSQP relaxes it. The rows' Jacobian is a dense array or any operator with
+``Rows``' methods: the solver reads it only through them (the few rows
+near active, J d, J' lam), so a caller with thousands of structured rows
+need not form the matrix (``row_jacobian``).
 
 Pure numpy and daqp; knows nothing of the planner (tests: plain problems with
 known optima).
@@ -36,6 +39,32 @@ SCREEN = 0.5                    # rows with g above this sit out a QP until its 
 QP_OPTIMAL = (1, 2)             # DAQP's exit flags of an optimal (2: soft constraints violated) solution
 
 
+class Rows:
+    """A dense Jacobian (m, n) of the rows behind the interface the solver
+    reads every Jacobian through: ``rows(idx)`` (those rows, dense and
+    C-contiguous), ``dot(d)`` (J d, (m,)), ``tdot(lam)`` (J' lam, (n,)) and
+    ``shape``. A ``dg`` may return an array (wrapped in this) or any object
+    with these four."""
+
+    def __init__(self, J: np.ndarray):
+        self.J = np.asarray(J, float)
+        self.shape = self.J.shape
+
+    def rows(self, idx: np.ndarray) -> np.ndarray:
+        return np.ascontiguousarray(self.J[idx])
+
+    def dot(self, d: np.ndarray) -> np.ndarray:
+        return self.J @ d
+
+    def tdot(self, lam: np.ndarray) -> np.ndarray:
+        return self.J.T @ lam
+
+
+def _rows(J) -> Rows:
+    """J as the solver reads it: an array wrapped in ``Rows``, an operator as it is."""
+    return Rows(J) if isinstance(J, np.ndarray) else J
+
+
 @dataclasses.dataclass
 class Result:
     """z: the last accepted iterate; success: converged (SLSQP's test);
@@ -51,7 +80,8 @@ def minimize(f: Callable, df: Callable, g: Callable, dg: Callable, z0: np.ndarra
              ftol: float = 1e-9, keep: np.ndarray | None = None, B0: np.ndarray | None = None) -> Result:
     """Minimise f subject to g >= 0 and the box [lb, ub] from z0.
 
-    f(z) -> float, df(z) -> (n,), g(z) -> (m,), dg(z) -> (m, n); callback(z)
+    f(z) -> float, df(z) -> (n,), g(z) -> (m,), dg(z) -> (m, n) (an array
+    or a ``Rows``-like operator); callback(z)
     after every accepted step (it may raise to stop the solver). ftol: the
     convergence test of SLSQP (|f change| or |step| below it, with the rows'
     violation below it). keep: per variable (positive ones) the least
@@ -62,7 +92,7 @@ def minimize(f: Callable, df: Callable, g: Callable, dg: Callable, z0: np.ndarra
     returns to (the identity by default, as SLSQP)."""
     z = np.clip(np.asarray(z0, float), lb, ub)
     n = len(z)
-    fz, gz, dfz, J = f(z), g(z), df(z), dg(z)
+    fz, gz, dfz, J = f(z), g(z), df(z), _rows(dg(z))
     B0 = np.eye(n) if B0 is None else np.asarray(B0, float)
     B = B0
     rho = np.zeros(len(gz))
@@ -83,8 +113,8 @@ def minimize(f: Callable, df: Callable, g: Callable, dg: Callable, z0: np.ndarra
             continue
         reset = False
         alpha, z_new, f_new, g_new = step
-        df_new, J_new = df(z_new), dg(z_new)
-        B = _bfgs(B, alpha * d, (df_new - J_new.T @ lam) - (dfz - J.T @ lam))
+        df_new, J_new = df(z_new), _rows(dg(z_new))
+        B = _bfgs(B, alpha * d, (df_new - J_new.tdot(lam)) - (dfz - J.tdot(lam)))
         change, moved = abs(f_new - fz), alpha * float(np.linalg.norm(d))
         z, fz, gz, dfz, J = z_new, f_new, g_new, df_new, J_new
         if callback is not None:
@@ -107,7 +137,9 @@ def _qp(B, dfz, J, gz, lo, hi, dual=None):
     is a relaxation of the whole one, so a step that meets every row is
     the whole QP's solution (to DAQP's tolerance). DAQP's every iteration
     checks each row it is given: seed_example3's exchange step polished on
-    5304 rows, of which 40-80 were near active."""
+    5304 rows, of which 40-80 were near active. J: an array or a
+    ``Rows``-like operator."""
+    J = _rows(J)
     m, n = J.shape
     rows = gz < SCREEN
     if dual is not None:
@@ -116,10 +148,10 @@ def _qp(B, dfz, J, gz, lo, hi, dual=None):
     while True:
         idx = np.flatnonzero(rows)
         start = None if dual is None else np.concatenate([dual[:n], dual[n + idx]])
-        d, lam_in, dual_in, soft = _qp_rows(B, dfz, J[idx], gz[idx], lo, hi, start, soft)
+        d, lam_in, dual_in, soft = _qp_rows(B, dfz, J.rows(idx), gz[idx], lo, hi, start, soft)
         if d is None:
             return None, None, None
-        out = ~rows & (J @ d + gz < 0.0)
+        out = ~rows & (J.dot(d) + gz < 0.0)
         dual = np.zeros(n + m)
         dual[:n], dual[n + idx] = dual_in[:n], dual_in[n:]
         if not out.any():
@@ -135,7 +167,7 @@ def _qp_rows(B, dfz, J, gz, lo, hi, dual, soft):
     m, n = J.shape
     upper = np.concatenate([hi, np.full(m, INF)])
     lower = np.concatenate([lo, -gz])
-    A = np.ascontiguousarray(J)
+    A = J                                   # C-contiguous (``Rows.rows``)
     flag = None
     if not soft:
         x, _, flag, info = daqp.solve(B, dfz, A, upper, lower, dual_start=dual) if dual is not None \

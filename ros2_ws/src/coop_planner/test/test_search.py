@@ -325,6 +325,41 @@ def test_the_exact_constraint_jacobian_is_the_probes_differences(config, scenari
         np.testing.assert_allclose(J[:, i], fd, rtol=1e-3, atol=1e-4 * max(1.0, np.abs(fd).max()))
 
 
+@pytest.mark.parametrize("scenario,mode,internal", [
+    ("demo", None, False), ("seed_example2", "dynamic", True), ("seed_example1_around_post", None, True)])
+def test_the_jacobian_operator_is_its_matrix(config, scenario, mode, internal):
+    """What the SQP reads of the rows' Jacobian without forming it
+    (``row_jacobian.EpigraphJacobian``: J d, J' lam, chosen rows) equals
+    the dense matrix's, the internal wrench's columns and T's (in the
+    solver's units, ``t_scale``) included; T's column against the rows
+    moved in T."""
+    from coop_planner.planner import Planner, PlanRequest
+    planner = Planner(config)
+    search = planner._search(planner.settings(PlanRequest(scenario=scenario, mode=mode)))
+    rng = np.random.default_rng(5)
+    x = search.scaled(search.p.straight(search.o.knots)) + rng.normal(0, 0.003, search.n_knot)
+    if internal:
+        search.nu_parts, search.nu_scale = 2, np.array([0.3, 2.0])
+        x = np.concatenate([x, rng.normal(0, 0.2, 2 * (search.o.knots + 2) * search.p.n_internal)])
+    s0 = search.evaluate(x)[0]
+    T, t_scale = 1.3 * search.timing(s0).T, 0.7
+    op = search.constraint_operator(x, T, t_scale=t_scale)
+    J = op.dense()
+    assert J.shape == op.shape == (len(search._g(s0, T)), len(x) + 1)
+    assert (op.internal is not None) == internal
+    if internal:
+        assert np.abs(J[:, search.n_knot:-1]).max() > 0          # the internal wrench moves the torque rows
+    d = rng.normal(size=J.shape[1])
+    np.testing.assert_allclose(op.dot(d), J @ d, rtol=1e-12, atol=1e-12 * np.abs(J).max() * np.abs(d).max())
+    lam = np.where(rng.uniform(size=J.shape[0]) < 0.05, rng.uniform(size=J.shape[0]), 0.0)
+    np.testing.assert_allclose(op.tdot(lam), J.T @ lam, rtol=1e-12, atol=1e-12 * np.abs(J).max())
+    idx = rng.choice(J.shape[0], 40, replace=False)
+    assert np.array_equal(op.rows(idx), J[idx]) and op.rows(idx).flags.c_contiguous
+    h = 1e-6 * T
+    fd = (search._g(s0, T + h) - search._g(s0, T - h)) / (2 * h)
+    np.testing.assert_allclose(J[:, -1] / t_scale, fd, rtol=1e-6, atol=1e-8 * np.abs(fd).max())
+
+
 @pytest.mark.parametrize("scenario,mode,criterion,internal", [
     ("demo", None, "time_torque", False), ("demo", None, "time_torque_power", True),
     ("seed_example2", "dynamic", "time_torque", True), ("seed_example1_around_post", None, "time_torque_power", False)])
