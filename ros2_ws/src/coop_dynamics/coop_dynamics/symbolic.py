@@ -233,15 +233,25 @@ def _internal_torques(A, G, weights, N0m):
     return ca.vec(ca.mtimes(A, Nk))
 
 
+PARTS = ("values", "derivatives", "kinematic_values", "kinematic_derivatives")     # ``chain_function``'s
+
+
 def chain_function(key: tuple, part: str = "values") -> ca.Function:
     """A per-sample function of a chain structure (``structure``): inputs
     z = (c, c', c''), branches (arms,), N0 (m x n_int, column-major), the
-    chain's numbers (``numbers``); ``part`` "values": outputs ``OUTPUTS``
-    but D: q, q', q'', H, G (n_total,), E (n_total x n_int, column-major),
-    elbow (arms,), Jr (each arm's grasp rows of its Jacobian, column-major);
-    "derivatives": D = d(q', q'', H, G, E, elbow, q) / dz (about 4x the
-    values' instructions: a shape's values are needed at every evaluation,
-    its derivatives only where the search takes a gradient)."""
+    chain's numbers (``numbers``); ``part`` (``PARTS``) "values": outputs
+    ``OUTPUTS`` but D: q, q', q'', H, G (n_total,), E (n_total x n_int,
+    column-major), elbow (arms,), Jr (each arm's grasp rows of its
+    Jacobian, column-major); "derivatives": D = d(q', q'', H, G, E, elbow,
+    q) / dz (about 4x the values' instructions: a shape's values are needed
+    at every evaluation, its derivatives only where the search takes a
+    gradient); "kinematic_values" and "kinematic_derivatives": the same
+    without the torques (q, q', q'', elbow, Jr; D = d(q', q'', elbow, q) /
+    dz), for a plan that limits no torque: seed_example3's functions have a
+    quarter of the full ones' instructions (659 and 3027 against 2555 and
+    13876)."""
+    if part not in PARTS:
+        raise ValueError(f"part {part!r}; accepted: {', '.join(PARTS)}")
     arms, rotates, rule = key
     if rule not in ld.LINEAR_RULES:
         raise ValueError(f"rule {rule!r} is not linear (use {' or '.join(ld.LINEAR_RULES)})")
@@ -260,18 +270,24 @@ def chain_function(key: tuple, part: str = "values") -> ca.Function:
     t = [_grasp_terms(arm, g, k, c, cp, cpp, rotates, branches[a])
          for a, ((_, g), arm, k) in enumerate(zip(arms, models, sizes))]
     cat = {name: ca.vertcat(*[x[name] for x in t]) for name in ("q", "qp", "qpp", "elbow", "Jr", "tau_h", "tau_g")}
-    A, G_blocks = ca.diagcat(*[x["A"] for x in t]), [x["G"] for x in t]              # (n_total, m), (r, m_a)
-    wp = cpp[2] if rotates else 0.0
-    W = ca.horzcat(ca.vertcat(mass * cpp[0], mass * cpp[1], *([izz * wp] if rotates else [])),
-                   ca.vertcat(-mass * gravity[0], -mass * gravity[1], *([0.0] if rotates else [])))
-    psi = _distribute(rule, A, ca.horzcat(cat["tau_h"], cat["tau_g"]), W, G_blocks, sizes, weights)
-    E = _internal_torques(A, ca.horzcat(*G_blocks), weights, ca.reshape(N0, m, m - dim))
-    if part == "values":
-        out = [cat["q"], cat["qp"], cat["qpp"], psi[:, 0], psi[:, 1], E, cat["elbow"], cat["Jr"]]
+    if part == "kinematic_values":
+        out = [cat["q"], cat["qp"], cat["qpp"], cat["elbow"], cat["Jr"]]
+    elif part == "kinematic_derivatives":
+        out = [ca.jacobian(ca.vertcat(cat["qp"], cat["qpp"], cat["elbow"], cat["q"]), z)]
     else:
-        out = [ca.jacobian(ca.vertcat(cat["qp"], cat["qpp"], psi[:, 0], psi[:, 1], E, cat["elbow"], cat["q"]), z)]
+        A, G_blocks = ca.diagcat(*[x["A"] for x in t]), [x["G"] for x in t]              # (n_total, m), (r, m_a)
+        wp = cpp[2] if rotates else 0.0
+        W = ca.horzcat(ca.vertcat(mass * cpp[0], mass * cpp[1], *([izz * wp] if rotates else [])),
+                       ca.vertcat(-mass * gravity[0], -mass * gravity[1], *([0.0] if rotates else [])))
+        psi = _distribute(rule, A, ca.horzcat(cat["tau_h"], cat["tau_g"]), W, G_blocks, sizes, weights)
+        E = _internal_torques(A, ca.horzcat(*G_blocks), weights, ca.reshape(N0, m, m - dim))
+        if part == "values":
+            out = [cat["q"], cat["qp"], cat["qpp"], psi[:, 0], psi[:, 1], E, cat["elbow"], cat["Jr"]]
+        else:
+            out = [ca.jacobian(ca.vertcat(cat["qp"], cat["qpp"], psi[:, 0], psi[:, 1], E, cat["elbow"], cat["q"]),
+                               z)]
     out = [ca.densify(o) for o in out]            # dense: buffers hold every entry (``Evaluator``)
-    names = list(OUTPUTS[:-1]) if part == "values" else ["D"]
+    names = {"values": list(OUTPUTS[:-1]), "kinematic_values": ["q", "qp", "qpp", "elbow", "Jr"]}.get(part, ["D"])
     return ca.Function(_name(key, part), [z, branches, N0, p], out, ["z", "branches", "N0", "p"], names)
 
 
@@ -337,22 +353,27 @@ def per_sample_D(D: np.ndarray, N: int, width: int) -> np.ndarray:
 
 
 class ChainEvaluator:
-    """A planar chain structure's two compiled functions (``chain_function``).
-    ``__call__(z, branches, N0, p)`` with z (N, len(z)) returns the
-    ``OUTPUTS`` as (N, ...) arrays: q, q', q'', H, G (N, n_total), E
-    (N, n_total, n_int), elbow (N, arms), Jr (N, per-arm r*n column-major),
-    and None for D, which ``derivatives(z, branches, N0, p)`` gives:
-    (N, outputs, len(z))."""
+    """A planar chain structure's compiled functions (``chain_function``'s
+    ``PARTS``, by part). ``__call__(z, branches, N0, p)`` with z (N, len(z))
+    returns the ``OUTPUTS`` as (N, ...) arrays: q, q', q'', H, G (N,
+    n_total), E (N, n_total, n_int), elbow (N, arms), Jr (N, per-arm r*n
+    column-major), and None for D, which ``derivatives(z, branches, N0, p)``
+    gives: (N, outputs, len(z)). ``kinematic``: without the torques (H, G
+    and E None; D = d(q', q'', elbow, q) / dz): the kinematic parts."""
 
-    def __init__(self, values: ca.Function, derivatives: ca.Function):
-        self._values, self._derivatives = Evaluator(values), Evaluator(derivatives)
+    def __init__(self, functions: dict[str, ca.Function]):
+        self._run = {part: Evaluator(f) for part, f in functions.items()}
 
-    def __call__(self, z: np.ndarray, branches: np.ndarray, N0: np.ndarray, p: np.ndarray):
-        q, qp, qpp, H, G, E, elbow, Jr = self._values.run(z, branches, N0, p)
+    def __call__(self, z: np.ndarray, branches: np.ndarray, N0: np.ndarray, p: np.ndarray, kinematic: bool = False):
+        if kinematic:
+            q, qp, qpp, elbow, Jr = self._run["kinematic_values"].run(z, branches, N0, p)
+            return q, qp, qpp, None, None, None, elbow, Jr, None
+        q, qp, qpp, H, G, E, elbow, Jr = self._run["values"].run(z, branches, N0, p)
         return q, qp, qpp, H, G, per_sample_E(E, q.shape[1]), elbow, Jr, None
 
-    def derivatives(self, z: np.ndarray, branches: np.ndarray, N0: np.ndarray, p: np.ndarray) -> np.ndarray:
-        D = self._derivatives.run(z, branches, N0, p)[0]
+    def derivatives(self, z: np.ndarray, branches: np.ndarray, N0: np.ndarray, p: np.ndarray,
+                    kinematic: bool = False) -> np.ndarray:
+        D = self._run["kinematic_derivatives" if kinematic else "derivatives"].run(z, branches, N0, p)[0]
         return per_sample_D(D, len(z), z.shape[1])
 
 
@@ -414,13 +435,13 @@ def compiled(chain, rule: str) -> ChainEvaluator | None:
     with _LOCK:
         if key not in _LOADED:
             libs = {}
-            for part in ("values", "derivatives"):
+            for part in PARTS:
                 name = _name(key, part)
                 lib = _library(name, lambda: chain_function(key, part))
                 if lib is None:
                     return None
                 libs[part] = ca.external(name, str(lib))
-            _LOADED[key] = ChainEvaluator(libs["values"], libs["derivatives"])
+            _LOADED[key] = ChainEvaluator(libs)
         return _LOADED[key]
 
 

@@ -184,9 +184,10 @@ class ClosedChainProblem:
         ``probe_samples`` builds its probes. Where the function finds no
         joints (out of reach) the numeric IK says why."""
         z = np.hstack([c, cp, cpp])
+        kinematic = self.planar and not dynamic          # the functions without the torques (planar chains)
         try:
             if self.planar:
-                raw, new = self._evaluate(lam, z, known)
+                raw, new = self._evaluate(lam, z, known, kinematic)
                 q = raw[0]
                 if not np.isfinite(q).all():
                     solve_ik(self.chain, self.poses(c), self.branches)         # raises IKError: why
@@ -207,6 +208,7 @@ class ClosedChainProblem:
             out.H, out.G = H, G
             out.E = E if internal else None
         out.cache["D_inputs"] = (z,) if self.planar else (z, out.Q)        # D on first use (``_derivatives``)
+        out.cache["kinematic"] = kinematic
         out.cache["HG"] = (out.H, out.G)        # unsqueezed: the search's squeeze replaces H and G, and the
                                                 # probes start from these (the search squeezes them itself)
         out.cache["raw"] = (z, raw)             # per sample: what a refined grid's samples take (``_evaluate``)
@@ -235,19 +237,19 @@ class ClosedChainProblem:
             if bad.size:
                 raise SingularError(am.spec.name, int(at[bad[0]]), float(rc[0]))
 
-    def _evaluate(self, lam, z, known: JointSamples | None) -> tuple[list[np.ndarray], np.ndarray]:
+    def _evaluate(self, lam, z, known: JointSamples | None, kinematic: bool) -> tuple[list[np.ndarray], np.ndarray]:
         """The compiled function's outputs on the samples z (N, 3 d) at
-        lam, and which samples it evaluated: at the samples that ``known``
-        holds with the same inputs its values (bitwise the same: the
-        function maps each sample alone, ``symbolic.Evaluator``), at the
-        others evaluated."""
-        if known is None or "raw" not in known.cache:
-            return list(self.compiled(z, *self._inputs)), np.ones(len(lam), bool)
+        lam (``kinematic``: without the torques, ``symbolic.ChainEvaluator``),
+        and which samples it evaluated: at the samples that ``known`` holds
+        with the same inputs its values (bitwise the same: the function maps
+        each sample alone, ``symbolic.Evaluator``), at the others evaluated."""
+        if known is None or "raw" not in known.cache or known.cache.get("kinematic") != kinematic:
+            return list(self.compiled(z, *self._inputs, kinematic=kinematic)), np.ones(len(lam), bool)
         z0, raw0 = known.cache["raw"]
         old, k = _held(known.lam, z0, lam, z)
         if old.all():
             return [None if a is None else a[k] for a in raw0], ~old
-        return _merged(raw0, k, old, self.compiled(z[~old], *self._inputs)), ~old
+        return _merged(raw0, k, old, self.compiled(z[~old], *self._inputs, kinematic=kinematic)), ~old
 
     def _evaluate_spatial(self, lam, z, known: JointSamples | None) -> tuple[list[np.ndarray], np.ndarray]:
         """``_evaluate`` for URDF arms, whose joints are the compiled
@@ -315,22 +317,27 @@ class ClosedChainProblem:
 
     def _parts(self, base: JointSamples, a: np.ndarray) -> list[np.ndarray]:
         """The compiled derivatives' rows (``a``: (N, outputs, ...), their
-        order) per field: q', q'', H, G, E, elbow, q."""
+        order) per field: q', q'', H, G, E, elbow, q (H, G and E empty
+        where the kinematic functions evaluated the shape)."""
         n, n_arms = base.Q.shape[1], 0 if base.elbow is None else base.elbow.shape[1]
-        cut = np.cumsum([0, n, n, n, n, n * self.n_internal, n_arms, n])
+        t = 0 if base.cache.get("kinematic") else n
+        cut = np.cumsum([0, n, n, t, t, t * self.n_internal, n_arms, n])
         return [a[:, cut[i]:cut[i + 1]] for i in range(7)]
 
     def derivatives(self, base: JointSamples) -> dict | None:
         """A compiled shape's exact derivatives per sample in its local
         variables z = (c, c', c'') (3 d; every sample depends only on its
         own): field name -> (N, columns, 3 d) for Qp, Qpp, H, G, elbow (H, G
-        unsqueezed), E -> (N, n_total, n_int, 3 d). None for a shape the
-        numeric path evaluated (no derivatives)."""
+        unsqueezed), E -> (N, n_total, n_int, 3 d); H, G and E None where the
+        kinematic functions evaluated it. None for a shape the numeric path
+        evaluated (no derivatives)."""
         D = self._derivatives(base)
         if D is None:
             return None
         N, n = len(base.lam), base.Q.shape[1]
         qp, qpp, H, G, E, elbow, _ = self._parts(base, D)
+        if base.cache.get("kinematic"):
+            return {"Qp": qp, "Qpp": qpp, "H": None, "G": None, "elbow": elbow, "E": None}
         return {"Qp": qp, "Qpp": qpp, "H": H, "G": G, "elbow": elbow,
                 "E": E.reshape(N, self.n_internal, n, -1).transpose(0, 2, 1, 3)}
 
@@ -375,7 +382,8 @@ class ClosedChainProblem:
         """A compiled shape's D (N, outputs, 3 d), evaluated on first use;
         None for a shape the numeric path evaluated."""
         if "D" not in base.cache and "D_inputs" in base.cache:
-            base.cache["D"] = self.compiled.derivatives(*base.cache.pop("D_inputs"), *self._inputs)
+            extra = {"kinematic": True} if base.cache.get("kinematic") else {}
+            base.cache["D"] = self.compiled.derivatives(*base.cache.pop("D_inputs"), *self._inputs, **extra)
         return base.cache.get("D")
 
     def _linear_probes(self, base: JointSamples, probes: list, dynamic: bool, internal: bool) -> list[JointSamples]:

@@ -109,9 +109,9 @@ def test_a_refined_grid_reuses_the_samples_it_holds(planner, name):
         def __getattr__(self, attr):
             return getattr(compiled, attr)
 
-        def __call__(self, z, *args):
+        def __call__(self, z, *args, **kw):
             evaluated.append(len(z))
-            return compiled(z, *args)
+            return compiled(z, *args, **kw)
     cases = ((a, coarse, len(lam) - len(coarse.lam)), (b, coarse, len(lam)), (a, fresh, 0))
     for knots, known, count in cases:                    # a refinement, another shape, the same grid
         want = search.shape(knots, lam)
@@ -123,6 +123,37 @@ def test_a_refined_grid_reuses_the_samples_it_holds(planner, name):
         for field in ("Q", "Qp", "Qpp", "H", "G", "elbow", "clearance", "pair"):
             assert np.array_equal(getattr(got, field), getattr(want, field)), (name, field)
         assert np.array_equal(search.p._derivatives(got), search.p._derivatives(want))
+
+
+@pytest.mark.parametrize("name", ["demo", "seed_example1", "seed_example3"])
+def test_the_kinematic_functions_are_the_full_ones_without_the_torques(planner, name):
+    """The kinematic parts (what a plan without torques evaluates) give
+    the full functions' q, q', q'', elbow and Jr, and their derivatives
+    the full D's rows of q', q'', elbow and q, to rounding; a kinematic
+    shape's exact derivatives have those fields and no torques'."""
+    fast, _, s = problems(planner, name)
+    search = planner._search(s)
+    lam = np.linspace(0.0, 1.0, 37)
+    y = np.vstack([fast.start, search.knots_of(search.candidates()[1]), fast.goal])
+    B = basis(search.o.knots, lam, search.o.zero_end_acceleration, search.o.knot_spacing)
+    z = np.hstack([b @ y for b in B])
+    full, kin = fast.compiled(z, *fast._inputs), fast.compiled(z, *fast._inputs, kinematic=True)
+    for i, field in enumerate(symbolic.OUTPUTS[:-1]):
+        if field in ("H", "G", "E"):
+            assert kin[i] is None, field
+        else:
+            np.testing.assert_allclose(kin[i], full[i], rtol=0, atol=1e-12, err_msg=field)
+    D, Dk = fast.compiled.derivatives(z, *fast._inputs), fast.compiled.derivatives(z, *fast._inputs, kinematic=True)
+    n, arms = full[0].shape[1], full[6].shape[1]
+    rows = np.r_[0:2 * n, D.shape[1] - arms - n:D.shape[1]]          # q', q'' first; elbow, q last
+    assert Dk.shape == (len(lam), len(rows), z.shape[1])
+    np.testing.assert_allclose(Dk, D[:, rows], rtol=0, atol=1e-9 * max(1.0, float(np.abs(D).max())))
+    c, cp, cpp = np.split(z, 3, axis=1)
+    k = fast.samples(lam, c, cp, cpp, dynamic=False)
+    d, ds = fast.samples(lam, c, cp, cpp), fast.derivatives(k)
+    assert k.H is None and ds["H"] is None and ds["G"] is None and ds["E"] is None
+    for field in ("Qp", "Qpp", "elbow"):
+        np.testing.assert_allclose(ds[field], fast.derivatives(d)[field], rtol=0, atol=1e-9, err_msg=field)
 
 
 def test_a_refined_grid_checks_the_rank_of_its_new_samples_and_names_them(planner):
@@ -167,7 +198,7 @@ def test_the_cache_is_keyed_and_never_stale(tmp_path, monkeypatch):
     chain = Planner(CONFIG).chain(CONFIG.scenarios["seed_example2"].system)
     ev = symbolic.compiled(chain, PLANNING_RULE)
     files = sorted(tmp_path.glob("*.so"))
-    assert ev is not None and len(files) == 2                          # the values and the derivatives
+    assert ev is not None and len(files) == len(symbolic.PARTS) == 4   # values and derivatives, full and kinematic
     monkeypatch.setattr(symbolic, "_LOADED", {})
     mtimes = [f.stat().st_mtime_ns for f in files]
     assert symbolic.compiled(chain, PLANNING_RULE) is not None
