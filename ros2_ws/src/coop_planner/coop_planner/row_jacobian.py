@@ -68,21 +68,24 @@ class EpigraphJacobian:
         knots *= self.span
         out[:, :self.n_knot] = knots.reshape(len(idx), -1)
         if self.internal is not None:
-            out[:, self.n_knot:-1] = self._internal_rows(n_s, r)
+            self._internal_rows(n_s, r, out[:, self.n_knot:-1])
         out[:, -1] = self.dT[idx]
         return out
 
-    def _internal_rows(self, n_s: np.ndarray, r: np.ndarray) -> np.ndarray:
-        """The internal wrench's columns of the rows (sample n_s, row r): (l, width)."""
+    def _internal_rows(self, n_s: np.ndarray, r: np.ndarray, out: np.ndarray) -> None:
+        """The internal wrench's columns of the rows (sample n_s, row r) into
+        out (l, width): zero but on the torque rows."""
         c = self.internal
         n = c.E.shape[1]
         j = r - c.col
-        on = (j >= 0) & (j < 2 * n)
-        sign = np.where(j < n, 1.0, -1.0) * on
-        joint = np.where(on, j % n, 0)
-        per = c.basis[n_s][:, :, None] * c.E[n_s, joint][:, None, :]     # (l, K + 2, n_int)
-        per *= sign[:, None, None]
-        return (c.coef[None, :, None, None] * per[:, None]).reshape(len(r), -1)
+        on = np.flatnonzero((j >= 0) & (j < 2 * n))
+        out[:] = 0.0
+        if not on.size:
+            return
+        j, at = j[on], n_s[on]
+        per = c.basis[at][:, :, None] * c.E[at, j % n][:, None, :]         # (on, K + 2, n_int)
+        per *= np.where(j < n, 1.0, -1.0)[:, None, None]
+        out[on] = (c.coef[None, :, None, None] * per[:, None]).reshape(len(on), -1)
 
     def dot(self, v: np.ndarray) -> np.ndarray:
         """J v (N M,) for a direction v of every column."""
