@@ -634,13 +634,16 @@ class ClosedChainProblem:
         keep themselves (a wider target no shape could meet at its ends)."""
         return self.clearance + min(self.padding, self.room)
 
-    def detours(self, K: int, amplitudes=(0.15, 0.3)) -> list[np.ndarray]:
+    def detours(self, K: int, amplitudes=(0.15, 0.3), profile: str = "sine") -> list[np.ndarray]:
         """Knot values (K, d) of the straight path bowed along each translation
         axis, both ways, by each amplitude times the shorter arm's reach (m)
-        at its middle (a half sine over lambda)."""
+        at its middle, in a ``DETOUR_PROFILES`` profile over lambda: "sine",
+        a half sine; "plateau", the half sine scaled to reach the full
+        amplitude by a quarter of the path and held to three quarters (a
+        carry that rises sooner and stays up)."""
         reach = min(am.reach for am in self.chain.arms)
         s = np.linspace(0.0, 1.0, K + 2)[1:-1, None]
-        bump = np.sin(np.pi * s)
+        bump = DETOUR_PROFILES[profile](s)
         out = []
         for axis in range(2 if self.planar else 3):
             for a in amplitudes:
@@ -660,6 +663,19 @@ class ClosedChainProblem:
     def arm_joints(self, Q: np.ndarray) -> list[np.ndarray]:
         """Split stacked joint columns (N, n_total) per arm."""
         return [Q[:, s] for s in self.arm_slices]
+
+
+# The detours' bow profiles over the path fraction s (``ClosedChainProblem.detours``), which the search
+# tries in this order while no shape holds the clearance (``Search.run``): the half sine, then the
+# plateau. ur5_over_barrier with its goal moved 3 cm up and aside (two of three seeded directions):
+# every sine detour came 2.6-10.9 mm short of the clearance or failed the IK, the nearest miss polished
+# to a local optimum the final grid put at 7.5-8.0 s; the plateau's 0.15 lift cleared, and those goals
+# planned 0.99 and 1.04 s. Offered together with the sine ones, the plateaus ranked first on the
+# preset's own goal too and led it to 1.83 s instead of 1.03 s: a later tier, not more shapes.
+DETOUR_PROFILES = {
+    "sine": lambda s: np.sin(np.pi * s),
+    "plateau": lambda s: np.minimum(1.0, np.sin(np.pi * s) / np.sin(np.pi / 4)),
+}
 
 
 def probe_steps(values: np.ndarray) -> np.ndarray:

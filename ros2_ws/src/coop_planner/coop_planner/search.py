@@ -44,7 +44,7 @@ from scipy.optimize import minimize
 from coop_dynamics.closure import IKError
 
 from . import criteria, limits, sqp
-from .problem import ShapeError, probe_steps
+from .problem import DETOUR_PROFILES, ShapeError, probe_steps
 from .row_jacobian import EpigraphJacobian, InternalColumns
 from .spline import basis, dense_grid, knot_lambdas, rest_to_rest
 from .timescale import Timing, time_scale
@@ -243,6 +243,8 @@ NU_BOX = 4.0      # bound on the scaled internal-wrench values (1 ~ a full torqu
 # moved up to 3 cm each: 1046 -> 827 iterations, costs -1.0e-3 .. +5.7e-4 per goal (mean -2.1e-4);
 # 0.3: 961, up to +1.3e-3; 0.03: 752, up to +2.0e-3 (mean +5.7e-5).
 NU_CURVATURE = 0.1
+MISS_BAND = 2e-3  # m: where no shape clears, the cheapest of those missing by at most this more than the closest
+                  # start the polish (``near_misses``)
 
 
 class Search:
@@ -275,6 +277,7 @@ class Search:
         self._cache: dict[bytes, tuple] = {}
         self.first_reason = ""      # why the first infeasible shape failed (for error messages)
         self.closest_miss = None    # (how much, x, T, where) of the shape closest to clear (collisions)
+        self.misses: list[tuple] = []   # the shapes closest to clear (``_keep_miss``)
         self.top: list[tuple[float, np.ndarray]] = []
         self._start_best = None                  # best shape of the start being polished
         self.start_bests: list[tuple[float, np.ndarray]] = []
@@ -454,8 +457,28 @@ class Search:
         if t.feasible:
             if self.closest_miss is None or short < self.closest_miss[0]:
                 self.closest_miss = (short, x.copy(), t.T, where)
+            self._keep_miss(short, t, x)
             return dataclasses.replace(t, feasible=False, reason="collision " + where)
         return t
+
+    def _keep_miss(self, short: float, t: Timing, x: np.ndarray, size: int = 32) -> None:
+        """The ``size`` shapes that hold every limit but the clearance and
+        miss it by the least: (m short, cost, x, T) (``near_misses``)."""
+        self.misses.append((short, t.cost, x.copy(), t.T))
+        if len(self.misses) > 2 * size:
+            self.misses.sort(key=lambda r: r[0])
+            del self.misses[size:]
+
+    def near_misses(self) -> list:
+        """The starts of a search that no shape cleared: of the shapes that
+        miss the clearance by at most MISS_BAND more than the closest one,
+        the ``Options.starts`` cheapest, as (inf, x, T) (infeasible starts,
+        which the polish pushes clear)."""
+        if not self.misses:
+            return []
+        closest = min(r[0] for r in self.misses)
+        near = sorted((r for r in self.misses if r[0] <= closest + MISS_BAND), key=lambda r: r[1])
+        return [(math.inf, x, T) for _, _, x, T in near[:self.o.starts]]
 
     def _keep(self, cost: float, x: np.ndarray, size: int = 8) -> None:
         """The ``size`` best feasible shapes, distinct in cost (fallbacks for
@@ -840,12 +863,13 @@ class Search:
             out.append(self.scaled(b + rng.normal(size=b.shape) * amp))
         return [np.clip(x, 0.0, 1.0) for x in out]
 
-    def detour_candidates(self) -> list[np.ndarray]:
+    def detour_candidates(self, profile: str = "sine") -> list[np.ndarray]:
         """Shapes around an obstacle (scaled): the straight path bowed
         sideways or lifted along each translation axis, both ways, by two
-        amplitudes (``problem.detours``), and seeded perturbations of them."""
-        rng = np.random.default_rng(self.o.seed + 1)
-        base = self.p.detours(self.o.knots)
+        amplitudes in the bow's ``profile`` (``problem.detours``), and
+        seeded perturbations of them (a seed per profile)."""
+        rng = np.random.default_rng(self.o.seed + 1 + list(DETOUR_PROFILES).index(profile))
+        base = self.p.detours(self.o.knots, profile=profile)
         amp = np.maximum(np.abs(self.p.goal - self.p.start), 0.05) * 0.1
         out = [self.scaled(b) for b in base]
         out += [self.scaled(b + rng.normal(size=b.shape) * amp) for b in base]
@@ -922,10 +946,12 @@ class Search:
         self.clear_tolerance = CLEARANCE_TOLERANCE if warm is None else WARM_CLEARANCE_TOLERANCE
         try:
             ranked = self._warm(warm) if warm is not None else self._rank_cold()
-            if not ranked and self.closest_miss is not None:        # blocked: try around the obstacles
-                ranked = self._rank(self.detour_candidates())
-            if not ranked and self.closest_miss is not None:        # still blocked: push the nearest miss clear
-                ranked = [(math.inf, self.closest_miss[1], self.closest_miss[2])]
+            for profile in DETOUR_PROFILES:          # blocked: try around the obstacles, one profile after another
+                if ranked or self.closest_miss is None:
+                    break
+                ranked = self._rank(self.detour_candidates(profile))
+            if not ranked and self.closest_miss is not None:        # still blocked: push the nearest misses clear
+                ranked = self.near_misses()
             chosen = ranked[:self.o.starts]
             warm_start = warm is not None and not self.warm_missed
             t_keep = 0.0 if warm_start else self.o.t_keep

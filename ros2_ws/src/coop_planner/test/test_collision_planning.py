@@ -5,6 +5,7 @@ import dataclasses
 import math
 import pathlib
 import sys
+import types
 
 import numpy as np
 import pytest
@@ -279,6 +280,64 @@ def test_a_start_does_not_stall_while_its_iterates_cross_cheaper_inside_the_targ
     plan = Planner(config).plan(_barrier_request(planner, goal))
     assert plan.T < 1.1
     assert _closest_on_a_dense_grid(planner, config, plan) >= plan.clearance
+
+
+@pytest.mark.parametrize("goal", [(0.00566451357710768, 0.1940482901787019, 0.37885291035819135),
+                                  (0.004806424889314934, 0.17545613220003267, 0.3665679459560049)])
+def test_a_goal_no_sine_detour_clears_plans_over_the_barrier(config, planner, goal):
+    """ur5_over_barrier with its goal moved 3 cm up and aside (two seeded
+    directions): no initial shape and no half-sine detour holds the
+    clearance (the upward ones come 2.6-10.9 mm short or fail the IK). The
+    nearest miss alone polished to a local optimum that the final grid put
+    at 7.5-8.0 s. The plateau detours (``problem.DETOUR_PROFILES``) and, where
+    none clears either, the cheapest of the near misses
+    (``Search.near_misses``) plan these goals as their neighbours plan
+    theirs (about 1.0 s), clear on a ten times denser grid."""
+    plan = Planner(config).plan(_barrier_request(planner, goal))
+    assert plan.T < 1.1
+    assert _closest_on_a_dense_grid(planner, config, plan) >= plan.clearance
+
+
+def test_the_detour_profiles_bow_the_straight_path(planner):
+    """Each profile bows the straight path along one axis at a time, both
+    ways, by each amplitude times the shorter arm's reach: the half sine
+    peaks at the middle only, the plateau holds the full bow from a quarter
+    of the path to three quarters."""
+    from coop_planner.problem import DETOUR_PROFILES
+    p = planner._search(planner.settings(PlanRequest(scenario="ur5_over_barrier"))).p
+    K, reach = 11, min(am.reach for am in p.chain.arms)
+    s = np.linspace(0.0, 1.0, K + 2)[1:-1]
+    assert list(DETOUR_PROFILES) == ["sine", "plateau"]
+    for profile in DETOUR_PROFILES:
+        shapes = p.detours(K, amplitudes=(0.1,), profile=profile)
+        assert len(shapes) == 6                                   # 3 axes x 2 signs
+        bow = (shapes[4] - p.straight(K))[:, 2] / (0.1 * reach)   # axis 2, upwards
+        np.testing.assert_allclose(np.delete(shapes[4] - p.straight(K), 2, axis=1), 0.0, atol=1e-15)
+        np.testing.assert_allclose(shapes[5] - p.straight(K), -(shapes[4] - p.straight(K)), atol=1e-15)
+        middle = (s >= 0.25) & (s <= 0.75)
+        if profile == "sine":
+            np.testing.assert_allclose(bow, np.sin(np.pi * s), atol=1e-12)
+            assert bow[middle].min() < 0.8
+        else:
+            np.testing.assert_allclose(bow[middle], 1.0, atol=1e-12)
+            assert (bow[~middle] < 1.0).all() and (bow > 0).all()
+
+
+def test_near_misses_are_the_cheapest_within_the_band_of_the_closest(config):
+    """Where no shape clears, the polish starts from the ``starts``
+    cheapest shapes that miss by at most MISS_BAND more than the closest,
+    not from the closest alone nor from a cheap one far off."""
+    from coop_planner import search as S
+    planner = Planner(config)
+    search = planner._search(planner.settings(PlanRequest(scenario="ur5_over_barrier")))
+    x = [np.full(search.n_knot, v) for v in (0.1, 0.2, 0.3, 0.4)]
+    timing = lambda cost: types.SimpleNamespace(cost=cost, T=cost)            # noqa: E731  (what a miss keeps)
+    for short, cost, xi in [(1e-3, 3.0, x[0]), (1e-3 + 0.9 * S.MISS_BAND, 2.0, x[1]),
+                            (1e-3 + 1.1 * S.MISS_BAND, 1.0, x[2]), (2e-3, 2.5, x[3])]:
+        search._keep_miss(short, timing(cost), xi)
+    got = search.near_misses()
+    assert [g[0] for g in got] == [math.inf] * search.o.starts == [math.inf, math.inf]
+    assert [g[1][0] for g in got] == [0.2, 0.4] and [g[2] for g in got] == [2.0, 2.5]
 
 
 @pytest.mark.parametrize("value", [-0.1, 2.0, math.nan])
