@@ -283,6 +283,22 @@ def test_a_second_start_that_joins_the_first_optimum_stops_there(config, start_t
     assert plans[1].T == pytest.approx(plans[0].T, rel=1e-6)
 
 
+def _perturbed_shape(config, scenario, mode, criterion, internal: bool, seed: int):
+    """(search, x, rng) of the planner's own search of a request: x the
+    straight path's knots perturbed (scaled), with both parts of a planned
+    internal wrench appended where ``internal`` (as ``refine_internal``
+    sets them); rng the seeded generator, to draw on."""
+    from coop_planner.planner import Planner, PlanRequest
+    planner = Planner(config)
+    search = planner._search(planner.settings(PlanRequest(scenario=scenario, mode=mode, criterion=criterion)))
+    rng = np.random.default_rng(seed)
+    x = search.scaled(search.p.straight(search.o.knots)) + rng.normal(0, 0.003, search.n_knot)
+    if internal:
+        search.nu_parts, search.nu_scale = 2, np.array([0.3, 2.0])
+        x = np.concatenate([x, rng.normal(0, 0.2, 2 * (search.o.knots + 2) * search.p.n_internal)])
+    return search, x, rng
+
+
 @pytest.mark.parametrize("scenario,mode,criterion,internal", [
     ("demo", None, None, False), ("demo", None, "time_torque_power", True), ("seed_example2", "dynamic", None, True),
     ("seed_example1_around_post", None, "time_torque", False)])
@@ -294,14 +310,7 @@ def test_the_exact_constraint_jacobian_is_the_probes_differences(config, scenari
     differenced on the first-order probes (the path it replaces: they
     differ by the probes' step, 1e-7 relative, on the quadratic rows) and
     against whole shapes moved in x."""
-    from coop_planner.planner import Planner, PlanRequest
-    planner = Planner(config)
-    search = planner._search(planner.settings(PlanRequest(scenario=scenario, mode=mode, criterion=criterion)))
-    rng = np.random.default_rng(2)
-    x = search.scaled(search.p.straight(search.o.knots)) + rng.normal(0, 0.003, search.n_knot)
-    if internal:            # both parts of the planned internal wrench (``refine_internal`` sets them)
-        search.nu_parts, search.nu_scale = 2, np.array([0.3, 2.0])
-        x = np.concatenate([x, rng.normal(0, 0.2, 2 * (search.o.knots + 2) * search.p.n_internal)])
+    search, x, rng = _perturbed_shape(config, scenario, mode, criterion, internal, seed=2)
     s0 = search.evaluate(x)[0]
     assert s0 is not None and search.p.derivatives(s0) is not None          # compiled: exact derivatives
     assert (s0.clearance is not None) == (scenario != "seed_example2")      # demo, seed_example1: geometry
@@ -333,14 +342,7 @@ def test_the_jacobian_operator_is_its_matrix(config, scenario, mode, internal):
     the dense matrix's, the internal wrench's columns and T's (in the
     solver's units, ``t_scale``) included; T's column against the rows
     moved in T."""
-    from coop_planner.planner import Planner, PlanRequest
-    planner = Planner(config)
-    search = planner._search(planner.settings(PlanRequest(scenario=scenario, mode=mode)))
-    rng = np.random.default_rng(5)
-    x = search.scaled(search.p.straight(search.o.knots)) + rng.normal(0, 0.003, search.n_knot)
-    if internal:
-        search.nu_parts, search.nu_scale = 2, np.array([0.3, 2.0])
-        x = np.concatenate([x, rng.normal(0, 0.2, 2 * (search.o.knots + 2) * search.p.n_internal)])
+    search, x, rng = _perturbed_shape(config, scenario, mode, None, internal, seed=5)
     s0 = search.evaluate(x)[0]
     T, t_scale = 1.3 * search.timing(s0).T, 0.7
     op = search.constraint_operator(x, T, t_scale=t_scale)
@@ -368,14 +370,7 @@ def test_the_exact_cost_gradient_is_the_probes_differences(config, scenario, mod
     (``Criterion.integrand_derivatives``) against the integrands
     differenced on the first-order probes (the path it replaces) and
     against whole shapes moved in x."""
-    from coop_planner.planner import Planner, PlanRequest
-    planner = Planner(config)
-    search = planner._search(planner.settings(PlanRequest(scenario=scenario, mode=mode, criterion=criterion)))
-    rng = np.random.default_rng(4)
-    x = search.scaled(search.p.straight(search.o.knots)) + rng.normal(0, 0.003, search.n_knot)
-    if internal:
-        search.nu_parts, search.nu_scale = 2, np.array([0.3, 2.0])
-        x = np.concatenate([x, rng.normal(0, 0.2, 2 * (search.o.knots + 2) * search.p.n_internal)])
+    search, x, rng = _perturbed_shape(config, scenario, mode, criterion, internal, seed=4)
     s0 = search.evaluate(x)[0]
     assert search._exact(s0) is not None                     # compiled: exact derivatives
     exact = search._dens_derivative(s0)
