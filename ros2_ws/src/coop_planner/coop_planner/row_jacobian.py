@@ -66,7 +66,7 @@ class EpigraphJacobian:
         out = np.empty((len(idx), self.shape[1]))
         knots = np.matmul(self.Bk[n_s], self.L[n_s, r])                   # (l, K, d)
         knots *= self.span
-        out[:, :self.n_knot] = knots.reshape(len(idx), -1)
+        out[:, :self.n_knot] = knots.reshape(len(idx), self.n_knot)
         if self.internal is not None:
             self._internal_rows(n_s, r, out[:, self.n_knot:-1])
         out[:, -1] = self.dT[idx]

@@ -357,6 +357,8 @@ def test_the_jacobian_operator_is_its_matrix(config, scenario, mode, internal):
     np.testing.assert_allclose(op.tdot(lam), J.T @ lam, rtol=1e-12, atol=1e-12 * np.abs(J).max())
     idx = rng.choice(J.shape[0], 40, replace=False)
     assert np.array_equal(op.rows(idx), J[idx]) and op.rows(idx).flags.c_contiguous
+    assert op.rows(np.empty(0, int)).shape == (0, J.shape[1])            # no row near active: a QP on none
+    assert np.array_equal(op.tdot(np.zeros(J.shape[0])), np.zeros(J.shape[1]))   # no multiplier (an interior optimum)
     h = 1e-6 * T
     fd = (search._g(s0, T + h) - search._g(s0, T - h)) / (2 * h)
     np.testing.assert_allclose(J[:, -1] / t_scale, fd, rtol=1e-6, atol=1e-8 * np.abs(fd).max())
