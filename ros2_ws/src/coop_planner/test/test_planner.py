@@ -25,6 +25,7 @@ CASES = [
     ("seed_example1", {}),
     ("seed_example1_dynamic", {}),
     ("seed_example2", {}),
+    ("seed_example2", {"criterion": "time_torque"}),   # kinematic limits, torques in the cost: no multiplier at its end
     ("seed_example3", {}),
     ("seed_example3", {"mode": "dynamic"}),     # its optimum hugs arm 1's outer reach
     ("seed_example1", {"knots": 4, "knot_spacing": "uniform"}),   # the thesis's knots
