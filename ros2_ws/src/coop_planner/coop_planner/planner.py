@@ -293,12 +293,17 @@ class Planner:
         return (symbolic if chain.system.planar else symbolic_spatial).compiled(chain, PLANNING_RULE)
 
     def prepare(self) -> None:
-        """Build every configured system's models and compiled evaluator
-        now, not on its first request (a cold disk cache compiles them: a
-        few seconds per planar system, 20-40 s per URDF arm pair)."""
+        """Build every configured system's models and compiled evaluator,
+        and every scenario's collision model, now, not on its first request
+        (a cold disk cache compiles the evaluators: a few seconds per planar
+        system, 20-40 s per URDF arm pair; the collision models load their
+        meshes: 51 ms for the UR5 pair's scenarios, 102 ms for Baxter's,
+        which each scenario's first request paid before)."""
         for name in sorted(self.config.systems):
             self.chain(name)
             self.compiled(name)
+        for name in sorted(self.config.scenarios):
+            self.collision(self.config.scenarios[name])
 
     # -- request -> settings ----------------------------------------------------
     def settings(self, req: PlanRequest) -> Settings:

@@ -240,6 +240,24 @@ def _code(planner, **kw):
     return e.value.code, str(e.value)
 
 
+def test_prepare_builds_every_model_a_request_needs(config, monkeypatch):
+    """After ``prepare`` (what a planning node runs at start-up) no request
+    builds a model: every system's chain and every scenario's collision
+    model are there (a URDF pair's meshes took 50-100 ms on its scenarios'
+    first requests)."""
+    import coop_planner.planner as P
+    planner = Planner(config)
+    planner.prepare()
+    built = []
+    for name in ("collision_model", "build_chain"):
+        real = getattr(P, name)
+        monkeypatch.setattr(P, name, lambda *a, _real=real, _name=name, **k: built.append(_name) or _real(*a, **k))
+    for scenario in ("seed_example1_around_post", "ur5_box_lift_turn"):
+        planner.plan(PlanRequest(scenario=scenario, max_iterations=1))
+    assert built == []
+    assert set(planner._collisions) == set(config.scenarios)
+
+
 def test_goal_out_of_reach_is_rejected_with_its_reason(planner):
     code, msg = _code(planner, scenario="demo", start=((0.0, 0.4, 0.0), (0, 0, 0, 1)),
                       goal=((0.0, 1.5, 0.0), (0, 0, 0, 1)))
