@@ -27,7 +27,10 @@ row of the same problem and knots instead of solving again (the reference is
 the problem's, not the planner's: a rerun after a change to the planner then
 takes minutes, not half an hour); such rows say ``collocation_reused: true``.
 
-plan_time_s: median over 5 seeds; seeds_spread: (max - min) / min of their T.
+plan_time_s: median over 5 seeds, each planned by a fresh Planner prepared as a
+planning node prepares its own at start-up (``Planner.prepare``: models,
+compiled functions, collision models; its collision pool empty, no earlier
+plan's bounds to carry); seeds_spread: (max - min) / min of their T.
 Rows of a scenario's defaults also: first_plan_s, one_off_s,
 first_plan_empty_cache_s (``first_plan``: the first plan after start-up,
 medians over fresh processes).
@@ -247,6 +250,7 @@ def main(argv):
         times, Ts, plans = [], [], []
         for seed in SEEDS:
             planner = Planner(config)
+            planner.prepare()
             t0 = time.perf_counter()
             plan = planner.plan(PlanRequest(scenario=scenario, seed=seed, **kw))
             times.append(time.perf_counter() - t0)
