@@ -27,7 +27,7 @@ import numpy as np
 
 @dataclasses.dataclass
 class InternalColumns:
-    """The planned internal wrench's columns (``Search._dg_dnu``'s layout:
+    """The planned internal wrench's columns (``Search.nu_of``'s layout:
     parts x (K + 2) x n_int, after the knots' columns): on the torque rows
     ``col .. col + n`` (+H / T^2 + G <= 1) d g = coef[part] E basis, on the
     next n rows (-H / T^2 - G) its negative. E (N, n, n_int): the torques of

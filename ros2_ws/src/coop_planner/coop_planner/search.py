@@ -276,8 +276,7 @@ class Search:
         self.best: tuple[float, np.ndarray, Timing] | None = None
         self._cache: dict[bytes, tuple] = {}
         self.first_reason = ""      # why the first infeasible shape failed (for error messages)
-        self.closest_miss = None    # (how much, x, T, where) of the shape closest to clear (collisions)
-        self.misses: list[tuple] = []   # the shapes closest to clear (``_keep_miss``)
+        self.misses: list[tuple] = []   # the shapes closest to clear (``_keep_miss``; ``closest_miss``)
         self.top: list[tuple[float, np.ndarray]] = []
         self._start_best = None                  # best shape of the start being polished
         self.start_bests: list[tuple[float, np.ndarray]] = []
@@ -455,19 +454,27 @@ class Search:
             return t
         where = f"at lambda {s.lam[k]:.3f} (object at {_xyz(s.X[k])}): {p.gap(int(s.pair[k]), s.clearance[k])}"
         if t.feasible:
-            if self.closest_miss is None or short < self.closest_miss[0]:
-                self.closest_miss = (short, x.copy(), t.T, where)
-            self._keep_miss(short, t, x)
+            self._keep_miss(short, t, x, where)
             return dataclasses.replace(t, feasible=False, reason="collision " + where)
         return t
 
-    def _keep_miss(self, short: float, t: Timing, x: np.ndarray, size: int = 32) -> None:
-        """The ``size`` shapes that hold every limit but the clearance and
-        miss it by the least: (m short, cost, x, T) (``near_misses``)."""
-        self.misses.append((short, t.cost, x.copy(), t.T))
+    def _keep_miss(self, short: float, t: Timing, x: np.ndarray, where: str, size: int = 32) -> None:
+        """The ``size`` shapes (at least) that hold every limit but the
+        clearance and miss it by the least: (m short, cost, x, T, where)
+        (``near_misses``, ``closest_miss``)."""
+        self.misses.append((short, t.cost, x.copy(), t.T, where))
         if len(self.misses) > 2 * size:
-            self.misses.sort(key=lambda r: r[0])
+            self.misses.sort(key=lambda r: r[0])            # stable: of equal misses the first kept first
             del self.misses[size:]
+
+    @property
+    def closest_miss(self) -> tuple | None:
+        """(m short, x, T, where) of the first shape that misses the
+        clearance by the least (collisions; None: none missed)."""
+        if not self.misses:
+            return None
+        short, _, x, T, where = min(self.misses, key=lambda r: r[0])
+        return short, x, T, where
 
     def near_misses(self) -> list:
         """The starts of a search that no shape cleared: of the shapes that
@@ -476,9 +483,9 @@ class Search:
         which the polish pushes clear)."""
         if not self.misses:
             return []
-        closest = min(r[0] for r in self.misses)
+        closest = self.closest_miss[0]
         near = sorted((r for r in self.misses if r[0] <= closest + MISS_BAND), key=lambda r: r[1])
-        return [(math.inf, x, T) for _, _, x, T in near[:self.o.starts]]
+        return [(math.inf, x, T) for _, _, x, T, _ in near[:self.o.starts]]
 
     def _keep(self, cost: float, x: np.ndarray, size: int = 8) -> None:
         """The ``size`` best feasible shapes, distinct in cost (fallbacks for

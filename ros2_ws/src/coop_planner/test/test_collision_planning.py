@@ -334,7 +334,7 @@ def test_near_misses_are_the_cheapest_within_the_band_of_the_closest(config):
     timing = lambda cost: types.SimpleNamespace(cost=cost, T=cost)            # noqa: E731  (what a miss keeps)
     for short, cost, xi in [(1e-3, 3.0, x[0]), (1e-3 + 0.9 * S.MISS_BAND, 2.0, x[1]),
                             (1e-3 + 1.1 * S.MISS_BAND, 1.0, x[2]), (2e-3, 2.5, x[3])]:
-        search._keep_miss(short, timing(cost), xi)
+        search._keep_miss(short, timing(cost), xi, "")
     got = search.near_misses()
     assert [g[0] for g in got] == [math.inf] * search.o.starts == [math.inf, math.inf]
     assert [g[1][0] for g in got] == [0.2, 0.4] and [g[2] for g in got] == [2.0, 2.5]
