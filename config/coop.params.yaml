@@ -14,6 +14,7 @@
     max_state_age: 0.5               # s: oldest joint state start_from_current accepts
     start_velocity_tolerance: 0.01   # rad/s taken as rest
     start_closure_tolerance: 1.0e-3  # m / rad between the arms' views of the object
+    delivery_timeout: 5.0            # s a plan waits for a subscriber that has not acknowledged the last, then goes (warned)
     default_scenario: demo
     default_max_iterations: 200      # SQP iterations over all starts
     default_max_seconds: 10.0        # s, wall-time budget of one request
@@ -32,7 +33,7 @@
     max_pending: 16
     closure_tolerance: 1.0e-6        # m / rad
     publish_streams: true
-    stream_timeout: 30.0             # s a stream waits for a subscriber that takes nothing, then drops (warned)
+    stream_timeout: 30.0             # s a stream (a plan's dynamics) waits for a subscriber that takes (acknowledges) nothing, then drops (goes; warned)
 /**/scene:
   ros__parameters:
     rate: 15.0                       # Hz while something moves

@@ -181,6 +181,29 @@ def test_unpaired_trajectory_expires_and_node_keeps_serving(io, dynamics_node):
     assert dynamics_node.proc.poll() is None
 
 
+class Feed:
+    """Plans into a dynamics node in namespace ``ns``: a summary and the
+    trajectories of the demo's arms per plan, over real topics."""
+
+    def __init__(self, ros_client, ns):
+        self.client, self.config = ros_client, load_config(REPO / "config")
+        self.chain = build_chain(self.config.system_of("demo"))
+        self.pubs = {a.spec.name: ros_client.create_publisher(JointTrajectory, f"{ns}/{a.spec.name}/joint_trajectory",
+                                                              LATCHED) for a in self.chain.arms}
+        self.summary = ros_client.create_publisher(PlanSummary, f"{ns}/plan_summary", SUMMARY)
+        assert wait_until(lambda: all(p.get_subscription_count() > 0 for p in self.pubs.values()), 20)
+
+    def send(self, plan_id, n=40):
+        *_, msgs = make_pair(self.chain, self.config.scenarios["demo"], next_stamp(), N=n)
+        self.summary.publish(PlanSummary(plan_id=plan_id, scenario="demo", header=msgs["left"].header))
+        for arm, m in msgs.items():
+            self.pubs[arm].publish(m)
+
+    def close(self):
+        for p in [*self.pubs.values(), self.summary]:
+            self.client.destroy_publisher(p)
+
+
 def test_a_subscriber_that_takes_nothing_cuts_the_streams_short_with_a_warning(ros_client, tmp_path):
     """The streams keep every message until their subscribers have it; a
     keep-all subscriber that never takes any (a stuck process) fills DDS's
@@ -192,34 +215,102 @@ def test_a_subscriber_that_takes_nothing_cuts_the_streams_short_with_a_warning(r
     ns = "/coop_stuck"
     node = NodeProcess("coop_dynamics.node", tmp_path, "-p", "stream_timeout:=1.0", "-r", f"__ns:={ns}")
     stuck = rclpy.create_node("coop_test_stuck")     # never spun: takes nothing
+    feed = None
     try:
         node.wait_for("ready:")
         stuck.create_subscription(WrenchStamped, f"{ns}/object/wrench", lambda m: None,
                                   QoSProfile(depth=1, history=HistoryPolicy.KEEP_ALL,
                                              reliability=ReliabilityPolicy.RELIABLE))
-        config = load_config(REPO / "config")
-        chain = build_chain(config.system_of("demo"))
-        pubs = {a.spec.name: ros_client.create_publisher(JointTrajectory, f"{ns}/{a.spec.name}/joint_trajectory",
-                                                         LATCHED) for a in chain.arms}
-        summary = ros_client.create_publisher(PlanSummary, f"{ns}/plan_summary", SUMMARY)
-        assert wait_until(lambda: all(p.get_subscription_count() > 0 for p in pubs.values()), 20)
-        for plan_id, n in (("plan-stuck", 20000), ("plan-after", 40)):
-            stamp = next_stamp()
-            *_, msgs = make_pair(chain, config.scenarios["demo"], stamp, N=n)
-            summary.publish(PlanSummary(plan_id=plan_id, scenario="demo", header=msgs["left"].header))
-            for arm, m in msgs.items():
-                pubs[arm].publish(m)
-            if plan_id == "plan-stuck":
-                node.wait_for("plan plan-stuck: per-sample streams cut short", 120)
-                line = next(l for l in node.output().splitlines() if "cut short" in l)
-                assert line.startswith("[WARN]") and f"of {20000 * 5} messages not published" in line
-                stuck.destroy_node()                 # gone: the next plan streams freely
-                stuck = None
+        feed = Feed(ros_client, ns)
+        feed.send("plan-stuck", 20000)
+        node.wait_for("plan plan-stuck: per-sample streams cut short", 120)
+        line = next(l for l in node.output().splitlines() if "cut short" in l)
+        assert line.startswith("[WARN]") and f"of {20000 * 5} messages not published" in line
+        stuck.destroy_node()                 # gone: the next plan streams freely
+        stuck = None
+        feed.send("plan-after", 40)
         node.wait_for("plan plan-after: 40 samples", 30)
         assert node.output().count("cut short") == 1
+        assert "plan plan-after: 40 samples" in node.output() and "200 stream messages" in node.output()
     finally:
         if stuck is not None:
             stuck.destroy_node()
+        if feed is not None:
+            feed.close()
+        node.stop()
+
+
+def test_a_plan_published_over_one_a_subscriber_has_not_acknowledged_names_it(ros_client, tmp_path):
+    """The dynamics are latched (depth 1): publishing a plan's drops the
+    last one from the publisher's history, which a subscriber that lost its
+    fragments then never gets repaired (a burst lost whole plans so, with
+    nobody told). A reliable subscriber that acknowledges nothing (the
+    recorder, its process stopped: SIGSTOP) makes the next plan wait
+    ``stream_timeout`` s, then be published with a warning naming the plan
+    it may miss; the node serves on. Let run again, the recorder gets the
+    plan still held, and the node's stop waits for that acknowledgment
+    (no warning at the stop)."""
+    import signal
+    from coop_record.reading import decoded
+    ns = "/coop_frozen"
+    topic = f"{ns}/closed_chain_dynamics"
+    node = NodeProcess("coop_dynamics.node", tmp_path, "-p", "stream_timeout:=1.0", "-p", "publish_streams:=false",
+                       "-r", f"__ns:={ns}")
+    rec = NodeProcess("coop_record.recorder", tmp_path, "-p", f"output_dir:={tmp_path}", "-p", "bag_name:=frozen",
+                      "-p", f"include:=['{topic}']")
+    feed = None
+    try:
+        node.wait_for("ready:")
+        rec.wait_for(f"recording {topic} ")
+        feed = Feed(ros_client, ns)
+        rec.proc.send_signal(signal.SIGSTOP)
+        feed.send("plan-a")
+        node.wait_for("plan plan-a: ")
+        feed.send("plan-b")
+        node.wait_for("plan plan-b: ")
+        warnings = [l for l in node.output().splitlines() if "not acknowledged" in l]
+        assert len(warnings) == 1 and warnings[0].startswith("[WARN]"), node.output()
+        assert (f"plan-a's messages on {topic} were not acknowledged by every reliable subscriber within 1 s; "
+                "plan-b's are published over them") in warnings[0]
+        rec.proc.send_signal(signal.SIGCONT)
+        node.stop()
+        log = node.log_path.read_text()
+        assert "not acknowledged" not in log.split("plan plan-b: ")[1], log
+    finally:
+        rec.proc.send_signal(signal.SIGCONT)
+        if feed is not None:
+            feed.close()
+        node.stop()
+        rec.stop()
+    assert "plan-b" in {m.plan_id for _, _, m in decoded(tmp_path / "frozen", {topic})}
+
+
+def test_a_stop_in_the_middle_of_a_plans_streams_says_what_it_did_not_publish(ros_client, tmp_path):
+    """SIGTERM (a service manager, a launch file's second stage) while a
+    long plan streams: the node stops at once with status 0, and its log
+    says how many of that plan's stream messages it did not publish (before,
+    the streams ended there without a word)."""
+    import signal
+    ns = "/coop_cut"
+    node = NodeProcess("coop_dynamics.node", tmp_path, "-r", f"__ns:={ns}")
+    results = []
+    sub = ros_client.create_subscription(ClosedChainDynamics, f"{ns}/closed_chain_dynamics",
+                                         lambda m: results.append(m.plan_id), INPUT)
+    feed = None
+    try:
+        node.wait_for("ready:")
+        feed = Feed(ros_client, ns)
+        feed.send("plan-long", 20000)
+        assert wait_until(lambda: "plan-long" in results, 120)
+        node.proc.send_signal(signal.SIGTERM)
+        assert node.proc.wait(20) == 0, node.output()
+        line = next(l for l in node.output().splitlines() if "cut short" in l)
+        assert line.startswith("[WARN] ") and "plan plan-long: per-sample streams cut short at sample " in line
+        assert line.endswith(f" of {20000 * 5} messages not published (the node was stopped)"), line
+    finally:
+        ros_client.destroy_subscription(sub)
+        if feed is not None:
+            feed.close()
         node.stop()
 
 

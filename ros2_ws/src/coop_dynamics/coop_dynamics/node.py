@@ -26,7 +26,7 @@ from trajectory_msgs.msg import JointTrajectory
 
 from coop_msgs.msg import ClosedChainDynamics, PlanSummary
 
-from . import convert, names
+from . import convert, delivery, names
 from .closed_chain import inverse_dynamics
 from .kinematics import SingularError
 from .load_distribution import RULES
@@ -36,6 +36,8 @@ from .qos import INPUT, LATCHED, STREAM
 from .loading import load_config
 from .node_main import run
 from .parameters import declare, parameter
+
+STOPPED = "the node was stopped"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -53,8 +55,9 @@ class NodeParameters:
                                  "beyond it; paired plans waiting for their summary do not count)", (1, 10000))
     closure_tolerance: float = parameter(1e-6, "m / rad: largest closure gap accepted", (0.0, 1.0))
     publish_streams: bool = parameter(True, "Publish the per-sample JointState / WrenchStamped streams")
-    stream_timeout: float = parameter(30.0, "s: how long a plan's streams wait for subscribers that fall behind "
-                                      "before the rest is dropped (with a warning naming the plan and count)",
+    stream_timeout: float = parameter(30.0, "s: how long a plan's messages wait for subscribers that fall behind: "
+                                      "its streams before the rest is dropped, its dynamics before the next "
+                                      "plan's are published over them (each with a warning naming the plan)",
                                       (0.0, 3600.0))
 
 
@@ -75,6 +78,7 @@ class DynamicsNode(Node):
                                n.max_pending)
         self.pairing.idle(time.monotonic())
         self.pub = self.create_publisher(ClosedChainDynamics, names.local(names.DYNAMICS), LATCHED)
+        self.results = delivery.Publishing(self.get_logger(), self.stream_timeout)
         arms = sorted({a.name for s in self.config.systems.values() for a in s.arms})
         self.stream_pubs = {}
         for arm in arms:
@@ -146,20 +150,19 @@ class DynamicsNode(Node):
                                           f"(t = {t[k]:.4f} s) exceeds {self.closure_tolerance:g}: the arms "
                                           "do not hold one object")
         header = Header(stamp=entry.header.stamp, frame_id="world")
-        msg = convert.dynamics_message(header, plan_id, scenario, chain, t, dyn)
-        self.pub.publish(msg)
+        self.publish_result(convert.dynamics_message(header, plan_id, scenario, chain, t, dyn))
+        streamed = self.publish_streams(plan_id, chain, header.stamp, t, arrays, dyn) if self.streams else None
         peaks = ", ".join(f"{am.spec.name} {np.abs(r).max():.3f}" for am, r in zip(chain.arms, dyn.ratio))
         over = sum(len(dyn.over_limit(a)) for a in range(len(chain.arms)))
         line = (f"plan {plan_id}: {len(t)} samples, rule {dyn.rule}, peak |torque|/limit {peaks}"
                 f"{f' ({over} samples OVER LIMIT)' if over else ''}, max internal force "
-                f"{dyn.max_internal_force:.3f} N, closure {gap_p:.2e} m / {gap_r:.2e} rad")
+                f"{dyn.max_internal_force:.3f} N, closure {gap_p:.2e} m / {gap_r:.2e} rad"
+                f"{'' if streamed is None else f', {streamed} stream messages'}")
         # (rclpy fixes the severity of each call site: one call per severity)
         if over:
             self.get_logger().warning(line)
         else:
             self.get_logger().info(line)
-        if self.streams:
-            self.publish_streams(plan_id, chain, header.stamp, t, arrays, dyn)
 
     def publish_streams(self, plan_id, chain, stamp, t, arrays, dyn):
         """One JointState and grasp WrenchStamped per arm and one object
@@ -167,39 +170,68 @@ class DynamicsNode(Node):
         their subscribers have it (QoS STREAM); a subscriber that stops
         taking them makes a publish fail after DDS's blocking time: then the
         stream is retried for up to ``stream_timeout`` s and, if still
-        blocked, cut short with a warning that names the plan and the count."""
+        blocked, cut short with a warning that names the plan and the count;
+        so is a stream the node's stop interrupts. The messages published."""
         grasp = [convert.wrenches(w) for w in dyn.wrench]
         obj = convert.wrenches(dyn.object_wrench)
         deadline = time.monotonic() + self.stream_timeout
-        for k in range(len(t)):
-            h = Header(stamp=convert.add_time(stamp, float(t[k])), frame_id="world")
-            sample = []
-            for a, am in enumerate(chain.arms):
-                js_pub, w_pub = self.stream_pubs[am.spec.name]
-                sample.append((js_pub, JointState(header=h, name=am.spec.joint_names,
-                                                  position=arrays[a][1][k].tolist(),
-                                                  velocity=arrays[a][2][k].tolist(), effort=dyn.tau[a][k].tolist())))
-                sample.append((w_pub, WrenchStamped(header=h, wrench=grasp[a][k])))
-            sample.append((self.object_pub, WrenchStamped(header=h, wrench=obj[k])))
-            for i, (pub, msg) in enumerate(sample):
-                if not self._publish_blocking(pub, msg, deadline):
-                    lost = (len(t) - k) * len(sample) - i
-                    self.get_logger().warning(
-                        f"plan {plan_id}: per-sample streams cut short at sample {k} of {len(t)}: {lost} of "
-                        f"{len(t) * len(sample)} messages not published (a subscriber took none for "
-                        f"{self.stream_timeout:.0f} s)")
-                    return
+        per_sample = 2 * len(chain.arms) + 1
+        total, done, why = len(t) * per_sample, 0, ""
+        try:
+            for k in range(len(t)):
+                for pub, msg in self._sample_messages(chain, stamp, t, arrays, dyn, grasp, obj, k):
+                    why = self._publish_blocking(pub, msg, deadline)
+                    if why:
+                        break
+                    done += 1
+                if why:
+                    break
+        except KeyboardInterrupt:               # SIGINT between two publishes
+            why = STOPPED
+        if why:
+            self.get_logger().warning(
+                f"plan {plan_id}: per-sample streams cut short at sample {done // per_sample} of {len(t)}: "
+                f"{total - done} of {total} messages not published ({why})")
+            if why == STOPPED:
+                raise KeyboardInterrupt
+        return done
 
-    @staticmethod
-    def _publish_blocking(pub, msg, deadline) -> bool:
-        """Publish, retrying while the keep-all history is full; False once past ``deadline``."""
+    def _sample_messages(self, chain, stamp, t, arrays, dyn, grasp, obj, k):
+        """Sample ``k``'s stream messages: (publisher, message) per arm's
+        JointState and grasp wrench, then the object's wrench."""
+        h = Header(stamp=convert.add_time(stamp, float(t[k])), frame_id="world")
+        out = []
+        for a, am in enumerate(chain.arms):
+            js_pub, w_pub = self.stream_pubs[am.spec.name]
+            out.append((js_pub, JointState(header=h, name=am.spec.joint_names, position=arrays[a][1][k].tolist(),
+                                           velocity=arrays[a][2][k].tolist(), effort=dyn.tau[a][k].tolist())))
+            out.append((w_pub, WrenchStamped(header=h, wrench=grasp[a][k])))
+        out.append((self.object_pub, WrenchStamped(header=h, wrench=obj[k])))
+        return out
+
+    def _publish_blocking(self, pub, msg, deadline) -> str:
+        """Publish, retrying while the keep-all history is full; why it could
+        not (past ``deadline``, or the node stopped), '' once published."""
         while True:
             try:
                 pub.publish(msg)
-                return True
+                return ""
             except RCLError:
+                if not self.context.ok():       # an external shutdown
+                    return STOPPED
                 if time.monotonic() > deadline:
-                    return False
+                    return f"a subscriber took none for {self.stream_timeout:.0f} s"
+
+    def publish_result(self, msg: ClosedChainDynamics):
+        """Publish a plan's dynamics once every subscriber has the last
+        plan's (at most ``stream_timeout`` s; past it, with a warning)."""
+        plan_id = msg.plan_id or "a plan with no id"
+        self.results.ready(plan_id, [self.pub])
+        self.results.publish(plan_id, [(self.pub, msg)])
+
+    def publishers(self):
+        """Every publisher of the node's results."""
+        return [self.pub, self.object_pub] + [p for pair in self.stream_pubs.values() for p in pair]
 
     def reject(self, key, entry, reason, plan_id="", scenario="", status=ClosedChainDynamics.STATUS_REJECTED):
         plan_id, scenario = self.pairing.named(key, plan_id, scenario)
@@ -207,13 +239,14 @@ class DynamicsNode(Node):
                                   plan_id=plan_id, scenario=scenario,
                                   status=status, status_message=reason,
                                   distribution_rule=self.rule, feasible=False)
-        self.pub.publish(msg)
+        self.publish_result(msg)
         word = "rejected" if status == ClosedChainDynamics.STATUS_REJECTED else "failed"
         self.get_logger().error(f"plan {plan_id} {word}: {reason}")
 
 
 def main(args=None):
-    run(DynamicsNode, "coop_dynamics", args)
+    run(DynamicsNode, "coop_dynamics", args,
+        on_stop=lambda node: delivery.settle(node, node.publishers(), delivery.STOP_WAIT))
 
 
 if __name__ == "__main__":

@@ -34,7 +34,7 @@ from nav_msgs.msg import Path
 from rclpy.duration import Duration
 from trajectory_msgs.msg import JointTrajectory
 
-from coop_dynamics import names
+from coop_dynamics import delivery, names
 from coop_dynamics.qos import LATCHED, SUMMARIES
 from coop_dynamics.loading import load_config
 from coop_dynamics.matching import Matching
@@ -71,6 +71,9 @@ class NodeParameters:
                                                 (0.0, 100.0))
     start_closure_tolerance: float = parameter(StartTolerances.closure, "m / rad: largest gap between the arms' views "
                                                "of the object", (0.0, 1.0))
+    delivery_timeout: float = parameter(5.0, "s: how long a plan's messages wait until every reliable subscriber "
+                                        "has the previous plan's (then published over them, with a warning naming "
+                                        "that plan: ``coop_dynamics.delivery``)", (0.0, 3600.0))
 
 
 class PlannerNode(Node):
@@ -103,6 +106,7 @@ class PlannerNode(Node):
         self.both_pub = self.create_publisher(JointTrajectory, names.local(names.BOTH_ARMS_TRAJECTORY), LATCHED)
         self.joint_states = JointStates(self, names.JOINT_STATES)
         self.summary_pub = self.create_publisher(PlanSummary, names.local(names.PLAN_SUMMARY), SUMMARIES)
+        self.publishing = delivery.Publishing(self.get_logger(), n.delivery_timeout)
         group = ReentrantCallbackGroup()
         service = names.local(names.PLAN_SERVICE)
         self.srv = self.create_service(PlanTransfer, service, self.on_service, callback_group=group)
@@ -124,6 +128,10 @@ class PlannerNode(Node):
         chain = self.planner.chain(self.config.scenarios[name].system)
         q = measured_joints(chain, self.joint_states.snapshot(), self.start_tol)
         return dataclasses.replace(preq, start=None, start_pose=start_pose(chain, q, self.start_tol)), (chain, q)
+
+    def publishers(self):
+        """Every publisher of the node's plans."""
+        return [self.summary_pub, self.both_pub, self.path_pub, *self.traj_pubs.values()]
 
     def destroy_node(self):
         self.joint_states.close()
@@ -169,6 +177,7 @@ class PlannerNode(Node):
         except Exception as e:        # a bug: say so, keep serving
             log.error(f"{plan_id}: internal error\n{traceback.format_exc()}")
             return self._failed(plan_id, stamp, preq, "INTERNAL_ERROR", f"internal error: {type(e).__name__}: {e}")
+        self.publishing.ready(plan_id, self.publishers())
         # both arms start at one instant, in the future: when the controllers start them
         stamp = (self.get_clock().now() + Duration(seconds=delay)).to_msg()
         trajs = messages.trajectories(plan, stamp, self.frame_id)
@@ -181,12 +190,11 @@ class PlannerNode(Node):
                    if self.traj_pubs[arm].get_subscription_count() == 0]
         if unheard:
             line += messages.unheard(unheard)
-        self.summary_pub.publish(messages.summary(stamp, plan_id, preq, plan, "OK", line, self.frame_id,
-                                                  warm_start=req.warm_start))
-        for arm, traj in zip(plan.arm_names, trajs):
-            self.traj_pubs[arm].publish(traj)
-        self.both_pub.publish(messages.combined(trajs))
-        self.path_pub.publish(path)
+        self.publishing.publish(plan_id, [
+            (self.summary_pub, messages.summary(stamp, plan_id, preq, plan, "OK", line, self.frame_id,
+                                                warm_start=req.warm_start)),
+            *[(self.traj_pubs[arm], traj) for arm, traj in zip(plan.arm_names, trajs)],
+            (self.both_pub, messages.combined(trajs)), (self.path_pub, path)])
         if plan.partial or unheard or plan.warm not in ("", WARM_USED):     # (rclpy fixes each call site's severity)
             log.warning(f"{plan_id}: {line}")
         else:
@@ -213,8 +221,9 @@ class PlannerNode(Node):
     def _failed(self, plan_id, stamp, preq, code, message) -> dict:
         self.get_logger().error(f"{plan_id}: {code}: {message}")
         scenario = preq.scenario if preq else ""
-        self.summary_pub.publish(messages.summary(stamp, plan_id, preq or PlanRequest(scenario=scenario),
-                                                  None, code, message, self.frame_id))
+        self.publishing.ready(plan_id, [self.summary_pub])
+        self.publishing.publish(plan_id, [(self.summary_pub, messages.summary(
+            stamp, plan_id, preq or PlanRequest(scenario=scenario), None, code, message, self.frame_id))])
         return {"success": False, "error_code": messages.error_code(code), "message": message, "plan_id": plan_id}
 
     def _progress(self, plan_id, inner):
@@ -257,7 +266,8 @@ class PlannerNode(Node):
 
 
 def main(args=None):
-    run(PlannerNode, "coop_planner", args, executor_factory=lambda: RequestExecutor(num_threads=4))
+    run(PlannerNode, "coop_planner", args, executor_factory=lambda: RequestExecutor(num_threads=4),
+        on_stop=lambda node: delivery.settle(node, node.publishers(), delivery.STOP_WAIT))
 
 
 if __name__ == "__main__":
