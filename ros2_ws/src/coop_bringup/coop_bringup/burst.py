@@ -4,10 +4,11 @@ plans imply (issue 22's load; the reliability test and bench_pipeline).
 
     python -m coop_bringup.burst --requests 40 [--runs-dir DIR]
 
-Starts the recorder, the dynamics node and the planning node, sends the
-requests over the service (valid ones with long transfers and fine sample
-periods, mixed with malformed ones), waits for the dynamics of every plan,
-stops the nodes and counts, per plan: its two trajectories, its
+Starts the recorder, the dynamics node and the planning node, waits until
+they have matched each other, sends the requests over the service (valid
+ones with long transfers and fine sample periods, mixed with malformed
+ones), waits for the dynamics of every plan and its streams, stops the
+nodes and counts, per plan: its two trajectories, its
 ClosedChainDynamics and every per-sample stream message
 (``coop_record.audit``).
 """
@@ -27,6 +28,7 @@ from coop_dynamics import names
 # (scenario, sample period s): long plans and fine periods; a few hundred to a few thousand samples
 VALID = [("demo", 0.002), ("seed_example3", 0.002), ("seed_example1", 0.001), ("seed_example2", 0.0005),
          ("ur5_box_lift_turn", 0.004)]
+TRAJECTORY_SUBSCRIBERS = 2          # the nodes that take every arm's trajectories here: dynamics, recorder
 MALFORMED = [{"scenario": "no_such_scenario"}, {"scenario": "demo", "knots": 99}, {"scenario": "demo", "mu": -3.0}]
 
 
@@ -68,7 +70,8 @@ def run(n: int, runs_dir=None, max_iterations: int = 2, timeout: float = 600.0) 
     from coop_record.audit import plan_streams, stream_topics
     from coop_record.reading import decoded
     from coop_dynamics.loading import load_config
-    from .processes import NodeProcess, wait_recorded
+    from coop_planner.node import SUBSCRIBERS_MATCHED
+    from .processes import NodeProcess, wait_recorded, wait_subscribed
     arms = sorted({a.name for s in load_config().systems.values() for a in s.arms})   # the nodes' arms
     out = pathlib.Path(runs_dir or tempfile.mkdtemp(prefix="coop_burst_"))
     out.mkdir(parents=True, exist_ok=True)
@@ -82,6 +85,7 @@ def run(n: int, runs_dir=None, max_iterations: int = 2, timeout: float = 600.0) 
             p.wait_for("ready:")
         streams = stream_topics(arms)
         wait_recorded(rec, tuple(streams) + (names.PLAN_SUMMARY, names.DYNAMICS))
+        wait_subscribed(procs[2], SUBSCRIBERS_MATCHED, TRAJECTORY_SUBSCRIBERS)
         ctx = rclpy.Context()
         rclpy.init(context=ctx)
         node = rclpy.create_node("coop_burst_client", context=ctx)
@@ -90,13 +94,18 @@ def run(n: int, runs_dir=None, max_iterations: int = 2, timeout: float = 600.0) 
         def on_dynamics(m):
             with lock:
                 done.add(m.plan_id)
-        node.create_subscription(ClosedChainDynamics, names.DYNAMICS, on_dynamics, INPUT)
+        sub = node.create_subscription(ClosedChainDynamics, names.DYNAMICS, on_dynamics, INPUT)
         client = node.create_client(PlanTransfer, names.PLAN_SERVICE)
         ex = SingleThreadedExecutor(context=ctx)
         ex.add_node(node)
         threading.Thread(target=ex.spin, daemon=True).start()
         if not client.wait_for_service(timeout_sec=30):
             raise RuntimeError("the planning service did not appear")
+        end = time.monotonic() + 30
+        while sub.get_publisher_count() == 0:       # a plan's dynamics before this: only the last one latched
+            if time.monotonic() > end:
+                raise RuntimeError("the client's dynamics subscription matched no publisher within 30 s")
+            time.sleep(0.02)
         t0 = time.monotonic()
         plans, refused = [], 0
         for req in requests(n, max_iterations):
@@ -115,13 +124,18 @@ def run(n: int, runs_dir=None, max_iterations: int = 2, timeout: float = 600.0) 
                     break
             time.sleep(0.05)
         duration = time.monotonic() - t0
+        for plan_id in plans:           # the dynamics node logs a plan once its streams are published
+            try:
+                procs[1].wait_for(f"plan {plan_id}: ", max(0.1, end - time.monotonic()))
+            except TimeoutError:
+                break
         ex.shutdown()
         node.destroy_node()
     finally:
         if ctx is not None:
             ctx.try_shutdown()
         for p in reversed(procs):
-            p.stop(60.0)              # the dynamics node may still stream its last plan; the recorder drains
+            p.stop(60.0)              # each waits for its last messages' acknowledgments; the recorder drains
     bag = out / "burst"
     audit = {p.plan_id: p for p in plan_streams(bag)}
     trajectories = {}

@@ -129,27 +129,13 @@ def request_plan(node, action, scenario: str, criterion: str, max_iterations: in
 TRAJECTORY_SUBSCRIBERS = 3          # the demo's nodes that take every arm's trajectories: dynamics, scene, sim
 
 
-def _wait_subscribed(planner, matched: str, at_least: int, timeout: float = 60.0) -> None:
-    """Until the planner's log says every arm's trajectory publisher has
-    matched at least ``at_least`` subscriptions (``coop_dynamics.matching``)."""
-    from coop_dynamics.matching import last_counts
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        counts = last_counts(planner.output(), matched)
-        if counts and min(counts.values()) >= at_least:
-            return
-        time.sleep(0.05)
-    raise DemoError(f"the planner's trajectory publishers did not match {at_least} subscribers each within "
-                    f"{timeout:.0f} s (last counts: {last_counts(planner.output(), matched)})")
-
-
 def run(scenario=None, criterion=None, max_iterations=0, runs_dir="runs", out=print, before_stop=None) -> dict:
     """Run the whole pipeline; returns paths and rows. Raises DemoError.
     ``before_stop(procs)``: called with the node processes before they stop
     (benchmarks read their CPU time there)."""
     from coop_planner.node import SUBSCRIBERS_MATCHED
     from coop_sim.node import PUBLISHERS_MATCHED
-    from .processes import NodeProcess, wait_recorded
+    from .processes import NodeProcess, wait_recorded, wait_subscribed
     stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
     runs = pathlib.Path(runs_dir).resolve()
     bag_dir = runs / stamp
@@ -172,7 +158,10 @@ def run(scenario=None, criterion=None, max_iterations=0, runs_dir="runs", out=pr
         # machine discovery took seconds; once the simulation's subscription had matched the planner
         # while the planner's publisher matched it only 1.3 s after a plan was published)
         procs["sim"].wait_for(PUBLISHERS_MATCHED)
-        _wait_subscribed(procs["planner"], SUBSCRIBERS_MATCHED, TRAJECTORY_SUBSCRIBERS)
+        try:
+            wait_subscribed(procs["planner"], SUBSCRIBERS_MATCHED, TRAJECTORY_SUBSCRIBERS)
+        except TimeoutError as e:
+            raise DemoError(str(e)) from None
         wait_recorded(procs["recorder"])
         client = _client()
         _, node, action, dyn, _ = client

@@ -76,3 +76,19 @@ def wait_recorded(recorder: NodeProcess, topics=KEY_TOPICS, timeout: float = 60.
     """Wait until the recorder's log says it records each topic."""
     for t in topics:
         recorder.wait_for(f"recording {t} ", timeout)
+
+
+def wait_subscribed(planner: NodeProcess, matched: str, at_least: int, timeout: float = 60.0) -> None:
+    """Until the planner's log says every arm's trajectory publisher has
+    matched at least ``at_least`` subscriptions (its ``matched`` line,
+    ``coop_dynamics.matching``): plans published before a node matched
+    reach it only as the last one latched."""
+    from coop_dynamics.matching import last_counts
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        counts = last_counts(planner.output(), matched)
+        if counts and min(counts.values()) >= at_least:
+            return
+        time.sleep(0.05)
+    raise TimeoutError(f"the planner's trajectory publishers did not match {at_least} subscribers each within "
+                       f"{timeout:.0f} s (last counts: {last_counts(planner.output(), matched)})")

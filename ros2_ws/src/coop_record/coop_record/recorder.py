@@ -33,6 +33,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from coop_dynamics import names
+from coop_dynamics.node_main import init
 from coop_dynamics.parameters import declare, parameter
 from coop_dynamics.unspun import Unspun, take
 
@@ -84,6 +85,7 @@ class RecorderNode(Node):
         self.failed = None
         self.bag = BagWriter(self.bag_dir)
         self.subs = {}
+        self.unmatched: dict[str, str] = {}         # topic -> its "recording" line, said once matched
         self.last_log: dict[str, int] = {}          # topic -> ns: its last message's log time
         self.skipped = set()
         self.unspun = Unspun(self, "topics")
@@ -121,8 +123,19 @@ class RecorderNode(Node):
             except OSError as e:
                 return self.fail(e)
             self.subs[topic] = self.unspun.subscribe(cls, topic, qos, raw=True)
-            self.get_logger().info(f"recording {topic} [{msgtype}]"
-                                   f"{' (latched)' if qos.durability == DurabilityPolicy.TRANSIENT_LOCAL else ''}")
+            self.unmatched[topic] = (f"recording {topic} [{msgtype}]"
+                                     f"{' (latched)' if qos.durability == DurabilityPolicy.TRANSIENT_LOCAL else ''}")
+        self.say_matched()
+
+    def say_matched(self):
+        """Log "recording <topic>" once the topic's subscription has matched
+        a publisher: from then on what it publishes reaches the bag (a
+        volatile topic's messages before that never do; clients that must
+        not miss the first ones wait for this line: ``coop_bringup.processes``)."""
+        for topic, line in list(self.unmatched.items()):
+            if self.subs[topic].get_publisher_count() > 0:
+                self.get_logger().info(line)
+                del self.unmatched[topic]
 
     @staticmethod
     def _qos(pubs):
@@ -145,6 +158,8 @@ class RecorderNode(Node):
         """Write what every subscription holds (at most ``burst`` per topic)."""
         if self.failed:
             return
+        if self.unmatched:
+            self.say_matched()
         try:
             for topic in list(self.subs):
                 self.drain(topic, self.burst)
@@ -221,7 +236,7 @@ class RecorderNode(Node):
 
 
 def main(args=None):
-    rclpy.init(args=args)
+    init(args)                  # SIGTERM as SIGINT: the context stays valid while the queues are drained
     try:
         node = RecorderNode()
     except (OSError, FileExistsError) as e:
