@@ -55,7 +55,7 @@ from trajectory_msgs.msg import JointTrajectory
 
 from coop_dynamics import names
 from coop_msgs.msg import PlanSummary, TrackingSummary
-from coop_dynamics import convert
+from coop_dynamics import convert, delivery
 from coop_dynamics.closed_chain import inverse_dynamics
 from coop_dynamics.closure import endpoint_pose, scenario_branches, solve_ik
 from coop_dynamics.load_distribution import RULES
@@ -500,6 +500,7 @@ def main(args=None):
     def stop(node):
         node.stop.set()
         node.thread.join(timeout=2.0)
+        delivery.settle(node, [node.tracking_pub], delivery.STOP_WAIT)     # the last motions' tracking
     run(SimNode, "coop_sim", args, on_stop=stop)
 
 
