@@ -6,7 +6,9 @@ eigenvalues' magnitudes, floored). The differences make a plan 7-40x
 slower: this counts iterations for issue 16's next step (casadi second
 derivatives); it is not a way to plan.
 
-    python bench/second_order.py [SCENARIO[:CRITERION[:MODE]] ...]
+    python bench/second_order.py [--objective-only] [SCENARIO[:CRITERION[:MODE]] ...]
+
+--objective-only: the objective's Hessian alone (no curvature of the rows).
 
 Prints one row per request (README, "Second-order information").
 """
@@ -46,8 +48,12 @@ def lagrangian_hessian(df, dg, z: np.ndarray, lam: np.ndarray, floor: float = 1e
     return (V * w) @ V.T
 
 
+OBJECTIVE_ONLY = [False]
+
+
 def minimize_with_hessian(f, df, g, dg, z0, lb, ub, callback=None, max_iter=100, ftol=1e-9, keep=None, B0=None):
-    """``sqp.minimize`` with ``lagrangian_hessian`` at every iterate in place of BFGS."""
+    """``sqp.minimize`` with ``lagrangian_hessian`` at every iterate in place
+    of BFGS (its multipliers zero: the objective's, ``OBJECTIVE_ONLY``)."""
     z = np.clip(np.asarray(z0, float), lb, ub)
     fz, gz, dfz, J = f(z), g(z), df(z), sqp._rows(dg(z))
     rho, dual, lam = np.zeros(len(gz)), None, np.zeros(len(gz))
@@ -66,7 +72,7 @@ def minimize_with_hessian(f, df, g, dg, z0, lb, ub, callback=None, max_iter=100,
         alpha, z_new, f_new, g_new = step
         change, moved = abs(f_new - fz), alpha * float(np.linalg.norm(d))
         z, fz, gz, dfz, J = z_new, f_new, g_new, df(z_new), sqp._rows(dg(z_new))
-        B = lagrangian_hessian(df, dg, z, lam)
+        B = lagrangian_hessian(df, dg, z, 0 * lam if OBJECTIVE_ONLY[0] else lam)
         if callback is not None:
             callback(z)
         if (change < ftol or moved < ftol) and sqp._violation(gz) < ftol:
@@ -89,7 +95,9 @@ def squeeze_counter():
 
 
 def main(argv=None) -> int:
-    specs = (argv if argv is not None else sys.argv[1:]) or DEFAULT
+    args = list(argv if argv is not None else sys.argv[1:])
+    OBJECTIVE_ONLY[0] = "--objective-only" in args
+    specs = [a for a in args if a != "--objective-only"] or DEFAULT
     squeeze = squeeze_counter()
     bfgs = sqp.minimize
     print("| plan | iterations, BFGS -> Hessian (squeeze) | T, relative change |")
