@@ -21,15 +21,24 @@ import numpy as np
 from coop_dynamics.loading import load_config
 from coop_planner.planner import Planner, PlanRequest
 from coop_planner import sqp, search as S, criteria
+from second_order import minimize_with
 
-CUR = [None]
+CUR = [None]          # (the Search polishing, its T scale): the polish the solver runs for
 _polish = S.Search.polish
+
+
 def polish(self, x0, T0, *a, **k):
     CUR[0] = (self, T0)
     return _polish(self, x0, T0, *a, **k)
+
+
 S.Search.polish = polish
 
+
 def gn_hessian(z):
+    """The Gauss-Newton Hessian of the polish's objective F / scale in z =
+    (scaled knots, T / scale), floored positive definite; None where the
+    polish has the squeeze's variables or another criterion."""
     se, scale = CUR[0]
     n = len(z) - 1
     x, T = z[:n], z[n] * scale
@@ -51,33 +60,14 @@ def gn_hessian(z):
     return (V * w) @ V.T
 
 orig = sqp.minimize
-def minimize_gn(f, df, g, dg, z0, lb, ub, callback=None, max_iter=100, ftol=1e-9, keep=None, B0=None):
-    if gn_hessian(np.asarray(z0, float)) is None:
-        return orig(f, df, g, dg, z0, lb, ub, callback=callback, max_iter=max_iter, ftol=ftol, keep=keep, B0=B0)
-    z = np.clip(np.asarray(z0, float), lb, ub)
-    fz, gz, dfz, J = f(z), g(z), df(z), sqp._rows(dg(z))
-    rho, dual = np.zeros(len(gz)), None
-    B = gn_hessian(z)
-    for k in range(max_iter):
-        lo = lb - z if keep is None else np.fmax(lb - z, (keep - 1.0) * z)
-        d, lam, dual = sqp._qp(B, dfz, J, gz, lo, ub - z, dual)
-        if d is None:
-            return sqp.Result(z, False, k, "the QP subproblem failed")
-        if abs(dfz @ d) + float(np.abs(lam * gz).sum()) < ftol and sqp._violation(gz) < ftol:
-            return sqp.Result(z, True, k, "converged (the QP step)")
-        rho = np.maximum(np.abs(lam), 0.5 * (rho + np.abs(lam)))
-        step = sqp._line_search(f, g, z, d, fz, gz, dfz, rho, lb, ub)
-        if step is None:
-            return sqp.Result(z, False, k, "the line search failed")
-        alpha, z_new, f_new, g_new = step
-        change, moved = abs(f_new - fz), alpha * float(np.linalg.norm(d))
-        z, fz, gz, dfz, J = z_new, f_new, g_new, df(z_new), sqp._rows(dg(z_new))
-        B = gn_hessian(z)
-        if callback is not None:
-            callback(z)
-        if (change < ftol or moved < ftol) and sqp._violation(gz) < ftol:
-            return sqp.Result(z, True, k + 1, "converged (f and z stopped moving)")
-    return sqp.Result(z, False, max_iter, "the iteration limit")
+_gauss_newton = minimize_with(lambda z, lam, df, dg: gn_hessian(z))
+
+
+def minimize_gn(f, df, g, dg, z0, lb, ub, **kw):
+    """Gauss-Newton where ``gn_hessian`` has one at z0, else BFGS (``sqp.minimize``)."""
+    solver = orig if gn_hessian(np.asarray(z0, float)) is None else _gauss_newton
+    return solver(f, df, g, dg, z0, lb, ub, **kw)
+
 
 spec = sys.argv[1]
 sc, cr, mo = (spec.split(":") + ["", ""])[:3]

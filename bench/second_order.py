@@ -51,33 +51,40 @@ def lagrangian_hessian(df, dg, z: np.ndarray, lam: np.ndarray, floor: float = 1e
 OBJECTIVE_ONLY = [False]
 
 
-def minimize_with_hessian(f, df, g, dg, z0, lb, ub, callback=None, max_iter=100, ftol=1e-9, keep=None, B0=None):
-    """``sqp.minimize`` with ``lagrangian_hessian`` at every iterate in place
-    of BFGS (its multipliers zero: the objective's, ``OBJECTIVE_ONLY``)."""
-    z = np.clip(np.asarray(z0, float), lb, ub)
-    fz, gz, dfz, J = f(z), g(z), df(z), sqp._rows(dg(z))
-    rho, dual, lam = np.zeros(len(gz)), None, np.zeros(len(gz))
-    B = lagrangian_hessian(df, dg, z, lam)
-    for k in range(max_iter):
-        lo = lb - z if keep is None else np.fmax(lb - z, (keep - 1.0) * z)
-        d, lam, dual = sqp._qp(B, dfz, J, gz, lo, ub - z, dual)
-        if d is None:
-            return sqp.Result(z, False, k, "the QP subproblem failed")
-        if abs(dfz @ d) + float(np.abs(lam * gz).sum()) < ftol and sqp._violation(gz) < ftol:
-            return sqp.Result(z, True, k, "converged (the QP step)")
-        rho = np.maximum(np.abs(lam), 0.5 * (rho + np.abs(lam)))
-        step = sqp._line_search(f, g, z, d, fz, gz, dfz, rho, lb, ub)
-        if step is None:
-            return sqp.Result(z, False, k, "the line search failed")
-        alpha, z_new, f_new, g_new = step
-        change, moved = abs(f_new - fz), alpha * float(np.linalg.norm(d))
-        z, fz, gz, dfz, J = z_new, f_new, g_new, df(z_new), sqp._rows(dg(z_new))
-        B = lagrangian_hessian(df, dg, z, 0 * lam if OBJECTIVE_ONLY[0] else lam)
-        if callback is not None:
-            callback(z)
-        if (change < ftol or moved < ftol) and sqp._violation(gz) < ftol:
-            return sqp.Result(z, True, k + 1, "converged (f and z stopped moving)")
-    return sqp.Result(z, False, max_iter, "the iteration limit")
+def minimize_with(hessian):
+    """``sqp.minimize`` with ``hessian(z, lam, df, dg)`` (n, n), positive
+    definite, at every iterate in place of BFGS (lam: the last QP's
+    multipliers, zero at the start)."""
+    def minimize(f, df, g, dg, z0, lb, ub, callback=None, max_iter=100, ftol=1e-9, keep=None, B0=None):
+        z = np.clip(np.asarray(z0, float), lb, ub)
+        fz, gz, dfz, J = f(z), g(z), df(z), sqp._rows(dg(z))
+        rho, dual, lam = np.zeros(len(gz)), None, np.zeros(len(gz))
+        B = hessian(z, lam, df, dg)
+        for k in range(max_iter):
+            lo = lb - z if keep is None else np.fmax(lb - z, (keep - 1.0) * z)
+            d, lam, dual = sqp._qp(B, dfz, J, gz, lo, ub - z, dual)
+            if d is None:
+                return sqp.Result(z, False, k, "the QP subproblem failed")
+            if abs(dfz @ d) + float(np.abs(lam * gz).sum()) < ftol and sqp._violation(gz) < ftol:
+                return sqp.Result(z, True, k, "converged (the QP step)")
+            rho = np.maximum(np.abs(lam), 0.5 * (rho + np.abs(lam)))
+            step = sqp._line_search(f, g, z, d, fz, gz, dfz, rho, lb, ub)
+            if step is None:
+                return sqp.Result(z, False, k, "the line search failed")
+            alpha, z_new, f_new, g_new = step
+            change, moved = abs(f_new - fz), alpha * float(np.linalg.norm(d))
+            z, fz, gz, dfz, J = z_new, f_new, g_new, df(z_new), sqp._rows(dg(z_new))
+            B = hessian(z, lam, df, dg)
+            if callback is not None:
+                callback(z)
+            if (change < ftol or moved < ftol) and sqp._violation(gz) < ftol:
+                return sqp.Result(z, True, k + 1, "converged (f and z stopped moving)")
+        return sqp.Result(z, False, max_iter, "the iteration limit")
+    return minimize
+
+
+minimize_with_hessian = minimize_with(
+    lambda z, lam, df, dg: lagrangian_hessian(df, dg, z, 0 * lam if OBJECTIVE_ONLY[0] else lam))
 
 
 def squeeze_counter():
