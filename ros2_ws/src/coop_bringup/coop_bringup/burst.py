@@ -101,9 +101,9 @@ def run(n: int, runs_dir=None, max_iterations: int = 2, timeout: float = 600.0) 
         threading.Thread(target=ex.spin, daemon=True).start()
         if not client.wait_for_service(timeout_sec=30):
             raise RuntimeError("the planning service did not appear")
-        end = time.monotonic() + 30
+        matched_by = time.monotonic() + 30
         while sub.get_publisher_count() == 0:       # a plan's dynamics before this: only the last one latched
-            if time.monotonic() > end:
+            if time.monotonic() > matched_by:
                 raise RuntimeError("the client's dynamics subscription matched no publisher within 30 s")
             time.sleep(0.02)
         t0 = time.monotonic()

@@ -129,9 +129,10 @@ class PlannerNode(Node):
         q = measured_joints(chain, self.joint_states.snapshot(), self.start_tol)
         return dataclasses.replace(preq, start=None, start_pose=start_pose(chain, q, self.start_tol)), (chain, q)
 
-    def publishers(self):
-        """Every publisher of the node's plans."""
-        return [self.summary_pub, self.both_pub, self.path_pub, *self.traj_pubs.values()]
+    def publishers(self, arms=None):
+        """The publishers of a plan of ``arms`` (default: of every arm)."""
+        arms = self.traj_pubs if arms is None else arms
+        return [self.summary_pub, self.both_pub, self.path_pub, *(self.traj_pubs[a] for a in arms)]
 
     def destroy_node(self):
         self.joint_states.close()
@@ -177,7 +178,7 @@ class PlannerNode(Node):
         except Exception as e:        # a bug: say so, keep serving
             log.error(f"{plan_id}: internal error\n{traceback.format_exc()}")
             return self._failed(plan_id, stamp, preq, "INTERNAL_ERROR", f"internal error: {type(e).__name__}: {e}")
-        self.publishing.ready(plan_id, self.publishers())
+        self.publishing.ready(plan_id, self.publishers(plan.arm_names))    # the other arms' are not published over
         # both arms start at one instant, in the future: when the controllers start them
         stamp = (self.get_clock().now() + Duration(seconds=delay)).to_msg()
         trajs = messages.trajectories(plan, stamp, self.frame_id)
