@@ -289,16 +289,25 @@ def test_a_stop_in_the_middle_of_a_plans_streams_says_what_it_did_not_publish(ro
     """SIGTERM (a service manager, a launch file's second stage) while a
     long plan streams: the node stops at once with status 0, and its log
     says how many of that plan's stream messages it did not publish (before,
-    the streams ended there without a word)."""
+    the streams ended there without a word). A subscriber that takes
+    nothing holds the streams (``stream_timeout`` 60 s), so the stop comes
+    in their middle however fast the machine (without it, 100,000 messages
+    to no subscriber were out before the signal once, in CI)."""
     import signal
+    from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+    from geometry_msgs.msg import WrenchStamped
     ns = "/coop_cut"
-    node = NodeProcess("coop_dynamics.node", tmp_path, "-r", f"__ns:={ns}")
+    node = NodeProcess("coop_dynamics.node", tmp_path, "-p", "stream_timeout:=60.0", "-r", f"__ns:={ns}")
+    stuck = rclpy.create_node("coop_test_cut_stuck")     # never spun: takes nothing
     results = []
     sub = ros_client.create_subscription(ClosedChainDynamics, f"{ns}/closed_chain_dynamics",
                                          lambda m: results.append(m.plan_id), INPUT)
     feed = None
     try:
         node.wait_for("ready:")
+        stuck.create_subscription(WrenchStamped, f"{ns}/object/wrench", lambda m: None,
+                                  QoSProfile(depth=1, history=HistoryPolicy.KEEP_ALL,
+                                             reliability=ReliabilityPolicy.RELIABLE))
         feed = Feed(ros_client, ns)
         feed.send("plan-long", 20000)
         assert wait_until(lambda: "plan-long" in results, 120)
@@ -308,6 +317,7 @@ def test_a_stop_in_the_middle_of_a_plans_streams_says_what_it_did_not_publish(ro
         assert line.startswith("[WARN] ") and "plan plan-long: per-sample streams cut short at sample " in line
         assert line.endswith(f" of {20000 * 5} messages not published (the node was stopped)"), line
     finally:
+        stuck.destroy_node()
         ros_client.destroy_subscription(sub)
         if feed is not None:
             feed.close()
