@@ -15,6 +15,12 @@ Every criterion is F(T) = sum_i S_i T^(e_i) (``exponents``) with S from a
 shape's H, G (and P = q' / qd_max): constants plus integrals over lambda,
 by the trapezoidal rule on the evaluation grid. ``of(name, mu, alpha)``
 gives a criterion by its name on the wire.
+
+The mixed criteria are also sums of squares, F = mu T + 1/2 int |r|^2 d lambda
+with residuals r per sample and joint (time + torque: r = sqrt(1-mu) T^(1/2) psi;
+the power term adds sqrt((1-mu)(1-alpha)) T^(-1/2) psi p):
+``residuals`` gives them and their derivatives, whose products are the
+Gauss-Newton approximation of F's Hessian (``Search.cost_hessian``).
 """
 from __future__ import annotations
 
@@ -56,6 +62,15 @@ class Criterion:
         and P (dH, dG, dP: (N, n, Z); dP unused where a criterion weighs no
         rates)."""
         raise NotImplementedError
+
+    def residuals(self, H, G, P, T: float, dH, dG, dP) -> tuple[np.ndarray, ...] | None:
+        """(r (N, R), d r / dz (N, R, Z), d r / dT (N, R)): the residuals with
+        F = mu T + 1/2 int_0^1 sum_R r^2 d lambda and their derivatives,
+        from those of H, G and P in Z variables per sample (dH, dG, dP:
+        (N, n, Z); dP None where P does not move); None where F is not
+        such a sum (minimum time: F = T). int J'J is F's Gauss-Newton
+        Hessian."""
+        return None
 
     def coefficients(self, lam, H, G, P=None) -> np.ndarray:
         """The S coefficients of a shape: H, G, P (N, n) arrays on the grid
@@ -118,6 +133,10 @@ class TimeTorque(Criterion):
         GdG, HdH = _dot(G, dG), _dot(H, dH)
         return w * np.stack([GdG, HdH, _dot(G, dH) + _dot(H, dG)], axis=1)
 
+    def residuals(self, H, G, P, T, dH, dG, dP):
+        """r = sqrt(1-mu) (G T^(1/2) + H T^(-3/2)) per joint."""
+        return _psi_residual(math.sqrt(1 - self.mu), H, G, T, dH, dG, 0.5)
+
     def stationary(self, S: np.ndarray) -> list[float]:
         S1, S2, S3 = S
         return [math.sqrt((S3 + math.sqrt(S3 * S3 + 12 * S1 * S2)) / (2 * S1))] if S2 > 0 else []
@@ -151,11 +170,26 @@ class TimeTorquePower(Criterion):
             a * HdH + (1 - a) * (2 * _dot(H * G, PdP) + _dot(P2, _times(G, dH) + _times(H, dG))),
             a * cross + (1 - a) * (_dot(G * G, PdP) + _dot(P2 * G, dG))], axis=1)
 
+    def residuals(self, H, G, P, T, dH, dG, dP):
+        """r = (sqrt((1-mu) alpha) (G T^(1/2) + H T^(-3/2)),
+        sqrt((1-mu)(1-alpha)) P (G T^(-1/2) + H T^(-5/2))) per joint: R = 2 n."""
+        w, a = 1 - self.mu, self.alpha
+        torque = _psi_residual(math.sqrt(w * a), H, G, T, dH, dG, 0.5)
+        rate, rate_z, rate_T = _psi_residual(math.sqrt(w * (1 - a)), H, G, T, dH, dG, -0.5)    # without its P
+        rate_z = P[:, :, None] * rate_z + (rate[:, :, None] * dP if dP is not None else 0.0)
+        return tuple(np.concatenate(pair, axis=1) for pair in zip(torque, (P * rate, rate_z, P * rate_T)))
+
     def stationary(self, S: np.ndarray) -> list[float]:
         S1, S2, S3, S4 = S
         # dF/dT = 0  <=>  S1 u^3 - S4 u^2 - 3 S3 u - 5 S2 = 0, u = T^2
         roots = np.roots([S1, -S4, -3 * S3, -5 * S2])
         return [math.sqrt(r.real) for r in roots if abs(r.imag) < 1e-12 * max(1.0, abs(r)) and r.real > 0]
+
+
+def _psi_residual(c: float, H, G, T: float, dH, dG, e: float) -> tuple[np.ndarray, ...]:
+    """(r, d r / dz, d r / dT) of r = c T^e psi = c (G T^e + H T^(e-2)) (N, n)."""
+    return (c * (G * T ** e + H * T ** (e - 2)), c * (dG * T ** e + dH * T ** (e - 2)),
+            c * (e * G * T ** (e - 1) + (e - 2) * H * T ** (e - 3)))
 
 
 def _dot(X: np.ndarray, dY: np.ndarray) -> np.ndarray:

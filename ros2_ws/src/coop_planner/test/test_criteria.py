@@ -86,3 +86,38 @@ def test_integrand_derivatives_are_the_integrands_differences(name):
         up = crit.integrands(H + h * dH[..., z], G + h * dG[..., z], P + h * dP[..., z])[1]
         down = crit.integrands(H - h * dH[..., z], G - h * dG[..., z], P - h * dP[..., z])[1]
         np.testing.assert_allclose(D[..., z], (up - down) / (2 * h), rtol=1e-8, atol=1e-9)
+
+
+@pytest.mark.parametrize("name", ["time_torque", "time_torque_power"])
+def test_the_residuals_sum_to_the_criterion_and_their_derivatives_are_their_differences(name):
+    """F = mu T + 1/2 int |r|^2 d lambda (the mixed criteria's sums of
+    squares: ``Criterion.residuals``) against F integrated directly in
+    time; d r / dz and d r / dT against central differences (r is linear in
+    H and G, bilinear with P: exact to rounding in z; smooth in T)."""
+    rng = np.random.default_rng(5)
+    lam, H, G, P = random_shape(rng, N=41, n=3)
+    Z, T = 4, 0.8
+    dH, dG, dP = (rng.normal(size=H.shape + (Z,)) for _ in range(3))
+    crit = criteria.of(name, 0.35, 0.6)
+    r, dr, dr_dT = crit.residuals(H, G, P, T, dH, dG, dP)
+    R = 3 if name == "time_torque" else 6
+    assert r.shape == dr_dT.shape == (len(lam), R) and dr.shape == (len(lam), R, Z)
+    F = crit.mu * T + 0.5 * criteria.trapezoid_weights(lam) @ np.sum(r * r, axis=1)
+    assert F == pytest.approx(direct_F(name, lam, H, G, P, crit.mu, crit.alpha, T), rel=1e-12)
+    h = 1e-6
+    for z in range(Z):
+        up = crit.residuals(H + h * dH[..., z], G + h * dG[..., z], P + h * dP[..., z], T, dH, dG, dP)[0]
+        down = crit.residuals(H - h * dH[..., z], G - h * dG[..., z], P - h * dP[..., z], T, dH, dG, dP)[0]
+        np.testing.assert_allclose(dr[..., z], (up - down) / (2 * h), rtol=1e-7, atol=1e-8)
+    up, down = (crit.residuals(H, G, P, T + s, dH, dG, dP)[0] for s in (h, -h))
+    np.testing.assert_allclose(dr_dT, (up - down) / (2 * h), rtol=1e-7, atol=1e-8)
+    # P fixed (dP None): the rates' residuals move with H and G alone
+    np.testing.assert_allclose(crit.residuals(H, G, P, T, dH, dG, None)[1],
+                               crit.residuals(H, G, P, T, dH, dG, np.zeros_like(dP))[1], rtol=0, atol=0)
+
+
+def test_minimum_time_has_no_residuals():
+    """F = T is no sum of squares: no Gauss-Newton curvature (the SQP keeps BFGS)."""
+    _, H, G, P = random_shape(np.random.default_rng(0), N=5, n=2)
+    d = np.zeros(H.shape + (1,))
+    assert criteria.of("min_time").residuals(H, G, P, 1.0, d, d, d) is None
