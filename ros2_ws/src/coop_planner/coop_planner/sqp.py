@@ -5,7 +5,9 @@ thousand), exact first derivatives.
     minimise f(z)   subject to   g(z) >= 0,   lb <= z <= ub.
 
 The method is Kraft's SLSQP (the algorithm of scipy's ``SLSQP``): a damped
-BFGS approximation of the Lagrangian's Hessian, one QP per iteration on the
+BFGS approximation of the Lagrangian's Hessian (or the caller's own
+curvature, ``hessian``: e.g. a least-squares objective's Gauss-Newton
+matrix), one QP per iteration on the
 linearised rows, an L1 merit function with SLSQP's penalty update and its
 backtracking line search. What differs is the QP solver: DAQP (a dual
 active-set solver for small dense QPs), whose iterations grow with the rows
@@ -36,6 +38,7 @@ LINE_SEARCH_TRIALS = 10
 ROUNDING = 1e-14                # merit changes below this (relative) are rounding: a step that close to a
                                 # solution is accepted (its slope is too small to show a decrease)
 SCREEN = 0.5                    # rows with g above this sit out a QP until its step would violate them (``_qp``)
+DEFINITE_FLOOR = 1e-6          # a caller's curvature: eigenvalues at least this fraction of the largest
 QP_OPTIMAL = (1, 2)             # DAQP's exit flags of an optimal (2: soft constraints violated) solution
 
 
@@ -77,7 +80,8 @@ class Result:
 
 def minimize(f: Callable, df: Callable, g: Callable, dg: Callable, z0: np.ndarray, lb: np.ndarray,
              ub: np.ndarray, callback: Callable | None = None, max_iter: int = 100,
-             ftol: float = 1e-9, keep: np.ndarray | None = None, B0: np.ndarray | None = None) -> Result:
+             ftol: float = 1e-9, keep: np.ndarray | None = None, B0: np.ndarray | None = None,
+             hessian: Callable | None = None) -> Result:
     """Minimise f subject to g >= 0 and the box [lb, ub] from z0.
 
     f(z) -> float, df(z) -> (n,), g(z) -> (m,), dg(z) -> (m, n) (an array
@@ -89,12 +93,16 @@ def minimize(f: Callable, df: Callable, g: Callable, dg: Callable, z0: np.ndarra
     like the box; NaN: none): a trust bound for a variable whose rows'
     linearisation holds only near it. B0: the first approximation (n, n),
     positive definite, of the Lagrangian's Hessian, and the one a restart
-    returns to (the identity by default, as SLSQP)."""
+    returns to (the identity by default, as SLSQP). hessian(z) -> (n, n)
+    symmetric positive semi-definite or None: the curvature at each
+    iterate in place of BFGS's (made positive definite: ``_definite``),
+    BFGS's where it gives None; a failed line search retries once with
+    B0, as SLSQP's restart."""
     z = np.clip(np.asarray(z0, float), lb, ub)
     n = len(z)
     fz, gz, dfz, J = f(z), g(z), df(z), _rows(dg(z))
     B0 = np.eye(n) if B0 is None else np.asarray(B0, float)
-    B = B0
+    B = _curvature(hessian, z, B0)
     rho = np.zeros(len(gz))
     reset, dual = False, None
     for k in range(max_iter):
@@ -114,7 +122,7 @@ def minimize(f: Callable, df: Callable, g: Callable, dg: Callable, z0: np.ndarra
         reset = False
         alpha, z_new, f_new, g_new = step
         df_new, J_new = df(z_new), _rows(dg(z_new))
-        B = _bfgs(B, alpha * d, (df_new - J_new.tdot(lam)) - (dfz - J.tdot(lam)))
+        B = _curvature(hessian, z_new, _bfgs(B, alpha * d, (df_new - J_new.tdot(lam)) - (dfz - J.tdot(lam))))
         change, moved = abs(f_new - fz), alpha * float(np.linalg.norm(d))
         z, fz, gz, dfz, J = z_new, f_new, g_new, df_new, J_new
         if callback is not None:
@@ -208,6 +216,20 @@ def _line_search(f, g, z, d, fz, gz, dfz, rho, lb, ub):
         # minimiser of the quadratic through phi0, slope and phi, at least MIN_STEP of alpha
         alpha *= max(MIN_STEP, 0.5 * slope * alpha / (slope * alpha - (phi - phi0)))
     return None
+
+
+def _curvature(hessian: Callable | None, z: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """The caller's curvature at z (``hessian``), positive definite, where it gives one; else B."""
+    Hz = None if hessian is None else hessian(z)
+    return B if Hz is None else _definite(Hz)
+
+
+def _definite(H: np.ndarray, floor: float = DEFINITE_FLOOR) -> np.ndarray:
+    """H (symmetric) with its eigenvalues raised to at least ``floor`` times
+    the largest (and at least ``floor``): positive definite for the QP."""
+    w, V = np.linalg.eigh(0.5 * (H + H.T))
+    w = np.maximum(w, floor * max(1.0, float(w.max())))
+    return (V * w) @ V.T
 
 
 def _bfgs(B: np.ndarray, s: np.ndarray, y: np.ndarray) -> np.ndarray:

@@ -181,3 +181,35 @@ def test_the_first_curvature_given_is_the_one_used():
     np.testing.assert_allclose(exact.z, plain.z, atol=1e-6)
     np.testing.assert_allclose(exact.z, np.linalg.solve(Q, b) - (np.linalg.solve(Q, b).sum() - 10.0)
                                * np.linalg.solve(Q, np.ones(3)) / np.linalg.solve(Q, np.ones(3)).sum(), atol=1e-6)
+
+
+def test_a_given_curvature_is_used_at_every_iterate():
+    """A nonlinear least-squares objective (Rosenbrock's, r = (10 (y - x^2),
+    1 - x)) with a linear row active at the optimum: with the Gauss-Newton
+    matrix J'J at every iterate (``hessian``) the SQP reaches the same
+    optimum as with BFGS, in fewer iterations; a curvature that gives None
+    everywhere is BFGS itself (the same iterates); a singular J'J is made
+    positive definite (one residual only: rank 1)."""
+    res = lambda z: np.array([10.0 * (z[1] - z[0] ** 2), 1.0 - z[0]])                 # noqa: E731
+    jac = lambda z: np.array([[-20.0 * z[0], 10.0], [-1.0, 0.0]])                     # noqa: E731
+    f = lambda z: 0.5 * res(z) @ res(z)                                               # noqa: E731
+    df = lambda z: jac(z).T @ res(z)                                                 # noqa: E731
+    g = lambda z: np.array([1.5 - z[0] - z[1]])                                       # x + y <= 1.5: active
+    dg = lambda z: -np.ones((1, 2))                                                  # noqa: E731
+    z0, box = np.array([-1.2, 1.0]), (np.full(2, -5.0), np.full(2, 5.0))
+    seen = []
+
+    def gauss_newton(z):
+        seen.append(z.copy())
+        return jac(z).T @ jac(z)
+    gn = sqp.minimize(f, df, g, dg, z0, *box, hessian=gauss_newton, max_iter=200)
+    bfgs = sqp.minimize(f, df, g, dg, z0, *box, max_iter=200)
+    none = sqp.minimize(f, df, g, dg, z0, *box, hessian=lambda z: None, max_iter=200)
+    assert gn.success and bfgs.success, (gn.message, bfgs.message)
+    np.testing.assert_allclose(gn.z, bfgs.z, atol=1e-5)
+    assert gn.z.sum() == pytest.approx(1.5, abs=1e-8) and g(gn.z)[0] >= -1e-9
+    assert gn.iterations < bfgs.iterations, (gn.iterations, bfgs.iterations)
+    assert len(seen) >= gn.iterations + 1                  # z0 and every accepted step
+    assert np.array_equal(none.z, bfgs.z) and none.iterations == bfgs.iterations
+    rank1 = sqp._definite(np.outer([1.0, 2.0], [1.0, 2.0]))
+    assert np.linalg.eigvalsh(rank1).min() >= sqp.DEFINITE_FLOOR * 5.0 * (1 - 1e-9)
