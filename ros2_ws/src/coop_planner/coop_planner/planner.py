@@ -51,9 +51,12 @@ DIP_ROUNDS = 4            # polishes of a shape that dipped below the clearance 
 # added (every THIN-th of them, and each joint's peak), EXCHANGE_ROUNDS times. Measured: seed_example2
 # dynamic 1.47 % -> 0.93 % above the converged optimum (its family's own optimum: 0.91 %), seed_example3
 # kinematic 2.4 % -> 1.0 %, at up to 2x the planning time where it runs (a second round or every active
-# sample: T within 0.01 % of this, up to 4x the time). Planar chains only (closed-form IK): with URDF
+# sample: T within 0.01 % of this, up to 4x the time). Planar chains only (``_exchanges``): with URDF
 # arms' numeric IK the added samples made planning 3-7x slower for T within 0.1 % (ur5_box_lift_turn
-# 1.7 -> 11 s). The refinements' clusters around each peak put most samples there (seed_example3
+# 1.7 -> 11 s); with their compiled functions now (issue 16), the URDF rows' costs 0.06-0.10 % lower
+# for 0.25 -> 0.33-0.36 s on baxter_box_transfer (its 0.30 s target; ur5_box_lift_turn: 132 samples
+# added to 21, 0.2 s), and with only the local maxima above ACTIVE added (10 on ur5_box_lift_turn) still
+# 0.33-0.36 s on Baxter, the planar rows up to 0.15 % worse under that rule. The refinements' clusters around each peak put most samples there (seed_example3
 # dynamic: 274, 1e-7 apart at the closest); one per THIN unrefined intervals (the largest ratio)
 # planned that preset 1.32x faster but seed_example3 with 4 uniform knots 0.15 % slower (10 samples
 # against 48); dropping those closer than 0.2 of a final-grid step changed no T and saved ~5 %.
@@ -119,6 +122,8 @@ class Defaults:
     t_keep: float = Options.t_keep                      # the SQP's bound on T's steps (a library setting)
     join_radius: float = Options.join_radius            # when a start has joined an earlier optimum (library)
     start_timings: tuple = Options.start_timings        # the initial shapes' knots along their paths (library)
+    curvature: str = Options.curvature                  # the SQP's curvature of the mixed criteria where the
+                                                        # exchange step runs (library; ``_exchanges``)
     internal_forces: bool = parameter(Options.internal_forces, "Dynamic mode: also plan the internal (squeeze) "
                                       "wrench, so the limits hold under the torque_qp rule (False: under "
                                       "torque_optimal)", name="plan_internal_forces")
@@ -430,7 +435,7 @@ class Planner:
                 res, choice = again, better
         (knots, internal), final, close, peaks = choice.shape, choice.final, choice.close, choice.peaks
         for _ in range(EXCHANGE_ROUNDS):       # the search grid missed peaks its optimum leans on
-            if not (problem.planar and res.stop_reason == "converged" and len(peaks)
+            if not (_exchanges(problem) and res.stop_reason == "converged" and len(peaks)
                     and final.cost > res.timing.cost * (1 + EXCHANGE_GAP)):
                 break
             res = search.refine_on(peaks, knots, internal)
@@ -528,7 +533,8 @@ class Planner:
                        max_iterations=s.max_iterations, max_seconds=s.max_seconds, seed=s.seed,
                        knot_spacing=s.knot_spacing,
                        internal_forces=d.internal_forces and s.mode == "dynamic", solver=d.solver,
-                       t_keep=d.t_keep, join_radius=d.join_radius, start_timings=d.start_timings)
+                       t_keep=d.t_keep, join_radius=d.join_radius, start_timings=d.start_timings,
+                       curvature=d.curvature if _exchanges(problem) else "bfgs")
         return Search(problem, opts, progress)
 
     def resample(self, plan: Plan, t: np.ndarray):
@@ -619,6 +625,21 @@ class _Choice:
     close: dict
     peaks: np.ndarray
     missed: _Missed | None = None
+
+
+def _exchanges(problem) -> bool:
+    """Whether the exchange step (EXCHANGE_ROUNDS) runs on a problem's
+    plans: on planar chains. The search's Gauss-Newton curvature
+    (``Options.curvature``) runs only there too: it converges more tightly
+    onto the search grid's optimum, which without the exchange step the
+    final grid alone judges. Measured on ur5_box_lift_turn (time_torque,
+    BFGS -> Gauss-Newton without the exchange step): the preset 20 -> 12
+    iterations, 0.23 -> 0.15 s, cost +0.15 % (its search-grid cost 0.075 %
+    lower, the gap to the final grid 2.2e-4 -> 2.4e-3); on 12 goals moved 2
+    cm the cost +0.037 % on average (-0.17 .. +0.41 %). With the exchange
+    step on both, Gauss-Newton's cost was the lower on all 12 goals
+    (-0.01 .. -0.11 %), but both took 0.35-0.37 s."""
+    return problem.planar
 
 
 def _final_choice(search: Search, res, compare: int | None = None, alternatives: bool = True) -> _Choice:

@@ -156,7 +156,10 @@ class Options:
     "rest_to_rest" alone lost seed_example3 with 4 uniform knots 1.6 %
     (its evenly timed joint interpolation ranked first at 1.63 s, against
     2.26 s rest to rest). The detours (``detour_candidates``) stay even:
-    rest to rest they lost ur5_over_barrier's good detour (+0.8 %)."""
+    rest to rest they lost ur5_over_barrier's good detour (+0.8 %).
+    curvature: the SQP's model of the objective's curvature (``CURVATURES``):
+    "gauss_newton" (the mixed criteria's residuals, ``Search.cost_hessian``;
+    BFGS for minimum time, whose objective is T) or "bfgs" (always)."""
     criterion: str = "min_time"
     mu: float = 0.5
     alpha: float = 0.5
@@ -180,9 +183,11 @@ class Options:
     t_keep: float = 0.2
     join_radius: float = 0.03
     start_timings: tuple = ("rest_to_rest", "even")
+    curvature: str = "gauss_newton"
 
 
 SOLVERS = ("sqp", "slsqp")
+CURVATURES = ("gauss_newton", "bfgs")
 
 
 @dataclasses.dataclass
@@ -264,6 +269,8 @@ class Search:
         if not options.start_timings or not set(options.start_timings) <= set(START_TIMINGS):
             raise ValueError(f"start_timings = {options.start_timings!r}; accepted: one or more of "
                              f"{', '.join(START_TIMINGS)}")
+        if options.curvature not in CURVATURES:
+            raise ValueError(f"unknown curvature {options.curvature!r}; accepted: {', '.join(CURVATURES)}")
         if not 0.0 <= options.join_radius < math.inf:
             raise ValueError(f"join_radius = {options.join_radius!r}; accepted: a finite value >= 0 (0: never join)")
         self.need_dynamics = options.torque_limits or self.criterion.uses_torques
@@ -724,6 +731,52 @@ class Search:
         N, nS, _ = D.shape
         return D.reshape(N, nS, 3, self.p.dim).transpose(2, 3, 0, 1)
 
+    def cost_hessian(self, x: np.ndarray, T: float, t_scale: float = 1.0) -> np.ndarray | None:
+        """The Gauss-Newton Hessian (n + 1, n + 1) of F / t_scale in (x, T /
+        t_scale) at a shape: int J'J of the criterion's residuals
+        (``residual_jacobian``); None where it has none (the SQP then keeps
+        BFGS)."""
+        got = self.residual_jacobian(x, T, t_scale)
+        if got is None:
+            return None
+        J = got[1]
+        M = J.reshape(-1, J.shape[2])                                   # (N R, n + 1), sample-major
+        return M.T @ (M * np.repeat(self.w / t_scale, J.shape[1])[:, None])
+
+    def residual_jacobian(self, x: np.ndarray, T: float, t_scale: float = 1.0) -> tuple | None:
+        """(r (N, R), J = d r / d (x, T / t_scale) (N, R, n + 1)) of the
+        criterion's residuals (``Criterion.residuals``: F = mu T + 1/2 sum_n
+        w_n |r_n|^2) at a shape, through the spline basis and the
+        internal-wrench splines' where x has them; None where the criterion
+        is no sum of squares (minimum time) or the shape has no exact
+        derivatives."""
+        s, _ = self.evaluate(x)
+        ds = self._exact(s) if s is not None else None
+        if ds is None or not self.criterion.uses_torques:
+            return None
+        P = self._P(s)
+        dP = ds["Qp"] / self.p.qd_max[None, :, None] if P is not None else None
+        got = self.criterion.residuals(s.H, s.G, P, T, ds["H"], ds["G"], dP)
+        if got is None:
+            return None
+        r, dr, dr_dT = got                                                # (N, R), (N, R, 3 d), (N, R)
+        N, R = r.shape
+        dr = dr.reshape(N, R, 3, self.p.dim)
+        columns = [np.einsum("nroc,onk,c->nrkc", dr, self.Bi, self.span).reshape(N, R, -1)]
+        if len(x) > self.n_knot:
+            columns.append(self._residual_nu(s, T))
+        columns.append(dr_dT[:, :, None] * t_scale)
+        return r, np.concatenate(columns, axis=2)
+
+    def _residual_nu(self, s, T: float) -> np.ndarray:
+        """d r / d (scaled internal-wrench values): (N, R, parts (K + 2) n_int).
+        H and G move by E times the splines' basis (``_squeeze``), P not."""
+        dE = np.einsum("nji,nk->njki", s.E, self._nu_basis(s.lam)).reshape(*s.E.shape[:2], -1)
+        zero, P = np.zeros_like(dE), self._P(s)
+        parts = [(dE, zero), (zero, dE)][:self.nu_parts]
+        return np.concatenate([self.criterion.residuals(s.H, s.G, P, T, dH, dG, None)[1] * scale
+                               for (dH, dG), scale in zip(parts, self.nu_scale)], axis=2)
+
     def _dS_dnu(self, s) -> np.ndarray:
         """d S / d (scaled internal-wrench values): (nS, parts, K + 2, n_int).
         The integrands are quadratic in (H, G): central differences per joint
@@ -782,6 +835,10 @@ class Search:
                 return np.concatenate([np.zeros(n), [1.0]])
             return np.concatenate([grad[:-1] / scale, grad[-1:]])
 
+        def hessian(z):
+            x, T = split(z)
+            return self.cost_hessian(x, T, t_scale=scale)
+
         def callback(z):
             self.iterations += 1
             if self.progress is not None:
@@ -817,7 +874,8 @@ class Search:
             B0 = np.eye(n + 1)
             B0[self.n_knot:n, self.n_knot:n] *= NU_CURVATURE
             return sqp.minimize(f, df, g, dg, z0, box[:, 0], box[:, 1], callback=callback, max_iter=max_iter,
-                                ftol=1e-9, keep=keep, B0=B0).success
+                                ftol=1e-9, keep=keep, B0=B0,
+                                hessian=hessian if self.o.curvature == "gauss_newton" else None).success
         except _Stalled:
             return True
 

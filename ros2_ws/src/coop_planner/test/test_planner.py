@@ -169,6 +169,28 @@ def test_a_candidate_is_skipped_only_where_its_final_cost_cannot_win(config, mon
     assert pruned.T == every.T and (pruned.knot_values == every.knot_values).all()
 
 
+@pytest.mark.parametrize("scenario,criterion", [("vertical_3r_time_torque", None),
+                                                ("seed_example1_dynamic", "time_torque_power")])
+def test_the_gauss_newton_curvature_plans_the_mixed_criteria_as_well_in_fewer_iterations(config, scenario,
+                                                                                       criterion):
+    """On planar chains the SQP's curvature of a mixed criterion is its
+    residuals' Gauss-Newton matrix (``Options.curvature``): the same
+    optimum as BFGS's (cost within 0.05 %, measured 2e-6 and 1.7e-4), in
+    far fewer iterations (measured 32 -> 11, 56 -> 35). (The default plans'
+    limits on a denser grid: ``test_limits_hold_on_a_ten_times_denser_grid``.)"""
+    request = PlanRequest(scenario=scenario, criterion=criterion)
+    gn, bfgs = (Planner(config, Defaults(curvature=c)).plan(request) for c in ("gauss_newton", "bfgs"))
+    assert gn.cost == pytest.approx(bfgs.cost, rel=5e-4)
+    assert gn.iterations <= 0.7 * bfgs.iterations, (gn.iterations, bfgs.iterations)
+
+
+def test_urdf_arms_keep_bfgs_whatever_the_curvature_asked(config):
+    """No exchange step on URDF arms, so no Gauss-Newton curvature there (``planner._exchanges``)."""
+    request = PlanRequest(scenario="ur5_box_lift_turn", max_iterations=8)
+    gn, bfgs = (Planner(config, Defaults(curvature=c)).plan(request) for c in ("gauss_newton", "bfgs"))
+    assert gn.T == bfgs.T and gn.iterations == bfgs.iterations
+
+
 def test_the_same_shape_twice_is_compared_once(config, monkeypatch):
     """seed_example2's two starts, each polished to its end, end 3e-7 apart
     (scaled knot values): the final grid takes the first only, and the plan

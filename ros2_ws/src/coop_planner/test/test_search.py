@@ -386,6 +386,44 @@ def test_the_exact_cost_gradient_is_the_probes_differences(config, scenario, mod
         assert abs(grad[i] - (search._cost(search.evaluate(xi)[0], T) - F0) / h) <= 1e-3 * max(1.0, abs(grad[i]))
 
 
+@pytest.mark.parametrize("scenario,mode,criterion,internal", [
+    ("demo", None, "time_torque", False), ("demo", None, "time_torque_power", True),
+    ("seed_example2", "dynamic", "time_torque", True), ("vertical_3r_time_torque", None, None, True)])
+def test_the_residuals_jacobian_gives_the_cost_gradient(config, scenario, mode, criterion, internal):
+    """The mixed criteria as sums of squares in the search's variables
+    (``Search.residual_jacobian``: F = mu T + 1/2 sum_n w_n |r_n|^2, J
+    through the spline basis, the internal wrench's splines and T in the
+    solver's units): F from the residuals is the search's cost, J' W r + mu
+    is its exact gradient (``cost_gradient``, tested against whole shapes
+    moved), and the Gauss-Newton Hessian (``cost_hessian``) is J' W J, symmetric
+    positive semi-definite, in the polish's scaling (F / t_scale in T / t_scale)."""
+    search, x, rng = _perturbed_shape(config, scenario, mode, criterion, internal, seed=6)
+    s0 = search.evaluate(x)[0]
+    T, t_scale = 1.3 * search.timing(s0).T, 0.6
+    r, J = search.residual_jacobian(x, T, t_scale)
+    assert J.shape == r.shape + (len(x) + 1,)
+    mu = search.criterion.mu
+    assert mu * T + 0.5 * search.w @ np.sum(r * r, axis=1) == pytest.approx(search._cost(s0, T), rel=1e-12)
+    grad = search.cost_gradient(x, T)
+    from_residuals = np.einsum("n,nra,nr->a", search.w, J, r) + np.r_[np.zeros(len(x)), mu * t_scale]
+    np.testing.assert_allclose(from_residuals, np.r_[grad[:-1], grad[-1] * t_scale], rtol=1e-9,
+                               atol=1e-10 * np.abs(grad).max())
+    H = search.cost_hessian(x, T, t_scale)
+    np.testing.assert_allclose(H, np.einsum("n,nra,nrb->ab", search.w, J, J) / t_scale, rtol=1e-10,
+                               atol=1e-13 * np.abs(H).max())
+    np.testing.assert_allclose(H, H.T, rtol=0, atol=1e-13 * np.abs(H).max())
+    assert np.linalg.eigvalsh(H).min() >= -1e-9 * np.abs(H).max()
+    if internal:                       # the squeeze's columns move the residuals
+        assert np.abs(J[:, :, search.n_knot:-1]).max() > 0
+
+
+def test_minimum_time_has_no_cost_hessian(config):
+    """F = T: the SQP keeps BFGS (``cost_hessian`` None)."""
+    search, x, _ = _perturbed_shape(config, "demo", None, "min_time", False, seed=1)
+    s0 = search.evaluate(x)[0]
+    assert search.cost_hessian(x, search.timing(s0).T) is None
+
+
 @pytest.mark.parametrize("scenario,shape", [("ur5_box_lift_turn", "plan"), ("ur5_over_barrier", "plan"),
                                             ("seed_example1_around_post", "plan"), ("ur5_over_barrier", "straight"),
                                             ("seed_example1_around_post", "straight")])
