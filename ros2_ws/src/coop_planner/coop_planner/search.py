@@ -835,7 +835,7 @@ class Search:
                 return np.concatenate([np.zeros(n), [1.0]])
             return np.concatenate([grad[:-1] / scale, grad[-1:]])
 
-        def hessian(z):
+        def hessian(z, lam):                      # the criterion's alone: no curvature of the rows
             x, T = split(z)
             return self.cost_hessian(x, T, t_scale=scale)
 

@@ -93,16 +93,16 @@ def minimize(f: Callable, df: Callable, g: Callable, dg: Callable, z0: np.ndarra
     like the box; NaN: none): a trust bound for a variable whose rows'
     linearisation holds only near it. B0: the first approximation (n, n),
     positive definite, of the Lagrangian's Hessian, and the one a restart
-    returns to (the identity by default, as SLSQP). hessian(z) -> (n, n)
-    symmetric positive semi-definite or None: the curvature at each
-    iterate in place of BFGS's (made positive definite: ``_definite``),
-    BFGS's where it gives None; a failed line search retries once with
-    B0, as SLSQP's restart."""
+    returns to (the identity by default, as SLSQP). hessian(z, lam) ->
+    (n, n) symmetric or None: the curvature at each iterate (lam: the
+    rows' multipliers of the last QP, zero at z0) in place of BFGS's (made
+    positive definite: ``_definite``), BFGS's where it gives None; a failed
+    line search retries once with B0, as SLSQP's restart."""
     z = np.clip(np.asarray(z0, float), lb, ub)
     n = len(z)
     fz, gz, dfz, J = f(z), g(z), df(z), _rows(dg(z))
     B0 = np.eye(n) if B0 is None else np.asarray(B0, float)
-    B = _curvature(hessian, z, B0)
+    B = _curvature(hessian, z, np.zeros(len(gz)), B0)
     rho = np.zeros(len(gz))
     reset, dual = False, None
     for k in range(max_iter):
@@ -122,7 +122,7 @@ def minimize(f: Callable, df: Callable, g: Callable, dg: Callable, z0: np.ndarra
         reset = False
         alpha, z_new, f_new, g_new = step
         df_new, J_new = df(z_new), _rows(dg(z_new))
-        B = _curvature(hessian, z_new, _bfgs(B, alpha * d, (df_new - J_new.tdot(lam)) - (dfz - J.tdot(lam))))
+        B = _curvature(hessian, z_new, lam, _bfgs(B, alpha * d, (df_new - J_new.tdot(lam)) - (dfz - J.tdot(lam))))
         change, moved = abs(f_new - fz), alpha * float(np.linalg.norm(d))
         z, fz, gz, dfz, J = z_new, f_new, g_new, df_new, J_new
         if callback is not None:
@@ -218,9 +218,10 @@ def _line_search(f, g, z, d, fz, gz, dfz, rho, lb, ub):
     return None
 
 
-def _curvature(hessian: Callable | None, z: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """The caller's curvature at z (``hessian``), positive definite, where it gives one; else B."""
-    Hz = None if hessian is None else hessian(z)
+def _curvature(hessian: Callable | None, z: np.ndarray, lam: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """The caller's curvature at z with multipliers lam (``hessian``), positive definite, where it
+    gives one; else B."""
+    Hz = None if hessian is None else hessian(z, lam)
     return B if Hz is None else _definite(Hz)
 
 

@@ -186,7 +186,8 @@ def test_the_first_curvature_given_is_the_one_used():
 def test_a_given_curvature_is_used_at_every_iterate():
     """A nonlinear least-squares objective (Rosenbrock's, r = (10 (y - x^2),
     1 - x)) with a linear row active at the optimum: with the Gauss-Newton
-    matrix J'J at every iterate (``hessian``) the SQP reaches the same
+    matrix J'J at every iterate (``hessian``, given the last QP's
+    multipliers too) the SQP reaches the same
     optimum as with BFGS, in fewer iterations; a curvature that gives None
     everywhere is BFGS itself (the same iterates); a singular J'J is made
     positive definite (one residual only: rank 1)."""
@@ -199,17 +200,18 @@ def test_a_given_curvature_is_used_at_every_iterate():
     z0, box = np.array([-1.2, 1.0]), (np.full(2, -5.0), np.full(2, 5.0))
     seen = []
 
-    def gauss_newton(z):
-        seen.append(z.copy())
+    def gauss_newton(z, lam):
+        seen.append((z.copy(), lam.copy()))
         return jac(z).T @ jac(z)
     gn = sqp.minimize(f, df, g, dg, z0, *box, hessian=gauss_newton, max_iter=200)
     bfgs = sqp.minimize(f, df, g, dg, z0, *box, max_iter=200)
-    none = sqp.minimize(f, df, g, dg, z0, *box, hessian=lambda z: None, max_iter=200)
+    none = sqp.minimize(f, df, g, dg, z0, *box, hessian=lambda z, lam: None, max_iter=200)
     assert gn.success and bfgs.success, (gn.message, bfgs.message)
     np.testing.assert_allclose(gn.z, bfgs.z, atol=1e-5)
     assert gn.z.sum() == pytest.approx(1.5, abs=1e-8) and g(gn.z)[0] >= -1e-9
     assert gn.iterations < bfgs.iterations, (gn.iterations, bfgs.iterations)
     assert len(seen) >= gn.iterations + 1                  # z0 and every accepted step
+    assert not seen[0][1].any() and seen[-1][1][0] > 0      # the row's multiplier: none at z0, then the QP's
     assert np.array_equal(none.z, bfgs.z) and none.iterations == bfgs.iterations
     rank1 = sqp._definite(np.outer([1.0, 2.0], [1.0, 2.0]))
     assert np.linalg.eigvalsh(rank1).min() >= sqp.DEFINITE_FLOOR * 5.0 * (1 - 1e-9)
