@@ -5,8 +5,9 @@ directory), plan the same requests alternately (the order flips every
 round, after one warm-up plan each), so that both see the same machine
 load. Per request: both medians of REPEATS wall times and of the
 processes' CPU times (less sensitive to a shared machine's other tenants),
-their ratios (base / this tree: above 1 is faster here), both T and their
-relative difference.
+their ratios (base / this tree: above 1 is faster here), both T and both
+costs (the criterion's value: T for minimum time) and their relative
+differences.
 Both load this tree's config/. A revision whose compiled-function source
 differs builds its own functions on its warm-up (about a minute on URDF
 arm pairs, cached under its own digests). Writes
@@ -49,7 +50,7 @@ def worker() -> None:
         request = PlanRequest(scenario=q["scenario"], criterion=q.get("criterion") or None, mode=q.get("mode") or None)
         t0, c0 = time.perf_counter(), time.process_time()
         plan = planner.plan(request)
-        print(json.dumps({"dt": time.perf_counter() - t0, "cpu": time.process_time() - c0, "T": plan.T}), flush=True)
+        print(json.dumps({"dt": time.perf_counter() - t0, "cpu": time.process_time() - c0, "T": plan.T, "cost": plan.cost}), flush=True)
 
 
 def sources(rev: str, into: pathlib.Path) -> pathlib.Path:
@@ -92,9 +93,12 @@ def compare(workers: dict, request: dict, repeats: int) -> dict:
     med = {k: statistics.median(g["dt"] for g in v) for k, v in got.items()}
     cpu = {k: statistics.median(g["cpu"] for g in v) for k, v in got.items()}
     T = {k: v[-1]["T"] for k, v in got.items()}
+    cost = {k: v[-1]["cost"] for k, v in got.items()}
     return {**request, "base_s": med["base"], "this_s": med["this"], "ratio": med["base"] / med["this"],
             "base_cpu_s": cpu["base"], "this_cpu_s": cpu["this"], "cpu_ratio": cpu["base"] / cpu["this"],
-            "T_base": T["base"], "T_this": T["this"], "T_rel": (T["this"] - T["base"]) / T["base"]}
+            "T_base": T["base"], "T_this": T["this"], "T_rel": (T["this"] - T["base"]) / T["base"],
+            "cost_base": cost["base"], "cost_this": cost["this"],
+            "cost_rel": (cost["this"] - cost["base"]) / cost["base"]}
 
 
 def revision(rev: str) -> str:
@@ -125,7 +129,7 @@ def main(argv: list[str]) -> None:
                       f"base {row['base_s']:.3f} s  "
                       f"this {row['this_s']:.3f} s  x{row['ratio']:.2f}  cpu x{row['cpu_ratio']:.2f}  "
                       f"T {row['T_base']:.10f} -> "
-                      f"{row['T_this']:.10f} ({row['T_rel']:+.1e})", flush=True)
+                      f"{row['T_this']:.10f} ({row['T_rel']:+.1e})  cost {row['cost_rel']:+.1e}", flush=True)
         finally:
             for w in workers.values():
                 w.terminate()
