@@ -128,11 +128,12 @@ def family(rows):
 
 
 def side_by_side(data):
-    columns = ["scenario", "criterion", f"{data['base']} s", f"{data['this']} s", "x", "x CPU", "T", "T change"]
+    columns = ["scenario", "criterion", f"{data['base']} s", f"{data['this']} s", "x", "x CPU", "T", "T change",
+               "cost change"]
     return _table(columns, [[r["scenario"], (r.get("criterion") or "default") + (f", {r['mode']}" if r.get("mode") else ""),
                              f"{r['base_s']:.3f}", f"{r['this_s']:.3f}", f"{r['ratio']:.2f}",
                              f"{r['cpu_ratio']:.2f}" if "cpu_ratio" in r else "-", _f(r["T_this"]),
-                             f"{r['T_rel']:+.1e}"]
+                             f"{r['T_rel']:+.1e}", f"{r['cost_rel']:+.1e}" if "cost_rel" in r else "-"]
                             for r in data["rows"]])
 
 
