@@ -56,10 +56,10 @@ DIP_ROUNDS = 4            # polishes of a shape that dipped below the clearance 
 # 1.7 -> 11 s); with their compiled functions now (issue 16), the URDF rows' costs 0.06-0.10 % lower
 # for 0.25 -> 0.33-0.36 s on baxter_box_transfer (its 0.30 s target; ur5_box_lift_turn: 132 samples
 # added to 21, 0.2 s), and with only the local maxima above ACTIVE added (10 on ur5_box_lift_turn) still
-# 0.33-0.36 s on Baxter, the planar rows up to 0.15 % worse under that rule. The refinements' clusters around each peak put most samples there (seed_example3
-# dynamic: 274, 1e-7 apart at the closest); one per THIN unrefined intervals (the largest ratio)
-# planned that preset 1.32x faster but seed_example3 with 4 uniform knots 0.15 % slower (10 samples
-# against 48); dropping those closer than 0.2 of a final-grid step changed no T and saved ~5 %.
+# 0.33-0.36 s on Baxter, the planar rows up to 0.15 % worse under that rule. The refinements' clusters
+# around each peak put most samples there (seed_example3 dynamic: 274, 1e-7 apart at the closest); one
+# per THIN unrefined intervals (the largest ratio) planned that preset 1.32x faster but seed_example3
+# with 4 uniform knots 0.15 % slower (10 samples against 48); dropping those closer than 0.2 of a final-grid step changed no T and saved ~5 %.
 EXCHANGE_ROUNDS = 1
 EXCHANGE_GAP = 5e-4
 ACTIVE = 0.98

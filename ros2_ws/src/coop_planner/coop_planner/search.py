@@ -750,9 +750,11 @@ class Search:
         internal-wrench splines' where x has them; None where the criterion
         is no sum of squares (minimum time) or the shape has no exact
         derivatives."""
+        if not self.criterion.uses_torques:                  # F = T
+            return None
         s, _ = self.evaluate(x)
         ds = self._exact(s) if s is not None else None
-        if ds is None or not self.criterion.uses_torques:
+        if ds is None:
             return None
         P = self._P(s)
         dP = ds["Qp"] / self.p.qd_max[None, :, None] if P is not None else None
