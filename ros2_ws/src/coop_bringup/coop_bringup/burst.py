@@ -72,12 +72,13 @@ def run(n: int, runs_dir=None, max_iterations: int = 2, timeout: float = 600.0) 
     from coop_dynamics.loading import load_config
     from coop_planner.node import SUBSCRIBERS_MATCHED
     from .processes import NodeProcess, wait_recorded, wait_subscribed
+    from .spinning import Spinning
     arms = sorted({a.name for s in load_config().systems.values() for a in s.arms})   # the nodes' arms
     out = pathlib.Path(runs_dir or tempfile.mkdtemp(prefix="coop_burst_"))
     out.mkdir(parents=True, exist_ok=True)
     rec = NodeProcess("recorder", out, ["-p", f"output_dir:={out}", "-p", "bag_name:=burst"])
     procs = [rec]
-    ctx = None
+    ctx = spinning = None
     try:
         rec.wait_for("ready:")
         procs += [NodeProcess("dynamics", out), NodeProcess("planner", out)]
@@ -98,7 +99,7 @@ def run(n: int, runs_dir=None, max_iterations: int = 2, timeout: float = 600.0) 
         client = node.create_client(PlanTransfer, names.PLAN_SERVICE)
         ex = SingleThreadedExecutor(context=ctx)
         ex.add_node(node)
-        threading.Thread(target=ex.spin, daemon=True).start()
+        spinning = Spinning(ex)
         if not client.wait_for_service(timeout_sec=30):
             raise RuntimeError("the planning service did not appear")
         matched_by = time.monotonic() + 30
@@ -129,9 +130,10 @@ def run(n: int, runs_dir=None, max_iterations: int = 2, timeout: float = 600.0) 
                 procs[1].wait_for(f"plan {plan_id}: ", max(0.1, end - time.monotonic()))
             except TimeoutError:
                 break
-        ex.shutdown()
-        node.destroy_node()
     finally:
+        if spinning is not None:
+            spinning.stop()
+            node.destroy_node()
         if ctx is not None:
             ctx.try_shutdown()
         for p in reversed(procs):

@@ -37,6 +37,7 @@ def _client(domain_ready_timeout=30.0):
     from coop_msgs.action import PlanTransfer
     from coop_msgs.msg import ClosedChainDynamics, TrackingSummary
     from rcl_interfaces.srv import GetParameters, SetParameters
+    from .spinning import Spinning
     ctx = rclpy.Context()              # its own context: callers may have rclpy running already
     rclpy.init(context=ctx)
     node = rclpy.create_node("coop_demo_client", context=ctx)
@@ -56,10 +57,13 @@ def _client(domain_ready_timeout=30.0):
     action = ActionClient(node, PlanTransfer, names.PLAN_SERVICE)
     ex = SingleThreadedExecutor(context=ctx)
     ex.add_node(node)
-    threading.Thread(target=ex.spin, daemon=True).start()
+    spinning = Spinning(ex)
     if not action.wait_for_server(timeout_sec=domain_ready_timeout):
+        spinning.stop()
+        node.destroy_node()
+        ctx.try_shutdown()
         raise DemoError(f"the planning action {names.PLAN_SERVICE} did not appear")
-    return ctx, node, action, dyn, ex
+    return ctx, node, action, dyn, spinning
 
 
 def _wait(pred, timeout):
@@ -205,7 +209,7 @@ def run(scenario=None, criterion=None, max_iterations=0, runs_dir="runs", out=pr
         if before_stop is not None:
             before_stop(procs)
         if client is not None:
-            client[4].shutdown()
+            client[4].stop()                # before the context, or its thread raises
             client[1].destroy_node()
             client[0].try_shutdown()        # the client's own context
         status = {n: procs[n].stop() for n in ("scene", "sim", "planner", "dynamics") if n in procs}
