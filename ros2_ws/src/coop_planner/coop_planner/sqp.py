@@ -102,7 +102,7 @@ def minimize(f: Callable, df: Callable, g: Callable, dg: Callable, z0: np.ndarra
     n = len(z)
     fz, gz, dfz, J = f(z), g(z), df(z), _rows(dg(z))
     B0 = np.eye(n) if B0 is None else np.asarray(B0, float)
-    B = _curvature(hessian, z, np.zeros(len(gz)), B0)
+    B = _curvature(hessian, z, np.zeros(len(gz)), lambda: B0)
     rho = np.zeros(len(gz))
     reset, dual = False, None
     for k in range(max_iter):
@@ -122,7 +122,8 @@ def minimize(f: Callable, df: Callable, g: Callable, dg: Callable, z0: np.ndarra
         reset = False
         alpha, z_new, f_new, g_new = step
         df_new, J_new = df(z_new), _rows(dg(z_new))
-        B = _curvature(hessian, z_new, lam, _bfgs(B, alpha * d, (df_new - J_new.tdot(lam)) - (dfz - J.tdot(lam))))
+        B = _curvature(hessian, z_new, lam,
+                       lambda: _bfgs(B, alpha * d, (df_new - J_new.tdot(lam)) - (dfz - J.tdot(lam))))
         change, moved = abs(f_new - fz), alpha * float(np.linalg.norm(d))
         z, fz, gz, dfz, J = z_new, f_new, g_new, df_new, J_new
         if callback is not None:
@@ -218,11 +219,11 @@ def _line_search(f, g, z, d, fz, gz, dfz, rho, lb, ub):
     return None
 
 
-def _curvature(hessian: Callable | None, z: np.ndarray, lam: np.ndarray, B: np.ndarray) -> np.ndarray:
+def _curvature(hessian: Callable | None, z: np.ndarray, lam: np.ndarray, otherwise: Callable) -> np.ndarray:
     """The caller's curvature at z with multipliers lam (``hessian``), positive definite, where it
-    gives one; else B."""
+    gives one; else ``otherwise()`` (BFGS's: computed only then)."""
     Hz = None if hessian is None else hessian(z, lam)
-    return B if Hz is None else _definite(Hz)
+    return otherwise() if Hz is None else _definite(Hz)
 
 
 def _definite(H: np.ndarray, floor: float = DEFINITE_FLOOR) -> np.ndarray:
