@@ -397,7 +397,7 @@ def test_the_residuals_jacobian_gives_the_cost_gradient(config, scenario, mode, 
     is its exact gradient (``cost_gradient``, tested against whole shapes
     moved), and the Gauss-Newton Hessian (``cost_hessian``) is J' W J, symmetric
     positive semi-definite, in the polish's scaling (F / t_scale in T / t_scale)."""
-    search, x, rng = _perturbed_shape(config, scenario, mode, criterion, internal, seed=6)
+    search, x, _ = _perturbed_shape(config, scenario, mode, criterion, internal, seed=6)
     s0 = search.evaluate(x)[0]
     T, t_scale = 1.3 * search.timing(s0).T, 0.6
     r, J = search.residual_jacobian(x, T, t_scale)
