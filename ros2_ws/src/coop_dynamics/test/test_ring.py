@@ -1,6 +1,6 @@
 """The ring of samples (coop_dynamics.ring) against brute force: the
-nearest row by weighted distance, the oldest rows giving way, the latest
-rows in order."""
+nearest row by weighted distance (to single precision, the lookup's), the
+oldest rows giving way, the latest rows in order."""
 import numpy as np
 
 from coop_dynamics.ring import NearestRing
@@ -17,7 +17,12 @@ def test_nearest_rows_and_wrapping_against_brute_force():
         keys.append(k), values.append(v)
         K, V = np.concatenate(keys)[-50:], np.concatenate(values)[-50:]
         assert len(ring) == len(K)
-        assert np.array_equal(ring.rows["value"][ring.latest(len(K))], V)
+        latest = ring.latest(len(K))
+        assert np.array_equal(ring.rows["value"][latest], V)
         q = rng.normal(size=(25, 3))
-        want = V[np.argmin((((q[:, None] - K[None]) * w) ** 2).sum(axis=2), axis=1)]
-        assert np.array_equal(ring.rows["value"][ring.nearest(q)], want)
+        D = (((q[:, None] - K[None]) * w) ** 2).sum(axis=2)           # (25, len(K)) squared distances
+        index = {int(row): i for i, row in enumerate(latest)}          # ring row -> position in K
+        picked = D[np.arange(25), [index[int(r)] for r in ring.nearest(q)]]
+        scale = ((q * w) ** 2).sum(axis=1) + ((K * w) ** 2).sum(axis=1).max()
+        assert (picked <= D.min(axis=1) + 1e-6 * scale).all()         # single precision: 6e-8 of the norms
+        assert (picked == D.min(axis=1)).mean() >= 0.9                 # and mostly the exact nearest row
