@@ -16,6 +16,11 @@ convex shapes). The hot path (``CollisionModel.clearance``) prunes pairs by
 lower bounds, vectorised over samples (bounding spheres, and the bounds of
 the last calls' samples carried over by how far the bodies can have moved),
 and asks coal only for the pairs that may be closer than a given distance.
+Where every checked pair is of spheres, capsules and cylinders (the planar
+systems), it needs no coal at all: their distances have a closed form,
+vectorised over every sample and pair at once (``swept_spheres``; coal
+for the cases it leaves: a cylinder's closest point on a cap, a cylinder in
+penetration).
 """
 from __future__ import annotations
 
@@ -27,6 +32,7 @@ import numpy as np
 import pinocchio as pin
 
 from .model import Chain
+from . import swept_spheres
 from .ring import NearestRing
 from .loading import collision_names
 from .system import Obstacle
@@ -263,21 +269,25 @@ def planar_joint_poses(spec, Q: np.ndarray) -> np.ndarray:
     """World poses (N, n + 1, 4, 4) of a planar arm's joint frames (index 0:
     the universe, as pinocchio's oMi) for joints Q (N, n), rad: joint j turns
     about z by q_j at the end of link j - 1, so its frame is the base moved
-    along the links by the cumulative angles (vectorised; pinocchio's FK per
-    sample costs ~10 us)."""
+    along the links by the cumulative angles: base (B_R, B_t) @ (Rz(th), (x,
+    y, 0)) = (B_R's first two columns turned by th, B_R's third; B_t + x
+    B_R e_x + y B_R e_y), vectorised over samples and joints (pinocchio's
+    FK per sample costs ~10 us; a stacked 4x4 product, 3x this)."""
     N, n = Q.shape
     th = np.cumsum(Q, axis=1)
     lengths = np.array([0.0] + [link.length for link in spec.links[:-1]])
     prev = np.hstack([np.zeros((N, 1)), th[:, :-1]])               # the angle of link j - 1
-    x = np.cumsum(lengths[None, :] * np.cos(prev), axis=1)
-    y = np.cumsum(lengths[None, :] * np.sin(prev), axis=1)
+    x = np.cumsum(lengths[None, :] * np.cos(prev), axis=1)[..., None]
+    y = np.cumsum(lengths[None, :] * np.sin(prev), axis=1)[..., None]
+    c, s_ = np.cos(th)[..., None], np.sin(th)[..., None]
+    bx, by, bz, bt = spec.base[:3, 0], spec.base[:3, 1], spec.base[:3, 2], spec.base[:3, 3]
     M = np.zeros((N, n + 1, 4, 4))
     M[:, 0] = np.eye(4)
-    c, s_ = np.cos(th), np.sin(th)
-    M[:, 1:, 0, 0], M[:, 1:, 0, 1], M[:, 1:, 1, 0], M[:, 1:, 1, 1] = c, -s_, s_, c
-    M[:, 1:, 2, 2] = M[:, 1:, 3, 3] = 1.0
-    M[:, 1:, 0, 3], M[:, 1:, 1, 3] = x, y
-    M[:, 1:] = spec.base @ M[:, 1:]
+    M[:, 1:, :3, 0] = c * bx + s_ * by
+    M[:, 1:, :3, 1] = c * by - s_ * bx
+    M[:, 1:, :3, 2] = bz
+    M[:, 1:, :3, 3] = bt + x * bx + y * by
+    M[:, 1:, 3, 3] = 1.0
     return M
 
 
@@ -289,9 +299,12 @@ class CollisionModel:
     njoints, 4, 4; pinocchio's oMi), e.g. ``symbolic_spatial.Evaluator.
     joint_poses``; None: pinocchio's forward kinematics per sample. One
     model per thread: its coal result and its pool of bounds (``ring.NearestRing``)
-    are state of the model."""
+    are state of the model. ``closed_forms``: measure pairs of swept
+    spheres in closed form (``swept_spheres``) where every checked pair is
+    one; False: coal for every pair (the reference the tests compare)."""
 
-    def __init__(self, chain: Chain, environment: tuple[Obstacle, ...] = (), joint_poses=None):
+    def __init__(self, chain: Chain, environment: tuple[Obstacle, ...] = (), joint_poses=None,
+                 closed_forms: bool = True):
         self.chain = chain
         self.joint_poses = joint_poses      # URDF arms: Qs -> per arm (N, njoints, 4, 4) oMi; None: pinocchio
         system = chain.system
@@ -327,6 +340,7 @@ class CollisionModel:
         self._owners = np.array([b.arm for b in bodies], int)  # each body's arm index, OBJECT or FIXED
         self._pool = NearestRing(POOL, POSE_WEIGHTS, pose=(12,), q=(sum(am.n for am in chain.arms),),
                                  bounds=(len(self.pairs),))    # the last clearance calls' samples and bounds
+        self._swept = _swept_bodies(bodies, self.pairs) if closed_forms else None   # (``_swept_measure``)
 
     def __bool__(self) -> bool:
         return len(self.pairs) > 0
@@ -512,14 +526,19 @@ class CollisionModel:
         and a sample whose carried bounds all exceed ``up_to`` needs no
         placements). Either way the values are the minima over every pair
         measured exactly: the pool changes what a call costs, never what
-        it returns."""
+        it returns. Pairs of swept spheres: every pair at the samples the
+        carried bounds leave open in closed form instead (``_swept_closest``),
+        no other bounds needed."""
         N = len(X)
         q, pose = np.hstack(Qs), np.hstack([X[:, :3, 3], X[:, :3, :3].reshape(N, 9)])
         carried = self._carried_bounds(q, pose) if len(self._pool) else np.full((N, len(self.pairs)), -np.inf)
         bounds = carried.copy()                        # what the next calls carry: measured where measured
         value, pair = np.full(N, float(up_to)), np.full(N, -1)
         at = np.flatnonzero((carried < up_to).any(axis=1))          # the samples the carried bounds leave open
-        if at.size:
+        if at.size and self._swept is not None:
+            value[at], pair[at], measured = self._swept_closest(self.placements([Q[at] for Q in Qs], X[at]), up_to)
+            bounds[at] = measured - MEASURE_SLACK
+        elif at.size:
             R, t, centers = _body_major(self.placements([Q[at] for Q in Qs], X[at]), self._centers)
             bounds[at] = np.maximum(self._sphere_bounds(R, t, centers), carried[at])
             value[at], pair[at], measured = self._closest(R, t, bounds[at], up_to)
@@ -527,6 +546,57 @@ class CollisionModel:
         if self._levers is not None:
             self._pool.add(pose, pose=pose, q=q, bounds=bounds)
         return value, pair
+
+    def _swept_closest(self, W: np.ndarray, up_to: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``_closest`` where every pair is of swept spheres (body poses W (n,
+        B, 4, 4)): all (n, P) distances in one pass (returned as measured),
+        their minimum and its pair per sample."""
+        n = len(W)
+        D = self._swept_measure(W, np.arange(n)[:, None], np.arange(len(self.pairs))[None])[0]
+        pair = np.argmin(D, axis=1)
+        value = D[np.arange(n), pair]
+        far = ~(value < up_to)
+        value[far], pair[far] = up_to, -1
+        return value, pair, D
+
+    def _swept_measure(self, W: np.ndarray, n: np.ndarray, p: np.ndarray, witness: bool = False):
+        """(d, points, normal): the signed distances of pairs p at samples
+        n (index arrays of one broadcast shape S) of the body poses W (N, B,
+        4, 4), and with ``witness`` their witness points (S + (2, 3): on body
+        i, on body k) and normals (S + (3,), from i to k; NaN where the
+        segments meet), in closed form (``swept_spheres``); coal's where a
+        cylinder's closest point lies on a cap or it is in penetration."""
+        half, radius, capped = self._swept
+        i, k = self.pairs[p, 0], self.pairs[p, 1]
+        ci, ck, s, u = swept_spheres.closest_points(*self._swept_ends(W, n, i), *self._swept_ends(W, n, k))
+        gap = ck - ci
+        length = np.sqrt(np.einsum("...x,...x->...", gap, gap))
+        d = length - radius[i] - radius[k]
+        on_cap = (capped[i] & ~((s > 0.0) & (s < 1.0))) | (capped[k] & ~((u > 0.0) & (u < 1.0)))
+        coal_s = on_cap | ((capped[i] | capped[k]) & ~(d > 0.0))      # a cylinder's depth: its caps count
+        points = normal = None
+        if witness:
+            with np.errstate(invalid="ignore", divide="ignore"):
+                normal = gap / length[..., None]
+            points = np.stack([ci + radius[i][..., None] * normal, ck - radius[k][..., None] * normal], axis=-2)
+        if coal_s.any():
+            n, p, i, k = np.broadcast_arrays(n, p, i, k)
+            res = self._result
+            for e in zip(*np.nonzero(coal_s)):
+                of = self._transforms(W[n[e], :, :3, :3], W[n[e], :, :3, 3])
+                res.clear()
+                self._functors[p[e]](of(int(i[e])), of(int(k[e])), self._witness_request, res)
+                d[e] = res.min_distance
+                if witness:
+                    normal[e], points[e] = res.normal, (res.getNearestPoint1(), res.getNearestPoint2())
+        return d, points, normal
+
+    def _swept_ends(self, W: np.ndarray, n: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The end points (S + (3,)) of bodies b's swept segments at samples
+        n (index arrays of one broadcast shape S) of the body poses W."""
+        h = self._swept[0][b][..., None] * W[n, b, :3, 2]
+        o = W[n, b, :3, 3]
+        return o - h, o + h
 
     def _closest(self, R: np.ndarray, t: np.ndarray, lb: np.ndarray, up_to: float):
         """``clearance``'s (value, pair) at samples with body rotations R (B,
@@ -559,6 +629,9 @@ class CollisionModel:
         if len(rows) == 0:
             return out
         W = self.placements([Q[rows] for Q in Qs], X[rows])
+        if self._swept is not None:
+            out[rows] = self._swept_measure(W, np.arange(len(rows)), pair[rows])[0]
+            return out
         for m, n in enumerate(rows.tolist()):
             p = int(pair[n])
             i, k = self.pairs[p]
@@ -588,18 +661,29 @@ class CollisionModel:
         if len(rows) == 0:
             return out
         poses = self._joint_poses([Q[rows] for Q in Qs])
-        R, t, _ = _body_major(self._bodies_at(poses, X[rows]), self._centers)
         ik = self.pairs[pair[rows]]                                  # (n, 2) the pairs' bodies
-        points, u = np.empty((len(rows), 2, 3)), np.empty((len(rows), 3))
-        res = self._result
-        for m, (i, k) in enumerate(ik.tolist()):
-            of = self._transforms(R[:, m], t[:, m])
-            res.clear()
-            self._functors[int(pair[rows[m]])](of(i), of(k), self._witness_request, res)
-            points[m, 0], points[m, 1], u[m] = res.getNearestPoint1(), res.getNearestPoint2(), res.normal
+        points, u = self._witnesses(self._bodies_at(poses, X[rows]), pair[rows])
         v = [self._point_velocities(ik[:, side], points[:, side], rows, poses, X, dQ, V) for side in (0, 1)]
         out[rows] = np.einsum("nx,nxz->nz", u, v[1] - v[0])
         return out
+
+    def _witnesses(self, W: np.ndarray, pair: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The witness points (n, 2, 3) and normals (n, 3, from body i to
+        body k) of pair[m] at sample m of the body poses W (n, B, 4, 4): in
+        closed form for swept spheres, else coal's (GJK to
+        WITNESS_TOLERANCE)."""
+        if self._swept is not None:
+            _, points, u = self._swept_measure(W, np.arange(len(pair)), pair, witness=True)
+            return points, u
+        R, t, _ = _body_major(W, self._centers)
+        points, u = np.empty((len(pair), 2, 3)), np.empty((len(pair), 3))
+        res = self._result
+        for m, (p, (i, k)) in enumerate(zip(pair.tolist(), self.pairs[pair].tolist())):
+            of = self._transforms(R[:, m], t[:, m])
+            res.clear()
+            self._functors[p](of(i), of(k), self._witness_request, res)
+            points[m, 0], points[m, 1], u[m] = res.getNearestPoint1(), res.getNearestPoint2(), res.normal
+        return points, u
 
     def _point_velocities(self, bodies: np.ndarray, p: np.ndarray, rows: np.ndarray, poses, X, dQ, V) -> np.ndarray:
         """(n, 3, Z): the velocity of body bodies[m]'s point at p[m] (world)
@@ -645,6 +729,18 @@ class CollisionModel:
         W = self.placements(Qs, X)
         return np.array([[self._distance(i, k, W[n, i], W[n, k]) for i, k in self.pairs]
                          for n in range(len(X))]).reshape(len(X), len(self.pairs))
+
+
+def _swept_bodies(bodies: list[Body], pairs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """Every body's swept segment (``swept_spheres.swept``) as arrays (B,):
+    half lengths, radii and caps; None where a checked pair has a body of
+    another shape (coal then measures every pair)."""
+    shapes = [swept_spheres.swept(b.geometry) for b in bodies]
+    if not len(pairs) or any(shapes[b] is None for b in np.unique(pairs).tolist()):
+        return None
+    shapes = [sh or swept_spheres.Swept(0.0, 0.0, False) for sh in shapes]
+    return (np.array([sh.half for sh in shapes]), np.array([sh.radius for sh in shapes]),
+            np.array([sh.capped for sh in shapes], bool))
 
 
 def collision_model(chain: Chain, environment: tuple[Obstacle, ...] = (), joint_poses=None) -> CollisionModel | None:

@@ -214,10 +214,12 @@ def test_lower_bounds_hold_and_pruning_keeps_every_minimum(config, scenario):
     the start (arms through the table, the barrier and each other): every
     pair's bound (spheres, and a sphere against a box) is at most its signed
     distance, and the pruned clearance is, sample by sample, the minimum
-    over every pair measured, with the same pair."""
+    over every pair measured, with the same pair. (The pruned coal path:
+    the planar scenario's bodies, all swept spheres, would take the closed
+    forms, ``test_closed_forms_are_coals_distances``; forced here.)"""
     sc = config.scenarios[scenario]
     chain = build_chain(config.systems[sc.system])
-    cm = CollisionModel(chain, sc.environment)
+    cm = CollisionModel(chain, sc.environment, closed_forms=False)
     rng = np.random.default_rng(11)
     N = 150
     Qs = [rng.uniform(am.spec.limits("lower"), am.spec.limits("upper"), (N, am.n)) for am in chain.arms]
@@ -241,10 +243,10 @@ def test_carried_bounds_hold_and_keep_every_minimum(config, scenario):
     other sizes, each call's clearance is, sample by sample, the minimum
     over every pair measured (same value, same pair), every pooled bound is
     at most its pair's distance, and a small step measures fewer pairs
-    than the first call."""
+    than the first call. (The coal path, forced for the planar scenario.)"""
     sc = config.scenarios[scenario]
     chain = build_chain(config.systems[sc.system])
-    cm = CollisionModel(chain, sc.environment)
+    cm = CollisionModel(chain, sc.environment, closed_forms=False)
     measured = []
     measure = cm._measure
     cm._measure = lambda p, Ti, Tk: measured.append(p) or measure(p, Ti, Tk)
@@ -273,6 +275,60 @@ def test_carried_bounds_hold_and_keep_every_minimum(config, scenario):
         assert np.array_equal(pair, np.where(closest < 0.2, D.argmin(axis=1), -1))
         assert (cm._pool.rows["bounds"][cm._pool.latest(rows)] <= D + 1e-9).all()
     assert counts[1] < counts[0] / 2 and counts[5] < counts[0] / 2
+
+
+GJK_SLACK = 3e-9      # m: coal's GJK distances of bodies apart, at most this far from the closed forms here
+
+
+def _lying(name: str, radius: float, length: float, x: float, y: float, yaw: float) -> Obstacle:
+    """A cylinder lying in the plane z = 0 (its axis along yaw): its caps face the arms."""
+    c, s_ = math.cos(yaw), math.sin(yaw)
+    M = np.eye(4)
+    M[:3, :3] = np.array([[c, -s_, 0.0], [s_, c, 0.0], [0.0, 0.0, 1.0]]) @ np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0],
+                                                                                  [-1.0, 0.0, 0.0]])
+    M[:2, 3] = x, y
+    return Obstacle(name, ("cylinder", (radius, length)), M)
+
+
+@pytest.mark.parametrize("extra", [(), (_lying("log", 0.04, 0.3, 0.75, 0.1, 0.4),
+                                       Obstacle("ball", ("sphere", (0.05,)), planar_pose(0.6, 0.3)))])
+def test_closed_forms_are_coals_distances(config, extra):
+    """seed_example1's bodies (link capsules, the sphere, the post standing
+    on the plane) and optionally a cylinder lying in the plane (whose caps
+    can be closest: coal measures those) and a ball, at random joints and
+    object poses: the closed forms (``swept_spheres``) give coal's clearance
+    (pairs apart: to GJK's tolerance, 1e-9 of the distance, measured at most
+    1.8e-9 m above on cylinders a metre apart; in penetration: to EPA's
+    tolerance, 1e-6 m), a pair whose coal distance is that minimum, and
+    each sample's given pair's distance; the pruned coal path is not
+    taken."""
+    sc = config.scenarios["seed_example1_around_post"]
+    chain = build_chain(config.systems[sc.system])
+    environment = tuple(sc.environment) + extra
+    cm, ref = CollisionModel(chain, environment), CollisionModel(chain, environment, closed_forms=False)
+    assert cm._swept is not None and ref._swept is None
+    rng = np.random.default_rng(17)
+    N = 400
+    Qs = [rng.uniform(am.spec.limits("lower"), am.spec.limits("upper"), (N, am.n)) for am in chain.arms]
+    X = np.repeat(endpoint_pose(chain, sc.start)[None], N, axis=0)
+    X[:, :2, 3] += rng.uniform(-0.3, 0.3, (N, 2))
+    D = ref.all_distances(Qs, X)
+    closest = D.min(axis=1)
+    tol = np.where(closest > 0, GJK_SLACK, 1e-6)
+    measured = []
+    measure = cm._measure
+    cm._measure = lambda p, Ti, Tk: measured.append(p) or measure(p, Ti, Tk)
+    for up_to in (0.05, math.inf):
+        d, pair = cm.clearance(Qs, X, up_to)
+        assert (np.abs(d - np.minimum(closest, up_to)) <= tol).all()
+        hit = pair >= 0
+        assert (np.abs(D[hit, pair[hit]] - closest[hit]) <= 2 * tol[hit]).all()
+        assert (hit == (d < up_to)).all() and hit.any() and (up_to == math.inf) == hit.all()
+    assert not measured                                     # no pruned path
+    pair = rng.integers(0, len(cm.pairs), N)
+    tol = np.where(D[np.arange(N), pair] > 0, GJK_SLACK, 1e-6)
+    assert (np.abs(cm.pair_distances(Qs, X, pair, np.zeros(N)) - D[np.arange(N), pair]) <= tol).all()
+    assert (closest > 0).sum() > 100 and (closest < 0).sum() > 50     # both cases exercised
 
 
 def test_unchecked_pairs(config):
