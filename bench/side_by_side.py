@@ -11,9 +11,12 @@ differences.
 Both load this tree's config/. A revision whose compiled-function source
 differs builds its own functions on its warm-up (about a minute on URDF
 arm pairs, cached under its own digests). Writes
-bench/results/side_by_side.json.
+bench/results/side_by_side.json (or --name's).
 
-    python bench/side_by_side.py REV [--repeats N] [SCENARIO[:CRITERION[:MODE]] ...]
+    python bench/side_by_side.py REV [--repeats N] [--name NAME] [SCENARIO[:CRITERION[:MODE]] ...]
+
+--name NAME: write bench/results/NAME.json instead (a comparison the
+README quotes beside another's).
 
 The machines these run on are shared and noisy: compare the ratios of one
 run, not the times of two runs.
@@ -110,10 +113,14 @@ def main(argv: list[str]) -> None:
     if not argv or argv[0].startswith("-"):
         raise SystemExit(__doc__)
     rev, rest = argv[0], argv[1:]
-    repeats = REPEATS
+    repeats, name = REPEATS, "side_by_side"
     if "--repeats" in rest:
         i = rest.index("--repeats")
         repeats = int(rest[i + 1])
+        rest = rest[:i] + rest[i + 2:]
+    if "--name" in rest:
+        i = rest.index("--name")
+        name = rest[i + 1]
         rest = rest[:i] + rest[i + 2:]
     requests = [dict(zip(("scenario", "criterion", "mode"), r.split(":"))) for r in rest or DEFAULT_REQUESTS]
     dirty = bool(subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain", "--", "ros2_ws/src"],
@@ -133,7 +140,7 @@ def main(argv: list[str]) -> None:
         finally:
             for w in workers.values():
                 w.terminate()
-    write_results("side_by_side", {"base": revision(rev), "this": revision("HEAD") + ("+changes" if dirty else ""),
+    write_results(name, {"base": revision(rev), "this": revision("HEAD") + ("+changes" if dirty else ""),
                                    "repeats": repeats, "rows": rows})
 
 

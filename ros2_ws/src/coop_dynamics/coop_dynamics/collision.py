@@ -16,11 +16,13 @@ convex shapes). The hot path (``CollisionModel.clearance``) prunes pairs by
 lower bounds, vectorised over samples (bounding spheres, and the bounds of
 the last calls' samples carried over by how far the bodies can have moved),
 and asks coal only for the pairs that may be closer than a given distance.
-Where every checked pair is of spheres, capsules and cylinders (the planar
-systems), it needs no coal at all: their distances have a closed form,
-vectorised over every sample and pair at once (``swept_spheres``; coal
-for the cases it leaves: a cylinder's closest point on a cap, a cylinder in
-penetration).
+Where every checked pair is of spheres, capsules and cylinders and the
+arms are planar (the planar systems), it needs neither coal nor the
+bounds: those distances have a closed form (``swept_spheres``), compiled
+into one call over every sample and pair (``compiled_clearance``: 0.05-0.08
+ms on a search grid of 29 samples and 10 pairs, against 0.2-0.35 ms for the
+pruned coal path), and coal takes the cases it leaves (a cylinder's
+closest point on a cap, a cylinder in penetration).
 """
 from __future__ import annotations
 
@@ -32,7 +34,7 @@ import numpy as np
 import pinocchio as pin
 
 from .model import Chain
-from . import swept_spheres
+from . import compiled_clearance
 from .ring import NearestRing
 from .loading import collision_names
 from .system import Obstacle
@@ -299,9 +301,10 @@ class CollisionModel:
     njoints, 4, 4; pinocchio's oMi), e.g. ``symbolic_spatial.Evaluator.
     joint_poses``; None: pinocchio's forward kinematics per sample. One
     model per thread: its coal result and its pool of bounds (``ring.NearestRing``)
-    are state of the model. ``closed_forms``: measure pairs of swept
-    spheres in closed form (``swept_spheres``) where every checked pair is
-    one; False: coal for every pair (the reference the tests compare)."""
+    are state of the model. ``closed_forms``: where every checked pair is
+    of swept spheres and the arms are planar, their compiled closed forms
+    (``compiled_clearance``; where a C compiler is found); False: coal for
+    every pair (the reference the tests compare)."""
 
     def __init__(self, chain: Chain, environment: tuple[Obstacle, ...] = (), joint_poses=None,
                  closed_forms: bool = True):
@@ -340,7 +343,11 @@ class CollisionModel:
         self._owners = np.array([b.arm for b in bodies], int)  # each body's arm index, OBJECT or FIXED
         self._pool = NearestRing(POOL, POSE_WEIGHTS, pose=(12,), q=(sum(am.n for am in chain.arms),),
                                  bounds=(len(self.pairs),))    # the last clearance calls' samples and bounds
-        self._swept = _swept_bodies(bodies, self.pairs) if closed_forms else None   # (``_swept_measure``)
+        # planar swept spheres: one compiled call (its inputs, and each pair's sides that are cylinders)
+        self._compiled = compiled_clearance.compiled(self) if closed_forms else None
+        if self._compiled is not None:
+            self._numbers, capped = compiled_clearance.numbers(self), compiled_clearance.capped(self)
+            self._capped_pair = (capped[self.pairs[:, 0]], capped[self.pairs[:, 1]])
 
     def __bool__(self) -> bool:
         return len(self.pairs) > 0
@@ -526,19 +533,18 @@ class CollisionModel:
         and a sample whose carried bounds all exceed ``up_to`` needs no
         placements). Either way the values are the minima over every pair
         measured exactly: the pool changes what a call costs, never what
-        it returns. Pairs of swept spheres: every pair at the samples the
-        carried bounds leave open in closed form instead (``_swept_closest``),
-        no other bounds needed."""
+        it returns. Planar pairs of swept spheres: every pair at every
+        sample by one compiled call instead (``compiled_clearance``), no
+        bounds."""
+        if self._compiled is not None:
+            return _minimum(self._compiled_distances(Qs, X), up_to)
         N = len(X)
         q, pose = np.hstack(Qs), np.hstack([X[:, :3, 3], X[:, :3, :3].reshape(N, 9)])
         carried = self._carried_bounds(q, pose) if len(self._pool) else np.full((N, len(self.pairs)), -np.inf)
         bounds = carried.copy()                        # what the next calls carry: measured where measured
         value, pair = np.full(N, float(up_to)), np.full(N, -1)
         at = np.flatnonzero((carried < up_to).any(axis=1))          # the samples the carried bounds leave open
-        if at.size and self._swept is not None:
-            value[at], pair[at], measured = self._swept_closest(self.placements([Q[at] for Q in Qs], X[at]), up_to)
-            bounds[at] = measured - MEASURE_SLACK
-        elif at.size:
+        if at.size:
             R, t, centers = _body_major(self.placements([Q[at] for Q in Qs], X[at]), self._centers)
             bounds[at] = np.maximum(self._sphere_bounds(R, t, centers), carried[at])
             value[at], pair[at], measured = self._closest(R, t, bounds[at], up_to)
@@ -547,56 +553,32 @@ class CollisionModel:
             self._pool.add(pose, pose=pose, q=q, bounds=bounds)
         return value, pair
 
-    def _swept_closest(self, W: np.ndarray, up_to: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``_closest`` where every pair is of swept spheres (body poses W (n,
-        B, 4, 4)): all (n, P) distances in one pass (returned as measured),
-        their minimum and its pair per sample."""
-        n = len(W)
-        D = self._swept_measure(W, np.arange(n)[:, None], np.arange(len(self.pairs))[None])[0]
-        pair = np.argmin(D, axis=1)
-        value = D[np.arange(n), pair]
-        far = ~(value < up_to)
-        value[far], pair[far] = up_to, -1
-        return value, pair, D
-
-    def _swept_measure(self, W: np.ndarray, n: np.ndarray, p: np.ndarray, witness: bool = False):
-        """(d, points, normal): the signed distances of pairs p at samples
-        n (index arrays of one broadcast shape S) of the body poses W (N, B,
-        4, 4), and with ``witness`` their witness points (S + (2, 3): on body
-        i, on body k) and normals (S + (3,), from i to k; NaN where the
-        segments meet), in closed form (``swept_spheres``); coal's where a
-        cylinder's closest point lies on a cap or it is in penetration."""
-        half, radius, capped = self._swept
-        i, k = self.pairs[p, 0], self.pairs[p, 1]
-        ci, ck, s, u = swept_spheres.closest_points(*self._swept_ends(W, n, i), *self._swept_ends(W, n, k))
-        gap = ck - ci
-        length = np.sqrt(np.einsum("...x,...x->...", gap, gap))
-        d = length - radius[i] - radius[k]
-        on_cap = (capped[i] & ~((s > 0.0) & (s < 1.0))) | (capped[k] & ~((u > 0.0) & (u < 1.0)))
-        coal_s = on_cap | ((capped[i] | capped[k]) & ~(d > 0.0))      # a cylinder's depth: its caps count
-        points = normal = None
-        if witness:
-            with np.errstate(invalid="ignore", divide="ignore"):
-                normal = gap / length[..., None]
-            points = np.stack([ci + radius[i][..., None] * normal, ck - radius[k][..., None] * normal], axis=-2)
-        if coal_s.any():
-            n, p, i, k = np.broadcast_arrays(n, p, i, k)
+    def _compiled_distances(self, Qs: list[np.ndarray], X: np.ndarray) -> np.ndarray:
+        """(N, P) every pair's signed distance (m) at every sample by the
+        compiled closed forms, coal's where a cylinder's closest point lies
+        on a cap or it is in penetration (``_coal_cases``)."""
+        d, s, t = self._compiled.values(compiled_clearance.inputs(Qs, X), self._numbers)
+        fix = self._coal_cases(d, s, t)
+        if fix.any():
+            rows, cols = np.nonzero(fix)
+            at, m = np.unique(rows, return_inverse=True)
+            W = self.placements([Q[at] for Q in Qs], X[at])
             res = self._result
-            for e in zip(*np.nonzero(coal_s)):
-                of = self._transforms(W[n[e], :, :3, :3], W[n[e], :, :3, 3])
+            for e, p in zip(m.tolist(), cols.tolist()):
+                of = self._transforms(W[e, :, :3, :3], W[e, :, :3, 3])
+                i, k = self.pairs[p]
                 res.clear()
-                self._functors[p[e]](of(int(i[e])), of(int(k[e])), self._witness_request, res)
-                d[e] = res.min_distance
-                if witness:
-                    normal[e], points[e] = res.normal, (res.getNearestPoint1(), res.getNearestPoint2())
-        return d, points, normal
+                self._functors[p](of(int(i)), of(int(k)), self._witness_request, res)
+                d[at[e], p] = res.min_distance
+        return d
 
-    def _swept_ends(self, W: np.ndarray, n: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The end points (S + (3,)) of bodies b's swept segments at samples
-        n (index arrays of one broadcast shape S) of the body poses W."""
-        h = self._swept[0][b][..., None] * W[n, b, :3, 2]
-        o = W[n, b, :3, 3]
-        return o - h, o + h
+    def _coal_cases(self, d: np.ndarray, s: np.ndarray, t: np.ndarray, p=slice(None)) -> np.ndarray:
+        """Where the closed forms do not hold (pairs p's distances d and
+        closest points' parameters s, t): a cylinder's closest point on a
+        cap, or a cylinder in penetration (its caps count)."""
+        ci, ck = self._capped_pair[0][p], self._capped_pair[1][p]
+        on_cap = (ci & ~((s > 0.0) & (s < 1.0))) | (ck & ~((t > 0.0) & (t < 1.0)))
+        return on_cap | ((ci | ck) & ~(d > 0.0))
 
     def _closest(self, R: np.ndarray, t: np.ndarray, lb: np.ndarray, up_to: float):
         """``clearance``'s (value, pair) at samples with body rotations R (B,
@@ -628,10 +610,10 @@ class CollisionModel:
         rows = np.flatnonzero(pair >= 0)
         if len(rows) == 0:
             return out
-        W = self.placements([Q[rows] for Q in Qs], X[rows])
-        if self._swept is not None:
-            out[rows] = self._swept_measure(W, np.arange(len(rows)), pair[rows])[0]
+        if self._compiled is not None:
+            out[rows] = self._compiled_distances([Q[rows] for Q in Qs], X[rows])[np.arange(len(rows)), pair[rows]]
             return out
+        W = self.placements([Q[rows] for Q in Qs], X[rows])
         for m, n in enumerate(rows.tolist()):
             p = int(pair[n])
             i, k = self.pairs[p]
@@ -658,6 +640,9 @@ class CollisionModel:
             return None
         out = np.zeros((len(X), V.shape[2]))
         rows = np.flatnonzero(pair >= 0)
+        if len(rows) and self._compiled is not None:
+            out[rows], on_cap = self._compiled_derivatives(Qs, X, rows, pair[rows], dQ, V)
+            rows = rows[on_cap]                                  # those from their witness points, below
         if len(rows) == 0:
             return out
         poses = self._joint_poses([Q[rows] for Q in Qs])
@@ -667,14 +652,29 @@ class CollisionModel:
         out[rows] = np.einsum("nx,nxz->nz", u, v[1] - v[0])
         return out
 
+    def _compiled_derivatives(self, Qs, X, rows: np.ndarray, pair: np.ndarray, dQ, V) -> tuple[np.ndarray, np.ndarray]:
+        """``distance_derivatives`` at samples ``rows`` (pairs ``pair``) from
+        the compiled Jacobian in (q, the object's rotation and origin): the
+        joints move by dQ, the rotation by omega x R, the origin by v (V's
+        linear part is the origin's velocity); and where a cylinder's
+        closest point lies on a cap (bool per row: not differentiated here)."""
+        n = len(rows)
+        J, s, t = self._compiled.jacobian(compiled_clearance.inputs([Q[rows] for Q in Qs], X[rows]), self._numbers)
+        k = np.arange(n)
+        Jp = J[k, pair]                                               # (n, n_total + 12)
+        n_q = Jp.shape[1] - 12
+        R, Vr = X[rows, :3, :3], V[rows]
+        dR = _cross(Vr[:, 3:, None, :], R[:, :, :, None], axis=1)      # (n, 3, 3, Z): column j moves by omega x R_j
+        dq = np.concatenate([d[rows] for d in dQ], axis=1)            # (n, n_total, Z)
+        out = (np.einsum("nq,nqz->nz", Jp[:, :n_q], dq) + np.einsum("nij,nijz->nz", Jp[:, n_q:n_q + 9].reshape(n, 3, 3), dR)
+               + np.einsum("nx,nxz->nz", Jp[:, n_q + 9:], Vr[:, :3]))
+        on_cap = self._coal_cases(np.ones(n), s[k, pair], t[k, pair], pair)
+        return out, on_cap
+
     def _witnesses(self, W: np.ndarray, pair: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The witness points (n, 2, 3) and normals (n, 3, from body i to
-        body k) of pair[m] at sample m of the body poses W (n, B, 4, 4): in
-        closed form for swept spheres, else coal's (GJK to
-        WITNESS_TOLERANCE)."""
-        if self._swept is not None:
-            _, points, u = self._swept_measure(W, np.arange(len(pair)), pair, witness=True)
-            return points, u
+        body k) of pair[m] at sample m of the body poses W (n, B, 4, 4):
+        coal's (GJK to WITNESS_TOLERANCE)."""
         R, t, _ = _body_major(W, self._centers)
         points, u = np.empty((len(pair), 2, 3)), np.empty((len(pair), 3))
         res = self._result
@@ -731,16 +731,14 @@ class CollisionModel:
                          for n in range(len(X))]).reshape(len(X), len(self.pairs))
 
 
-def _swept_bodies(bodies: list[Body], pairs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-    """Every body's swept segment (``swept_spheres.swept``) as arrays (B,):
-    half lengths, radii and caps; None where a checked pair has a body of
-    another shape (coal then measures every pair)."""
-    shapes = [swept_spheres.swept(b.geometry) for b in bodies]
-    if not len(pairs) or any(shapes[b] is None for b in np.unique(pairs).tolist()):
-        return None
-    shapes = [sh or swept_spheres.Swept(0.0, 0.0, False) for sh in shapes]
-    return (np.array([sh.half for sh in shapes]), np.array([sh.radius for sh in shapes]),
-            np.array([sh.capped for sh in shapes], bool))
+def _minimum(D: np.ndarray, up_to: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per row of the (N, P) distances D its least and that pair (ties:
+    the lower index), or up_to and -1 where none is below up_to."""
+    pair = np.argmin(D, axis=1)
+    value = D[np.arange(len(D)), pair]
+    far = ~(value < up_to)
+    value[far], pair[far] = up_to, -1
+    return value, pair
 
 
 def collision_model(chain: Chain, environment: tuple[Obstacle, ...] = (), joint_poses=None) -> CollisionModel | None:

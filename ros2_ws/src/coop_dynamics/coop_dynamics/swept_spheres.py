@@ -17,16 +17,18 @@ and the caps', from coal.
 
 The planar systems' bodies are all of these (link capsules in the plane, a
 sphere or a post standing on the plane), so their clearance needs no GJK
-per sample and pair: one vectorised pass over every sample and pair
-(``collision.CollisionModel`` uses it where every checked pair is such a
-pair).
+per sample and pair: ``compiled_clearance`` compiles these expressions
+(``Casadi``) over every sample and pair; ``Numpy`` evaluates the same on
+arrays (the tests' check of them against brute force).
 
-Segments are (..., 3) end point arrays, world frame, m.
+Segments are end points, world frame, m: (..., 3) arrays (``Numpy``) or
+(3, 1) casadi columns (``Casadi``).
 """
 from __future__ import annotations
 
 import dataclasses
 
+import casadi as ca
 import coal
 import numpy as np
 
@@ -53,42 +55,49 @@ def swept(geometry) -> Swept | None:
     return None
 
 
-def segments(R: np.ndarray, t: np.ndarray, half: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The end points (..., 3) of swept segments with world rotations R
-    (..., 3, 3), origins t (..., 3) and half lengths ``half`` (...) along
-    their z axes."""
-    h = R[..., :, 2] * half[..., None]
-    return t - h, t + h
+class Numpy:
+    """The closed forms' operations on numpy arrays of segments (..., 3)."""
+    dot = staticmethod(lambda u, v: np.einsum("...i,...i->...", u, v))
+    where = staticmethod(np.where)
+    unit = staticmethod(lambda x: np.clip(x, 0.0, 1.0))
+    along = staticmethod(lambda p0, p1, s: p0 + s[..., None] * (p1 - p0))
+    norm = staticmethod(lambda u: np.sqrt(np.einsum("...i,...i->...", u, u)))
 
 
-def closest_parameters(p0, p1, q0, q1) -> tuple[np.ndarray, np.ndarray]:
+class Casadi:
+    """The same on casadi column vectors (3, 1): the closed forms as
+    expressions (``compiled_clearance``)."""
+    dot = staticmethod(ca.dot)
+    where = staticmethod(ca.if_else)
+    unit = staticmethod(lambda x: ca.fmin(ca.fmax(x, 0.0), 1.0))
+    along = staticmethod(lambda p0, p1, s: p0 + s * (p1 - p0))
+    norm = staticmethod(ca.norm_2)
+
+
+def closest_parameters(p0, p1, q0, q1, ops=Numpy):
     """The parameters s, t in [0, 1] (shape (...)) of the closest points
     p0 + s (p1 - p0) and q0 + t (q1 - q0) of two segments (Ericson,
-    Real-Time Collision Detection, 5.1.9; segments of zero length are
-    points; parallel ones take s at its clamped start)."""
+    Real-Time Collision Detection, 5.1.9: s from the lines' closest points,
+    or, for parallel segments and where q is a point, q0's projection on p;
+    t from s, and s again where t was clamped; a point's segment has zero
+    length and the safe divisions make these formulas its projections)."""
+    w, unit = ops.where, ops.unit
     d1, d2, r = p1 - p0, q1 - q0, p0 - q0
-    a, e = _dot(d1, d1), _dot(d2, d2)
-    b, c, f = _dot(d1, d2), _dot(d1, r), _dot(d2, r)
-    p_point, q_point = a <= POINT, e <= POINT
-    a_, e_ = np.where(p_point, 1.0, a), np.where(q_point, 1.0, e)
+    a, e = ops.dot(d1, d1), ops.dot(d2, d2)
+    b, c, f = ops.dot(d1, d2), ops.dot(d1, r), ops.dot(d2, r)
+    a_, e_ = w(a <= POINT, 1.0, a), w(e <= POINT, 1.0, e)
     denom = a * e - b * b
-    s = np.where(denom > 0.0, np.clip((b * f - c * e) / np.where(denom > 0.0, denom, 1.0), 0.0, 1.0), 0.0)
+    proj = unit(-c / a_)                                 # q0's projection on p
+    s = w(denom > POINT * POINT, unit((b * f - c * e) / w(denom > POINT * POINT, denom, 1.0)), proj)
     t = (b * s + f) / e_
-    s = np.where(t < 0.0, np.clip(-c / a_, 0.0, 1.0), np.where(t > 1.0, np.clip((b - c) / a_, 0.0, 1.0), s))
-    t = np.clip(t, 0.0, 1.0)
-    # one of them a point: the other's projection of it
-    s = np.where(q_point, np.clip(-c / a_, 0.0, 1.0), s)
-    t = np.where(q_point, 0.0, t)
-    t = np.where(p_point, np.clip(f / e_, 0.0, 1.0), t)
-    s = np.where(p_point, 0.0, s)
-    return s, t
+    s = w(t < 0.0, proj, w(t > 1.0, unit((b - c) / a_), s))
+    return s, unit(t)
 
 
-def closest_points(p0, p1, q0, q1) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The closest points (..., 3) of two segments and their parameters s, t."""
-    s, t = closest_parameters(p0, p1, q0, q1)
-    return p0 + s[..., None] * (p1 - p0), q0 + t[..., None] * (q1 - q0), s, t
-
-
-def _dot(u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    return np.einsum("...i,...i->...", u, v)
+def signed_distance(p0, p1, r1, q0, q1, r2, ops=Numpy):
+    """(d, s, t, gap): the signed distance of two swept segments (radii r1,
+    r2), the closest points' parameters and the vector from the first's
+    closest point to the second's."""
+    s, t = closest_parameters(p0, p1, q0, q1, ops)
+    gap = ops.along(q0, q1, t) - ops.along(p0, p1, s)
+    return ops.norm(gap) - r1 - r2, s, t, gap

@@ -297,11 +297,13 @@ class Evaluator:
     per call): ``run(*args)``, the first ``mapped`` arguments per sample.
     Samples are evaluated CHUNK at a time by maps over a multiple of PAD
     samples (the last chunk padded with its last sample): the same values
-    as one call per sample."""
+    as one call per sample. The maps' buffers are this evaluator's, shared
+    by every caller of its structure: one call at a time (a lock)."""
 
     def __init__(self, f: ca.Function, mapped: int = 1):
         self.f, self.mapped = f, mapped             # the first ``mapped`` inputs are per sample
         self._maps: dict[int, tuple] = {}
+        self._lock = threading.Lock()
 
     def _map(self, N: int):
         """The map over N samples and its buffers (built once per N: ~0.08 ms per sample)."""
@@ -337,7 +339,8 @@ class Evaluator:
         if N == 0:
             return [np.empty((0, self.f.numel_out(i))) for i in range(self.f.n_out())]
         fixed = [np.ascontiguousarray(a, dtype=float) for a in args[self.mapped:]]
-        parts = [self._chunk([x[i:i + CHUNK] for x in per_sample], fixed) for i in range(0, N, CHUNK)]
+        with self._lock:
+            parts = [self._chunk([x[i:i + CHUNK] for x in per_sample], fixed) for i in range(0, N, CHUNK)]
         return parts[0] if len(parts) == 1 else [np.concatenate(o) for o in zip(*parts)]
 
 
@@ -445,15 +448,16 @@ def compiled(chain, rule: str) -> ChainEvaluator | None:
         return _LOADED[key]
 
 
-def _library(name: str, build) -> pathlib.Path | None:
+def _library(name: str, build, fallback: str = "chains are evaluated numerically (slower)") -> pathlib.Path | None:
     """The compiled library ``name``: the cached file, or a new build of
-    the function ``build()`` returns."""
+    the function ``build()`` returns; None, warning that ``fallback`` is
+    what happens instead, where it cannot be compiled."""
     lib = cache_dir() / f"{name}.so"
     if lib.is_file():
         return lib
     compiler = shutil.which(os.environ.get("CC", "gcc")) or shutil.which("cc")
     if compiler is None:
-        warnings.warn("coop: no C compiler (gcc or cc) found: chains are evaluated numerically (slower)")
+        warnings.warn(f"coop: no C compiler (gcc or cc) found: {fallback}")
         return None
     f = build()
     try:
@@ -462,8 +466,7 @@ def _library(name: str, build) -> pathlib.Path | None:
         lib = pathlib.Path(tempfile.mkdtemp(prefix="coop_")) / lib.name
         _build(f, lib, compiler)
     except subprocess.CalledProcessError as e:
-        warnings.warn(f"coop: compiling {name} failed ({e.stderr.decode(errors='replace')[:200]}): "
-                      "chains are evaluated numerically (slower)")
+        warnings.warn(f"coop: compiling {name} failed ({e.stderr.decode(errors='replace')[:200]}): {fallback}")
         return None
     return lib
 

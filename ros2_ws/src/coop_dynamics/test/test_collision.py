@@ -215,8 +215,9 @@ def test_lower_bounds_hold_and_pruning_keeps_every_minimum(config, scenario):
     pair's bound (spheres, and a sphere against a box) is at most its signed
     distance, and the pruned clearance is, sample by sample, the minimum
     over every pair measured, with the same pair. (The pruned coal path:
-    the planar scenario's bodies, all swept spheres, would take the closed
-    forms, ``test_closed_forms_are_coals_distances``; forced here.)"""
+    the planar scenario's bodies, all swept spheres, would take the
+    compiled closed forms, ``test_closed_forms_are_coals_distances``;
+    forced here.)"""
     sc = config.scenarios[scenario]
     chain = build_chain(config.systems[sc.system])
     cm = CollisionModel(chain, sc.environment, closed_forms=False)
@@ -300,13 +301,13 @@ def test_closed_forms_are_coals_distances(config, extra):
     (pairs apart: to GJK's tolerance, 1e-9 of the distance, measured at most
     1.8e-9 m above on cylinders a metre apart; in penetration: to EPA's
     tolerance, 1e-6 m), a pair whose coal distance is that minimum, and
-    each sample's given pair's distance; the pruned coal path is not
-    taken."""
+    each sample's given pair's distance, all compiled
+    (``compiled_clearance``), without the pruned path's bounds."""
     sc = config.scenarios["seed_example1_around_post"]
     chain = build_chain(config.systems[sc.system])
     environment = tuple(sc.environment) + extra
     cm, ref = CollisionModel(chain, environment), CollisionModel(chain, environment, closed_forms=False)
-    assert cm._swept is not None and ref._swept is None
+    assert cm._compiled is not None and ref._compiled is None
     rng = np.random.default_rng(17)
     N = 400
     Qs = [rng.uniform(am.spec.limits("lower"), am.spec.limits("upper"), (N, am.n)) for am in chain.arms]
@@ -315,16 +316,13 @@ def test_closed_forms_are_coals_distances(config, extra):
     D = ref.all_distances(Qs, X)
     closest = D.min(axis=1)
     tol = np.where(closest > 0, GJK_SLACK, 1e-6)
-    measured = []
-    measure = cm._measure
-    cm._measure = lambda p, Ti, Tk: measured.append(p) or measure(p, Ti, Tk)
     for up_to in (0.05, math.inf):
         d, pair = cm.clearance(Qs, X, up_to)
         assert (np.abs(d - np.minimum(closest, up_to)) <= tol).all()
         hit = pair >= 0
         assert (np.abs(D[hit, pair[hit]] - closest[hit]) <= 2 * tol[hit]).all()
         assert (hit == (d < up_to)).all() and hit.any() and (up_to == math.inf) == hit.all()
-    assert not measured                                     # no pruned path
+    assert len(cm._pool) == 0                               # every pair at every sample, no bounds
     pair = rng.integers(0, len(cm.pairs), N)
     tol = np.where(D[np.arange(N), pair] > 0, GJK_SLACK, 1e-6)
     assert (np.abs(cm.pair_distances(Qs, X, pair, np.zeros(N)) - D[np.arange(N), pair]) <= tol).all()
@@ -411,18 +409,21 @@ def test_planar_joint_poses_are_pinocchios(config):
                     assert np.abs(M[k, j] - am.data.oMi[j].homogeneous).max() < 1e-12
 
 
-@pytest.mark.parametrize("scenario", ["seed_example1_around_post", "ur5_over_barrier", "baxter_box_transfer"])
-def test_distance_derivatives_are_the_distances_differences(config, scenario):
+@pytest.mark.parametrize("scenario, closed_forms", [("seed_example1_around_post", True), ("seed_example1_around_post", False),
+                                                   ("ur5_over_barrier", True), ("baxter_box_transfer", True)])
+def test_distance_derivatives_are_the_distances_differences(config, scenario, closed_forms):
     """``distance_derivatives`` (witness points, joint axes, the object's
     twist) against central differences of the pair's distance along random
     joint motions and object twists, at random joints and object poses:
     equal for every pair apart where its distance is smooth there (the
     forward and backward differences agree; at a kink, e.g. a face
-    parallel to a face, there is no derivative to compare)."""
+    parallel to a face, there is no derivative to compare). The planar
+    scenario both ways: the compiled closed forms' Jacobian and coal's
+    witness points."""
     from coop_dynamics.coordinates import exp_so3
     sc = config.scenarios[scenario]
     chain = build_chain(config.systems[sc.system])
-    cm = CollisionModel(chain, sc.environment)
+    cm = CollisionModel(chain, sc.environment, closed_forms=closed_forms)
     planar = not chain.arms[0].spec.spatial
     rng = np.random.default_rng(13)
     N, Z, h = 80, 3, 1e-6
