@@ -663,10 +663,11 @@ class CollisionModel:
         k = np.arange(n)
         Jp = J[k, pair]                                               # (n, n_total + 12)
         n_q = Jp.shape[1] - 12
-        R, Vr = X[rows, :3, :3], V[rows]
-        dR = _cross(Vr[:, 3:, None, :], R[:, :, :, None], axis=1)      # (n, 3, 3, Z): column j moves by omega x R_j
+        Vr = V[rows]
+        # R's column j moves by omega x R_j: sum_j J_j . (omega x R_j) = omega . sum_j R_j x J_j
+        turn = _cross(X[rows, :3, :3], Jp[:, n_q:n_q + 9].reshape(n, 3, 3), axis=1).sum(axis=2)   # (n, 3)
         dq = np.concatenate([d[rows] for d in dQ], axis=1)            # (n, n_total, Z)
-        out = (np.einsum("nq,nqz->nz", Jp[:, :n_q], dq) + np.einsum("nij,nijz->nz", Jp[:, n_q:n_q + 9].reshape(n, 3, 3), dR)
+        out = (np.einsum("nq,nqz->nz", Jp[:, :n_q], dq) + np.einsum("nx,nxz->nz", turn, Vr[:, 3:])
                + np.einsum("nx,nxz->nz", Jp[:, n_q + 9:], Vr[:, :3]))
         on_cap = self._coal_cases(np.ones(n), s[k, pair], t[k, pair], pair)
         return out, on_cap
