@@ -6,8 +6,9 @@ Where every checked pair of a collision model is of swept spheres
 from its joints and object pose alone: the arms' joint frames (the base
 turned by the cumulative joint angles and moved along the links, as
 ``collision.planar_joint_poses``), each body's segment carried by its
-frame, and the closed forms (``swept_spheres.signed_distance``, the same
-expressions as the numpy path's). One casadi function gives, per sample
+frame, and the closed forms (``swept_spheres.signed_distance``, whose
+numpy evaluation the tests hold against brute force). One casadi function
+gives, per sample
 x = (all arms' joints q (rad), the object pose's rotation (row-major) and
 origin (m), world frame), every pair's signed distance d (m) and its
 closest points' parameters s, t; a second gives d's Jacobian in x. A
@@ -100,12 +101,8 @@ def clearance_functions(key: tuple) -> tuple[ca.Function, ca.Function]:
     arms, bodies, pairs = key
     n_total = sum(arms)
     x = ca.SX.sym("x", n_total + 12)
-    rd = iter(range(10 ** 6))
     p = ca.SX.sym("p", sum(12 + n for n in arms) + 7 * len(bodies))
-
-    def take(k):
-        return ca.vertcat(*[p[next(rd)] for _ in range(k)])
-
+    take = symbolic._Reader(p).take
     frames, at = [], 0
     for n in arms:
         base_R = ca.reshape(take(9), 3, 3).T                 # row-major in p
