@@ -12,6 +12,7 @@ from coop_dynamics.collision import FIXED, OBJECT, CollisionModel
 from coop_dynamics.model import build_chain
 from coop_dynamics.loading import load_config, load_system_file
 from coop_dynamics.system import ConfigError, Obstacle, planar_pose
+from twist_differences import along_twists
 
 REPO = pathlib.Path(__file__).resolve().parents[4]
 CONFIG = REPO / "config"
@@ -420,13 +421,12 @@ def test_distance_derivatives_are_the_distances_differences(config, scenario, cl
     parallel to a face, there is no derivative to compare). The planar
     scenario both ways: the compiled closed forms' Jacobian and coal's
     witness points."""
-    from coop_dynamics.coordinates import exp_so3
     sc = config.scenarios[scenario]
     chain = build_chain(config.systems[sc.system])
     cm = CollisionModel(chain, sc.environment, closed_forms=closed_forms)
     planar = not chain.arms[0].spec.spatial
     rng = np.random.default_rng(13)
-    N, Z, h = 80, 3, 1e-6
+    N, Z = 80, 3
     X = np.repeat(endpoint_pose(chain, sc.start)[None], N, axis=0)
     Q0 = solve_ik(chain, X[:1], scenario_branches(chain, sc))
     Qs = [Q + rng.normal(0.0, 0.3, (N, Q.shape[1])) for Q in Q0]       # around the start's grasp
@@ -437,18 +437,7 @@ def test_distance_derivatives_are_the_distances_differences(config, scenario, cl
     if planar:                                  # in the plane: x, y and the turn about z
         V[:, 2:5] = 0.0
     exact = cm.distance_derivatives(Qs, X, pair, dQ, V)
-
-    def moved(z, s):
-        Xm = X.copy()
-        Xm[:, :3, 3] += s * V[:, :3, z]
-        Xm[:, :3, :3] = exp_so3(s * V[:, 3:, z]) @ X[:, :3, :3]
-        return cm.pair_distances([Q + s * dQa[:, :, z] for Q, dQa in zip(Qs, dQ)], Xm, pair, np.zeros(N))
-
-    d0 = cm.pair_distances(Qs, X, pair, np.zeros(N))
-    smooth = 0
-    for z in range(Z):
-        up, down = (moved(z, h) - d0) / h, (d0 - moved(z, -h)) / h
-        ok = (np.abs(up - down) <= 1e-4 * np.maximum(1.0, np.abs(up))) & (d0 > 0)
-        np.testing.assert_allclose(exact[ok, z], (up[ok] + down[ok]) / 2, rtol=1e-4, atol=1e-5)
-        smooth += ok.sum()
+    differences, ok = along_twists(cm, Qs, X, pair, dQ, V)
+    np.testing.assert_allclose(exact[ok], differences[ok], rtol=1e-4, atol=1e-5)
+    smooth = ok.sum()
     assert smooth >= 60, smooth                      # pairs apart and smooth, compared

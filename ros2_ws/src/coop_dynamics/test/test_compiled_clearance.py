@@ -14,6 +14,7 @@ from coop_dynamics.collision import CollisionModel
 from coop_dynamics.loading import load_config
 from coop_dynamics.model import build_chain
 from coop_dynamics.system import Obstacle
+from twist_differences import along_twists
 
 CONFIG = pathlib.Path(__file__).resolve().parents[4] / "config"
 
@@ -88,7 +89,6 @@ def test_derivatives_through_the_objects_turn(around_post):
     the distances' derivatives along object twists that turn it (and move
     it and the joints) equal central differences of the compiled distances
     where those are smooth; the turn's share is not zero."""
-    from coop_dynamics.coordinates import exp_so3
     chain, env = around_post
     model = CollisionModel(chain, env)
     obj = next(b for b, body in enumerate(model.bodies) if body.arm == compiled_clearance.OBJECT)
@@ -96,7 +96,7 @@ def test_derivatives_through_the_objects_turn(around_post):
     model.bodies[obj].placement[:3, 3] = [0.05, 0.0, 0.0]
     model._numbers, model._groups = compiled_clearance.numbers(model), model._body_groups()   # both paths see it
     rng = np.random.default_rng(8)
-    N, Z, h = 60, 2, 1e-6
+    N, Z = 60, 2
     Qs = [rng.uniform(am.spec.limits("lower"), am.spec.limits("upper"), (N, am.n)) for am in chain.arms]
     X = np.repeat(np.eye(4)[None], N, axis=0)
     X[:, :2, 3] = rng.uniform([0.5, -0.1], [0.9, 0.6], (N, 2))
@@ -106,19 +106,8 @@ def test_derivatives_through_the_objects_turn(around_post):
     V[:, :2], V[:, 5] = rng.normal(size=(N, 2, Z)), rng.normal(size=(N, Z))   # in the plane, turning about z
     exact = model.distance_derivatives(Qs, X, pair, dQ, V)
     still = model.distance_derivatives(Qs, X, pair, dQ, V * np.r_[1, 1, 1, 0, 0, 0][None, :, None])
-
-    def moved(z, s):
-        Xm = X.copy()
-        Xm[:, :3, 3] += s * V[:, :3, z]
-        Xm[:, :3, :3] = exp_so3(s * V[:, 3:, z]) @ X[:, :3, :3]
-        return model.pair_distances([Q + s * d[:, :, z] for Q, d in zip(Qs, dQ)], Xm, pair, np.zeros(N))
-
-    d0 = model.pair_distances(Qs, X, pair, np.zeros(N))
-    compared = 0
-    for z in range(Z):
-        up, down = (moved(z, h) - d0) / h, (d0 - moved(z, -h)) / h
-        ok = (np.abs(up - down) <= 1e-4 * np.maximum(1.0, np.abs(up))) & (d0 > 0)
-        np.testing.assert_allclose(exact[ok, z], (up[ok] + down[ok]) / 2, rtol=1e-5, atol=1e-6)
-        compared += ok.sum()
+    differences, ok = along_twists(model, Qs, X, pair, dQ, V)
+    np.testing.assert_allclose(exact[ok], differences[ok], rtol=1e-5, atol=1e-6)
+    compared = ok.sum()
     touches = np.isin(model.pairs[pair], obj).any(axis=1)
     assert compared >= 60 and np.abs(exact - still)[touches].max() > 1e-2    # the turn counts
