@@ -139,7 +139,7 @@ def run(scenario=None, criterion=None, max_iterations=0, runs_dir="runs", out=pr
     (benchmarks read their CPU time there)."""
     from coop_planner.node import SUBSCRIBERS_MATCHED
     from coop_sim.node import PUBLISHERS_MATCHED
-    from .processes import NodeProcess, wait_recorded, wait_subscribed
+    from .processes import KEY_TOPICS, SIM_KEY_TOPICS, NodeProcess, wait_recorded, wait_subscribed
     stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y%m%dT%H%M%SZ")
     runs = pathlib.Path(runs_dir).resolve()
     bag_dir = runs / stamp
@@ -166,7 +166,7 @@ def run(scenario=None, criterion=None, max_iterations=0, runs_dir="runs", out=pr
             wait_subscribed(procs["planner"], SUBSCRIBERS_MATCHED, TRAJECTORY_SUBSCRIBERS)
         except TimeoutError as e:
             raise DemoError(str(e)) from None
-        wait_recorded(procs["recorder"])
+        wait_recorded(procs["recorder"], KEY_TOPICS + SIM_KEY_TOPICS)
         client = _client()
         _, node, action, dyn, _ = client
 

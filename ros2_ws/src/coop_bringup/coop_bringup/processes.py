@@ -70,6 +70,10 @@ class NodeProcess:
 # recorder has subscribed to them (graph discovery takes a few seconds)
 KEY_TOPICS = (names.PLAN_SUMMARY, names.OBJECT_PATH, names.DYNAMICS,
               f"{names.PLAN_SERVICE}/_service_event", f"{names.PLAN_SERVICE}/_action/feedback")
+# and, where the simulation runs, its own (a clean clone's system test at a loaded minute: the
+# recorder took /coop/sim/object_pose 0.8 s after the first plan's execution, whose report then had
+# no simulated.png)
+SIM_KEY_TOPICS = (names.SIM_OBJECT_POSE, names.SIM_TRACKING)
 
 
 def wait_recorded(recorder: NodeProcess, topics=KEY_TOPICS, timeout: float = 60.0) -> None:

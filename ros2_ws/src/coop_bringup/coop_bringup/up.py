@@ -12,7 +12,7 @@ import time
 
 from coop_dynamics import names
 
-from .processes import NodeProcess, wait_recorded
+from .processes import KEY_TOPICS, SIM_KEY_TOPICS, NodeProcess, wait_recorded
 
 
 def main(argv=None):
@@ -36,7 +36,7 @@ def main(argv=None):
         for p in procs:
             p.wait_for("ready:")
         if not args.no_record:
-            wait_recorded(procs[0])
+            wait_recorded(procs[0], KEY_TOPICS + (SIM_KEY_TOPICS if args.sim else ()))
         print(f"coop is up (logs: {logs}{'' if args.no_record else f', recording: {runs / stamp}'}); "
               "call it from another shell after `source env.sh`, e.g.\n"
               f"  ros2 service call {names.PLAN_SERVICE} coop_msgs/srv/PlanTransfer '{{}}'\n"
