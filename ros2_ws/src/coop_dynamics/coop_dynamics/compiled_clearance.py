@@ -32,19 +32,18 @@ import threading
 import casadi as ca
 import numpy as np
 
-from . import swept_spheres
-from . import symbolic
+from . import collision, swept_spheres, symbolic
 
 _LOCK = threading.Lock()
 _LOADED: dict[tuple, "CompiledClearance"] = {}
 _SOURCE = pathlib.Path(__file__).read_bytes() + pathlib.Path(swept_spheres.__file__).read_bytes()
-OBJECT, FIXED = -1, -2          # a body's carrier besides an arm's index (``collision``'s)
 PARTS = ("values", "jacobian")
 
 
 def structure(model) -> tuple:
     """What the expressions depend on: joints per arm, each body's carrier
-    (arm, OBJECT or FIXED) and joint, the checked pairs."""
+    (arm, ``collision.OBJECT`` or ``collision.FIXED``) and joint, the
+    checked pairs."""
     return (tuple(am.n for am in model.chain.arms), tuple((b.arm, b.joint) for b in model.bodies),
             tuple(map(tuple, model.pairs.tolist())))
 
@@ -115,7 +114,7 @@ def clearance_functions(key: tuple) -> tuple[ca.Function, ca.Function]:
         a, b, r = take(3), take(3), take(1)
         if owner >= 0:
             R, t = frames[owner][joint]
-        elif owner == OBJECT:
+        elif owner == collision.OBJECT:
             R, t = X_R, X_t
         else:
             R, t = ca.SX.eye(3), ca.SX.zeros(3)

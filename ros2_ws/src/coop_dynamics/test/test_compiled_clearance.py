@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from coop_dynamics import compiled_clearance, swept_spheres, symbolic
-from coop_dynamics.collision import CollisionModel
+from coop_dynamics.collision import OBJECT, CollisionModel
 from coop_dynamics.loading import load_config
 from coop_dynamics.model import build_chain
 from coop_dynamics.system import Obstacle
@@ -91,7 +91,7 @@ def test_derivatives_through_the_objects_turn(around_post):
     where those are smooth; the turn's share is not zero."""
     chain, env = around_post
     model = CollisionModel(chain, env)
-    obj = next(b for b, body in enumerate(model.bodies) if body.arm == compiled_clearance.OBJECT)
+    obj = next(b for b, body in enumerate(model.bodies) if body.arm == OBJECT)
     model.bodies[obj].placement = model.bodies[obj].placement.copy()
     model.bodies[obj].placement[:3, 3] = [0.05, 0.0, 0.0]
     model._numbers, model._groups = compiled_clearance.numbers(model), model._body_groups()   # both paths see it
