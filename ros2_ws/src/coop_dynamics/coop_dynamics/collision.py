@@ -22,7 +22,7 @@ bounds: those distances have a closed form (``swept_spheres``), compiled
 into one call over every sample and pair (``compiled_clearance``: 0.05-0.08
 ms on a search grid of 29 samples and 10 pairs, against 0.2-0.35 ms for the
 pruned coal path), and coal takes the cases it leaves (a cylinder's
-closest point on a cap, a cylinder in penetration).
+closest point on a cap, a cylinder in penetration near its caps).
 """
 from __future__ import annotations
 
@@ -556,9 +556,9 @@ class CollisionModel:
     def _compiled_distances(self, Qs: list[np.ndarray], X: np.ndarray) -> np.ndarray:
         """(N, P) every pair's signed distance (m) at every sample by the
         compiled closed forms, coal's where a cylinder's closest point lies
-        on a cap or it is in penetration (``_coal_cases``)."""
-        d, s, t = self._compiled.values(compiled_clearance.inputs(Qs, X), self._numbers)
-        fix = self._coal_cases(d, s, t)
+        on a cap or it is in penetration near its caps (``_coal_cases``)."""
+        d, s, t, m = self._compiled.values(compiled_clearance.inputs(Qs, X), self._numbers)
+        fix = self._coal_cases(d, s, t, m)
         if fix.any():
             rows, cols = np.nonzero(fix)
             at, m = np.unique(rows, return_inverse=True)
@@ -572,13 +572,15 @@ class CollisionModel:
                 d[at[e], p] = res.min_distance
         return d
 
-    def _coal_cases(self, d: np.ndarray, s: np.ndarray, t: np.ndarray, p=slice(None)) -> np.ndarray:
-        """Where the closed forms do not hold (pairs p's distances d and
-        closest points' parameters s, t): a cylinder's closest point on a
-        cap, or a cylinder in penetration (its caps count)."""
+    def _coal_cases(self, d: np.ndarray, s: np.ndarray, t: np.ndarray, m: np.ndarray, p=slice(None)) -> np.ndarray:
+        """Where the closed forms do not hold (pairs p's distances d,
+        closest points' parameters s, t and margins m inside a cylinder's
+        caps, ``swept_spheres.margin``): a cylinder's closest point on a
+        cap, or a cylinder in penetration deeper than the other body stays
+        inside its caps (then a cap may be the shorter way out)."""
         ci, ck = self._capped_pair[0][p], self._capped_pair[1][p]
         on_cap = (ci & ~((s > 0.0) & (s < 1.0))) | (ck & ~((t > 0.0) & (t < 1.0)))
-        return on_cap | ((ci | ck) & ~(d > 0.0))
+        return on_cap | ((ci | ck) & ~(d > 0.0) & ~(-d <= m))
 
     def _closest(self, R: np.ndarray, t: np.ndarray, lb: np.ndarray, up_to: float):
         """``clearance``'s (value, pair) at samples with body rotations R (B,
@@ -669,7 +671,7 @@ class CollisionModel:
         dq = np.concatenate([d[rows] for d in dQ], axis=1)            # (n, n_total, Z)
         out = (np.einsum("nq,nqz->nz", Jp[:, :n_q], dq) + np.einsum("nx,nxz->nz", turn, Vr[:, 3:])
                + np.einsum("nx,nxz->nz", Jp[:, n_q + 9:], Vr[:, :3]))
-        on_cap = self._coal_cases(np.ones(n), s[k, pair], t[k, pair], pair)
+        on_cap = self._coal_cases(np.ones(n), s[k, pair], t[k, pair], np.zeros(n), pair)     # rows apart
         return out, on_cap
 
     def _witnesses(self, W: np.ndarray, pair: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

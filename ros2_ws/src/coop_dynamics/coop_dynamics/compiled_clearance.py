@@ -11,7 +11,9 @@ numpy evaluation the tests hold against brute force). One casadi function
 gives, per sample
 x = (all arms' joints q (rad), the object pose's rotation (row-major) and
 origin (m), world frame), every pair's signed distance d (m) and its
-closest points' parameters s, t; a second gives d's Jacobian in x. A
+closest points' parameters s, t (and where a cylinder is in penetration,
+how far the other body stays inside its caps: ``swept_spheres.margin``); a
+second gives d's Jacobian in x. A
 clearance call is then one call of compiled code over every sample and
 pair, not a few hundred numpy operations on small arrays.
 
@@ -42,9 +44,10 @@ PARTS = ("values", "jacobian")
 
 def structure(model) -> tuple:
     """What the expressions depend on: joints per arm, each body's carrier
-    (arm, ``collision.OBJECT`` or ``collision.FIXED``) and joint, the
-    checked pairs."""
-    return (tuple(am.n for am in model.chain.arms), tuple((b.arm, b.joint) for b in model.bodies),
+    (arm, ``collision.OBJECT`` or ``collision.FIXED``), joint and whether
+    it is a cylinder, the checked pairs."""
+    return (tuple(am.n for am in model.chain.arms),
+            tuple((b.arm, b.joint, bool(c)) for b, c in zip(model.bodies, capped(model))),
             tuple(map(tuple, model.pairs.tolist())))
 
 
@@ -95,8 +98,8 @@ def _frames(n: int, base_R, base_t, lengths, q) -> list[tuple]:
 
 
 def clearance_functions(key: tuple) -> tuple[ca.Function, ca.Function]:
-    """(values, jacobian): x, p -> (d, s, t) per pair, and x, p -> (dd/dx
-    (P, len(x)), s, t)."""
+    """(values, jacobian): x, p -> (d, s, t, m) per pair (m: ``_margin``),
+    and x, p -> (dd/dx (P, len(x)), s, t)."""
     arms, bodies, pairs = key
     n_total = sum(arms)
     x = ca.SX.sym("x", n_total + 12)
@@ -110,7 +113,7 @@ def clearance_functions(key: tuple) -> tuple[ca.Function, ca.Function]:
         at += n
     X_R, X_t = ca.reshape(x[n_total:n_total + 9], 3, 3).T, x[n_total + 9:]
     ends = []
-    for owner, joint in bodies:
+    for owner, joint, _ in bodies:
         a, b, r = take(3), take(3), take(1)
         if owner >= 0:
             R, t = frames[owner][joint]
@@ -119,21 +122,35 @@ def clearance_functions(key: tuple) -> tuple[ca.Function, ca.Function]:
         else:
             R, t = ca.SX.eye(3), ca.SX.zeros(3)
         ends.append((ca.mtimes(R, a) + t, ca.mtimes(R, b) + t, r))
-    d, s, t = [], [], []
+    d, s, t, m = [], [], [], []
     for i, k in pairs:
         di, si, ti, _ = swept_spheres.signed_distance(*ends[i], *ends[k], ops=swept_spheres.Casadi)
-        d.append(di), s.append(si), t.append(ti)
-    d, s, t = (ca.densify(ca.vertcat(*v)) for v in (d, s, t))      # dense: the buffers hold every entry
+        d.append(di), s.append(si), t.append(ti), m.append(_margin(bodies, ends, i, k))
+    d, s, t, m = (ca.densify(ca.vertcat(*v)) for v in (d, s, t, m))      # dense: the buffers hold every entry
     name = _name(key)
-    return (ca.Function(name + "_values", [x, p], [d, s, t], ["x", "p"], ["d", "s", "t"]),
+    return (ca.Function(name + "_values", [x, p], [d, s, t, m], ["x", "p"], ["d", "s", "t", "m"]),
             ca.Function(name + "_jacobian", [x, p], [ca.densify(ca.jacobian(d, x)), s, t], ["x", "p"],
                         ["J", "s", "t"]))
 
 
+def _margin(bodies, ends, i: int, k: int):
+    """Pair (i, k)'s ``swept_spheres.margin``: the other body's inside the
+    cylinder's caps where one of them is a cylinder; -1 where both are (coal
+    measures their depth), 0 where neither is (not read)."""
+    ci, ck = bodies[i][2], bodies[k][2]
+    if ci and ck:
+        return ca.SX(-1.0)
+    if not (ci or ck):
+        return ca.SX(0.0)
+    cyl, other = (i, k) if ci else (k, i)
+    return swept_spheres.margin(ends[cyl][0], ends[cyl][1], ends[other][0], ends[other][1], ends[other][2],
+                                ops=swept_spheres.Casadi)
+
+
 class CompiledClearance:
-    """A model structure's compiled functions: ``values(x, p)`` -> d, s, t
-    (N, P) and ``jacobian(x, p)`` -> dd/dx (N, P, len(x)), s, t for
-    per-sample inputs x (N, len(x)) (``inputs``)."""
+    """A model structure's compiled functions: ``values(x, p)`` -> d, s, t,
+    m (N, P; m: ``_margin``) and ``jacobian(x, p)`` -> dd/dx (N, P, len(x)),
+    s, t for per-sample inputs x (N, len(x)) (``inputs``)."""
 
     def __init__(self, values: ca.Function, jacobian: ca.Function):
         self._values, self._jacobian = symbolic.Evaluator(values), symbolic.Evaluator(jacobian)

@@ -11,9 +11,12 @@ GJK / EPA for these shapes: 3e-12 m apart, 6e-9 m in penetration.
 A cylinder is its axis segment swept by its radius where it is apart from
 the other body and its closest point lies strictly between its caps: the
 swept segment contains the cylinder, and there they share the nearest
-point. Its depth in penetration is not the swept segment's (a body near a
-cap escapes through the cap, a shorter way): the callers take those cases,
-and the caps', from coal.
+point. In penetration its depth is the swept segment's only while the
+other body stays inside the caps' slab by at least that depth (``margin``:
+then every translation shorter than the depth leaves the body inside the
+slab, where the cylinder is the infinite one, whose depth the closed form
+is; a body near a cap escapes through it, a shorter way): the callers take
+the other cases, and the caps', from coal.
 
 The planar systems' bodies are all of these (link capsules in the plane, a
 sphere or a post standing on the plane), so their clearance needs no GJK
@@ -62,6 +65,7 @@ class Numpy:
     unit = staticmethod(lambda x: np.clip(x, 0.0, 1.0))
     along = staticmethod(lambda p0, p1, s: p0 + s[..., None] * (p1 - p0))
     norm = staticmethod(lambda u: np.sqrt(np.einsum("...i,...i->...", u, u)))
+    fmax, fabs = staticmethod(np.fmax), staticmethod(np.fabs)
 
 
 class Casadi:
@@ -72,6 +76,7 @@ class Casadi:
     unit = staticmethod(lambda x: ca.fmin(ca.fmax(x, 0.0), 1.0))
     along = staticmethod(lambda p0, p1, s: p0 + s * (p1 - p0))
     norm = staticmethod(ca.norm_2)
+    fmax, fabs = staticmethod(ca.fmax), staticmethod(ca.fabs)
 
 
 def closest_parameters(p0, p1, q0, q1, ops=Numpy):
@@ -101,3 +106,13 @@ def signed_distance(p0, p1, r1, q0, q1, r2, ops=Numpy):
     s, t = closest_parameters(p0, p1, q0, q1, ops)
     gap = ops.along(q0, q1, t) - ops.along(p0, p1, s)
     return ops.norm(gap) - r1 - r2, s, t, gap
+
+
+def margin(c0, c1, q0, q1, r, ops=Numpy):
+    """How far (m) a swept segment (ends q0, q1, radius r) stays inside the
+    slab between the caps of a cylinder with axis ends c0, c1: the half
+    length less the segment's largest axial reach from the centre."""
+    axis, mid = c1 - c0, (c0 + c1) / 2
+    length = ops.norm(axis)
+    reach = ops.fmax(ops.fabs(ops.dot(q0 - mid, axis)), ops.fabs(ops.dot(q1 - mid, axis))) / length
+    return length / 2 - reach - r

@@ -4,6 +4,7 @@ segments, including points (a sphere's segment) and parallel segments
 (the numpy evaluation of the expressions ``compiled_clearance`` compiles;
 the compiled ones against coal: test_collision)."""
 import numpy as np
+import pytest
 
 from coop_dynamics.swept_spheres import Numpy, closest_parameters, signed_distance
 
@@ -40,3 +41,15 @@ def test_closest_points_against_a_dense_search():
         dense = _dense(*c)
         step = max(np.linalg.norm(c[1] - c[0]), np.linalg.norm(c[3] - c[2])) / 600
         assert dense - step <= d[m] <= dense + 1e-12, (m % 6, d[m], dense)   # never farther than a grid point pair
+
+
+def test_margin_inside_a_cylinders_caps():
+    """A standing cylinder (axis -0.15 .. 0.15 m along z, centred at (1, 0,
+    0.1)) and a tilted segment of radius 0.03 m: the half length less the
+    segment's largest axial reach from the centre less its radius, either
+    axis direction."""
+    from coop_dynamics.swept_spheres import margin
+    c0, c1 = np.array([1.0, 0.0, -0.05]), np.array([1.0, 0.0, 0.25])
+    q0, q1 = np.array([0.5, 0.2, 0.12]), np.array([1.5, -0.1, 0.04])
+    for a, b in ((c0, c1), (c1, c0)):
+        assert margin(a, b, q0, q1, 0.03) == pytest.approx(0.15 - 0.06 - 0.03, abs=1e-15)
