@@ -111,7 +111,8 @@ def signed_distance(p0, p1, r1, q0, q1, r2, ops=Numpy):
 def margin(c0, c1, q0, q1, r, ops=Numpy):
     """How far (m) a swept segment (ends q0, q1, radius r) stays inside the
     slab between the caps of a cylinder with axis ends c0, c1: the half
-    length less the segment's largest axial reach from the centre."""
+    length less the segment's largest axial reach from the centre and less
+    its radius (negative: it reaches past a cap)."""
     axis, mid = c1 - c0, (c0 + c1) / 2
     length = ops.norm(axis)
     reach = ops.fmax(ops.fabs(ops.dot(q0 - mid, axis)), ops.fabs(ops.dot(q1 - mid, axis))) / length
