@@ -561,15 +561,12 @@ class CollisionModel:
         fix = self._coal_cases(d, s, t, m)
         if fix.any():
             rows, cols = np.nonzero(fix)
-            at, m = np.unique(rows, return_inverse=True)
+            at, row_of = np.unique(rows, return_inverse=True)
             W = self.placements([Q[at] for Q in Qs], X[at])
-            res = self._result
-            for e, p in zip(m.tolist(), cols.tolist()):
+            for e, p in zip(row_of.tolist(), cols.tolist()):
                 of = self._transforms(W[e, :, :3, :3], W[e, :, :3, 3])
-                i, k = self.pairs[p]
-                res.clear()
-                self._functors[p](of(int(i)), of(int(k)), self._witness_request, res)
-                d[at[e], p] = res.min_distance
+                i, k = self.pairs[p].tolist()
+                d[at[e], p] = self._measure(p, of(i), of(k))
         return d
 
     def _coal_cases(self, d: np.ndarray, s: np.ndarray, t: np.ndarray, m: np.ndarray, p=slice(None)) -> np.ndarray:
@@ -579,8 +576,13 @@ class CollisionModel:
         cap, or a cylinder in penetration deeper than the other body stays
         inside its caps (then a cap may be the shorter way out)."""
         ci, ck = self._capped_pair[0][p], self._capped_pair[1][p]
-        on_cap = (ci & ~((s > 0.0) & (s < 1.0))) | (ck & ~((t > 0.0) & (t < 1.0)))
-        return on_cap | ((ci | ck) & ~(d > 0.0) & ~(-d <= m))
+        return self._on_cap(s, t, p) | ((ci | ck) & ~(d > 0.0) & ~(-d <= m))
+
+    def _on_cap(self, s: np.ndarray, t: np.ndarray, p=slice(None)) -> np.ndarray:
+        """Where pairs p's closest point on a cylinder (parameters s on body
+        i, t on body k) lies on a cap, not strictly between them."""
+        ci, ck = self._capped_pair[0][p], self._capped_pair[1][p]
+        return (ci & ~((s > 0.0) & (s < 1.0))) | (ck & ~((t > 0.0) & (t < 1.0)))
 
     def _closest(self, R: np.ndarray, t: np.ndarray, lb: np.ndarray, up_to: float):
         """``clearance``'s (value, pair) at samples with body rotations R (B,
@@ -671,8 +673,7 @@ class CollisionModel:
         dq = np.concatenate([d[rows] for d in dQ], axis=1)            # (n, n_total, Z)
         out = (np.einsum("nq,nqz->nz", Jp[:, :n_q], dq) + np.einsum("nx,nxz->nz", turn, Vr[:, 3:])
                + np.einsum("nx,nxz->nz", Jp[:, n_q + 9:], Vr[:, :3]))
-        on_cap = self._coal_cases(np.ones(n), s[k, pair], t[k, pair], np.zeros(n), pair)     # rows apart
-        return out, on_cap
+        return out, self._on_cap(s[k, pair], t[k, pair], pair)          # rows apart: only the caps
 
     def _witnesses(self, W: np.ndarray, pair: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The witness points (n, 2, 3) and normals (n, 3, from body i to
