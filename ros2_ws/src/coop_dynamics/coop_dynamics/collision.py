@@ -569,14 +569,14 @@ class CollisionModel:
                 d[at[e], p] = self._measure(p, of(i), of(k))
         return d
 
-    def _coal_cases(self, d: np.ndarray, s: np.ndarray, t: np.ndarray, m: np.ndarray, p=slice(None)) -> np.ndarray:
-        """Where the closed forms do not hold (pairs p's distances d,
+    def _coal_cases(self, d: np.ndarray, s: np.ndarray, t: np.ndarray, m: np.ndarray) -> np.ndarray:
+        """Where the closed forms do not hold (every pair's distances d,
         closest points' parameters s, t and margins m inside a cylinder's
-        caps, ``swept_spheres.margin``): a cylinder's closest point on a
-        cap, or a cylinder in penetration deeper than the other body stays
-        inside its caps (then a cap may be the shorter way out)."""
-        ci, ck = self._capped_pair[0][p], self._capped_pair[1][p]
-        return self._on_cap(s, t, p) | ((ci | ck) & ~(d > 0.0) & ~(-d <= m))
+        caps, ``swept_spheres.margin``; (N, P) each): a cylinder's closest
+        point on a cap, or a cylinder in penetration deeper than the other
+        body stays inside its caps (then a cap may be the shorter way out)."""
+        capped = self._capped_pair[0] | self._capped_pair[1]
+        return self._on_cap(s, t) | (capped & ~(d > 0.0) & ~(-d <= m))
 
     def _on_cap(self, s: np.ndarray, t: np.ndarray, p=slice(None)) -> np.ndarray:
         """Where pairs p's closest point on a cylinder (parameters s on body
