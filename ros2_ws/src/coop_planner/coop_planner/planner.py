@@ -120,6 +120,7 @@ class Defaults:
     random_candidates: int = Options.random_candidates
     solver: str = Options.solver                        # search.SOLVERS (a library setting, like the above)
     t_keep: float = Options.t_keep                      # the SQP's bound on T's steps (a library setting)
+    squeeze_settle_iterations: int = Options.squeeze_settle_iterations   # before the squeeze may stall (library)
     join_radius: float = Options.join_radius            # when a start has joined an earlier optimum (library)
     start_timings: tuple = Options.start_timings        # the initial shapes' knots along their paths (library)
     curvature: str = Options.curvature                  # the SQP's curvature of the mixed criteria where the
@@ -533,7 +534,8 @@ class Planner:
                        max_iterations=s.max_iterations, max_seconds=s.max_seconds, seed=s.seed,
                        knot_spacing=s.knot_spacing,
                        internal_forces=d.internal_forces and s.mode == "dynamic", solver=d.solver,
-                       t_keep=d.t_keep, join_radius=d.join_radius, start_timings=d.start_timings,
+                       t_keep=d.t_keep, squeeze_settle_iterations=d.squeeze_settle_iterations,
+                       join_radius=d.join_radius, start_timings=d.start_timings,
                        curvature=d.curvature if _exchanges(problem) else "bfgs")
         return Search(problem, opts, progress)
 

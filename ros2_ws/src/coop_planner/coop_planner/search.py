@@ -80,11 +80,19 @@ class Options:
     improved by less than stall_rtol (relative) over its last
     stall_iterations iterations (the SQP can crawl on for a hundred iterations
     in the sixth digit where many limits are active at once);
-    squeeze_stall_iterations: the window of the squeeze polish
-    (``refine_internal``), longer: its first iterations gain little while
-    the SQP's quasi-Newton model learns the new variables (with 4, measured,
-    it stopped seed_example3's dynamic plan at 1.47 % above the optimum, with
-    12 at 1.08 %; 20 gained nothing more and lost elsewhere);
+    squeeze_settle_iterations: the squeeze polish (``refine_internal``) is
+    judged by the stall test only after this many iterations (its first
+    ones gain little while the SQP's quasi-Newton model learns the new
+    variables: judged from the start with a window of 4, seed_example3's
+    dynamic plan once stopped at 1.47 % above the optimum), then with
+    stall_iterations' window like every polish. Measured against a window
+    of 12 throughout (what it was), on 78 planar requests (demo,
+    vertical_3r_time_torque, seed_example1_around_post,
+    seed_example1_dynamic, seed_example2 and seed_example3 dynamic, each with
+    12 goals moved 1-3 cm): iterations 2754 -> 2314 (the squeeze's crawl,
+    one active row entering every two or three iterations, cut short:
+    seed_example1_around_post 54 -> 34), costs -3.2e-3 .. +4.9e-4 (mean
+    -9.9e-5); the URDF presets the same plans (20 requests);
     stall_violation: a stall counts only at an iterate whose rows are violated by at most this much
     (the largest, in units of each limit; a step that overshoots T downwards is followed by a climb back
     in which the shapes need not improve: measured on a warm start, the stall test ended it at T 3.0x its
@@ -175,7 +183,7 @@ class Options:
     knot_spacing: str = "uniform"
     stall_iterations: int = 4
     stall_rtol: float = 1e-4
-    squeeze_stall_iterations: int = 12
+    squeeze_settle_iterations: int = 12
     stall_violation: float = 1.0
     stall_gap: float = 0.01
     internal_forces: bool = True
@@ -799,10 +807,11 @@ class Search:
                        * self.nu_scale[part])
         return np.stack(out, axis=1)
 
-    def polish(self, x0: np.ndarray, T0: float, max_iter: int, stall: int | None = None, t_keep: float = 0.0,
-               optima: list | None = None, gap: float | None = None) -> bool:
-        """The SQP (``sqp.minimize``) on the epigraph from (x0, T0); True if it converged. stall:
-        the stall window (iterations; ``Options.stall_iterations`` by default); t_keep: the least
+    def polish(self, x0: np.ndarray, T0: float, max_iter: int, t_keep: float = 0.0,
+               optima: list | None = None, gap: float | None = None, settle: int = 0) -> bool:
+        """The SQP (``sqp.minimize``) on the epigraph from (x0, T0); True if it converged. settle:
+        the iterations before the stall test (``Options.stall_iterations``' window) may end it
+        (``Options.squeeze_settle_iterations``); t_keep: the least
         fraction of T a step leaves (``Options.t_keep``; 0: no bound); optima: earlier starts' best
         (cost, x) pairs this start stops at once it has joined one (``_joins``; None: none); gap:
         ``Options.stall_gap`` by default (inf: a stall counts however cheap the iterate)."""
@@ -853,8 +862,8 @@ class Search:
             if self.iterations >= self.o.max_iterations:
                 raise _Stop("max_iterations")
             history.append(self._start_best[0] if self._start_best is not None else math.inf)
-            w = stall or self.o.stall_iterations
-            if len(history) > w and history[-1 - w] - history[-1] <= self.o.stall_rtol * abs(history[-1]) \
+            w = self.o.stall_iterations
+            if len(history) > max(w, settle) and history[-1 - w] - history[-1] <= self.o.stall_rtol * abs(history[-1]) \
                     and _worst_violation(g(z)) <= self.o.stall_violation and not self._heading_lower(f(z) * scale, gap):
                 raise _Stalled()
             if optima and self._joins(z[:n], f(z) * scale, g(z), optima):
@@ -1129,7 +1138,7 @@ class Search:
         if internal is not None:
             x = self._with_internal(x0, internal)
         self._start_best = None
-        return self.polish(x, t0.T, self.o.max_iterations - self.iterations, self.o.squeeze_stall_iterations)
+        return self.polish(x, t0.T, self.o.max_iterations - self.iterations, settle=self.o.squeeze_settle_iterations)
 
 
 def _worst_violation(g: np.ndarray) -> float:

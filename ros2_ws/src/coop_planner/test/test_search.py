@@ -161,11 +161,13 @@ def test_both_solvers_plan_the_same_closed_chain_transfer(config, scenario, mode
     """A preset's plan (the squeeze polish and the exchange step included)
     by either solver, the SQP without its bound on T's steps (SLSQP has
     none; with it seed_example1 ends in another local optimum, 1.9e-4
-    above): the same T to 1e-5 (each converges to its own rounding of the
-    same local optimum)."""
+    above), the squeeze polish run until the solver converges (the stall
+    test, from its 13th iteration, stops the two at different points of
+    its crawl: seed_example2 dynamic 2.1e-5 apart): the same T to 1e-5
+    (each converges to its own rounding of the same local optimum)."""
     from coop_planner.planner import Defaults, Planner, PlanRequest
-    Ts = [Planner(config, Defaults(solver=solver, t_keep=0.0)).plan(PlanRequest(scenario=scenario, mode=mode)).T
-          for solver in ("sqp", "slsqp")]
+    Ts = [Planner(config, Defaults(solver=solver, t_keep=0.0, squeeze_settle_iterations=Options.max_iterations)).plan(
+        PlanRequest(scenario=scenario, mode=mode)).T for solver in ("sqp", "slsqp")]
     assert Ts[0] == pytest.approx(Ts[1], rel=1e-5)
 
 
