@@ -10,6 +10,7 @@ the figures in the README are those of the last run, not typed by hand).
     python bench/readme_tables.py family
     python bench/readme_tables.py side_by_side
     python bench/readme_tables.py side_by_side_clearance
+    python bench/readme_tables.py side_by_side_squeeze
     python bench/readme_tables.py node_load
     python bench/readme_tables.py replan
 """
@@ -159,6 +160,7 @@ def main(argv):
     name = argv[1] if len(argv) > 1 else "planner"
     table = {"planner": planner, "spatial": spatial, "first_plan": first_plan, "sim": sim, "compiled": compiled, "solver": solver,
              "family": family, "side_by_side": side_by_side, "side_by_side_clearance": side_by_side,
+             "side_by_side_squeeze": side_by_side,
              "node_load": node_load, "replan": replan}[name]
     print(table(json.loads((ROOT / "bench" / "results" / f"{FILES.get(name, name)}.json").read_text())))
 
