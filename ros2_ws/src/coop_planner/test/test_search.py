@@ -129,6 +129,25 @@ def test_decision_is_the_inverse_of_knots_of_and_nu_of(config, parts):
     np.testing.assert_allclose(s.decision(s.knots_of(x), s.nu_of(x)), x, rtol=0, atol=1e-14)
 
 
+@pytest.mark.parametrize("settle", [0, 8, 12])
+def test_the_squeeze_polish_is_judged_only_after_its_settle_iterations(config, settle):
+    """``Options.squeeze_settle_iterations``: with a stall test that every
+    iterate passes (stall_rtol unbounded), the squeeze polish of
+    seed_example3's dynamic plan (its shape searched first, without it)
+    ends at the first iteration after both its settle iterations and the
+    stall window (``Options.stall_iterations``)."""
+    import dataclasses
+    from coop_planner.planner import Planner, PlanRequest
+    planner = Planner(config)
+    search = planner._search(planner.settings(PlanRequest(scenario="seed_example3", mode="dynamic")))
+    search.o = dataclasses.replace(search.o, internal_forces=False)
+    search.run()
+    search.o = dataclasses.replace(search.o, stall_rtol=math.inf, squeeze_settle_iterations=settle)
+    before = search.iterations
+    search.refine_internal()
+    assert search.iterations - before == max(settle, search.o.stall_iterations) + 1
+
+
 def test_refine_on_adds_the_samples_and_never_returns_worse(config):
     """seed_example2 (dynamic): the exchange step's search grid holds the
     added samples, and its best shape is no worse on that grid than the
