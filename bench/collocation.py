@@ -122,8 +122,11 @@ def at_rest(opti, Q, Qd, start, goal) -> None:
 def run_ipopt(opti, T, max_iter: int = 3000):
     """Solve opti by IPOPT (``IPOPT``, at most max_iter iterations and
     MAX_CPU_S): (its solution, or the last iterate's values where it did
-    not converge; T there, NaN if not converged; the status)."""
-    opti.solver("ipopt", {"print_time": False}, {**IPOPT, "max_iter": max_iter, "max_cpu_time": MAX_CPU_S})
+    not converge; T there, NaN if not converged; the status). IPOPT's own
+    times are recorded (``opti.stats()``: t_wall_total, the solve without
+    building the NLP)."""
+    opti.solver("ipopt", {"print_time": False, "record_time": True},
+                {**IPOPT, "max_iter": max_iter, "max_cpu_time": MAX_CPU_S})
     try:
         sol = opti.solve()
         return sol, float(sol.value(T)), "solved"
@@ -214,10 +217,12 @@ def converged(planner, plan, guesses: dict, grids=GRIDS, torque_limits: bool | N
 
 
 def solve(planner, plan, N: int = GRIDS[-1], torque_limits: bool | None = None, max_iter: int = 3000,
-          return_solution: bool = False):
+          return_solution: bool = False, ipopt: dict | None = None):
     """Minimum T by collocation for a plan's scenario (start, goal, branches
     from the plan). Returns (T, wall time s, IPOPT status), and with
-    ``return_solution`` also each arm's (Q, Qd, Qdd) at the nodes."""
+    ``return_solution`` also each arm's (Q, Qd, Qdd) at the nodes. The wall
+    time includes building the NLP; ``ipopt`` (a dict, if given) receives
+    IPOPT's own: ``t_wall_total`` (s) and ``iter_count``."""
     t0 = time.perf_counter()
     chain = planner.chain(plan.system)
     system = chain.system
@@ -316,6 +321,8 @@ def solve(planner, plan, N: int = GRIDS[-1], torque_limits: bool | None = None, 
     opti.set_initial(Wv, wg.T)
     sol, T_opt, status = run_ipopt(opti, T, max_iter)
     elapsed = time.perf_counter() - t0
+    if ipopt is not None:
+        ipopt.update({k: opti.stats()[k] for k in ("t_wall_total", "iter_count")})
     if not return_solution:
         return T_opt, elapsed, status
     # per arm (system order) the joint trajectories at the N + 1 nodes: (Q, Qd, Qdd), each (N + 1, n)

@@ -11,6 +11,7 @@ the figures in the README are those of the last run, not typed by hand).
     python bench/readme_tables.py side_by_side
     python bench/readme_tables.py side_by_side_clearance
     python bench/readme_tables.py side_by_side_squeeze
+    python bench/readme_tables.py vs_ipopt
     python bench/readme_tables.py node_load
     python bench/readme_tables.py replan
 """
@@ -139,6 +140,15 @@ def side_by_side(data):
                             for r in data["rows"]])
 
 
+def vs_ipopt(data):
+    grids = [g["N"] for g in data["rows"][0]["grids"]]
+    columns = ["scenario", "mode", "T", "plan s"] + [c for N in grids for c in
+                                                    (f"IPOPT s (N = {N})", f"iterations (N = {N})", f"plan / IPOPT (N = {N})")]
+    return _table(columns, [[r["scenario"], r["mode"], _f(r["T"]), f"{r['plan_time_s']:.3f}"]
+                            + [v for g in r["grids"] for v in (f"{g['ipopt_s']:.2f}", str(g["iterations"]), f"{g['ratio']:.3f}")]
+                            for r in data["rows"]])
+
+
 def node_load(data):
     nodes = ["planner", "dynamics", "scene", "sim", "recorder"]
     requests = [k for k in data["rows"][0] if k not in ("case", "idle_cpu")]
@@ -161,7 +171,7 @@ def main(argv):
     table = {"planner": planner, "spatial": spatial, "first_plan": first_plan, "sim": sim, "compiled": compiled, "solver": solver,
              "family": family, "side_by_side": side_by_side, "side_by_side_clearance": side_by_side,
              "side_by_side_squeeze": side_by_side,
-             "node_load": node_load, "replan": replan}[name]
+             "node_load": node_load, "replan": replan, "vs_ipopt": vs_ipopt}[name]
     print(table(json.loads((ROOT / "bench" / "results" / f"{FILES.get(name, name)}.json").read_text())))
 
 
