@@ -3,8 +3,11 @@ ratio target: planning <= 0.1 x IPOPT's wall time on the collocation
 problem as ``collocation.py`` builds it, from the straight path, the NLP
 built beforehand: a planner that plans many times builds its NLP once).
 
-Per planar preset's defaults (and seed_example2 and seed_example3 in
-dynamic mode, which the issue names or the planner benchmark reports):
+Per planar preset's defaults with a minimum-time collocation (not
+vertical_3r_time_torque, whose default weighs torques too, nor
+seed_example1_around_post: the collocation models no obstacle), and
+seed_example2 and seed_example3 in dynamic mode (the issue names the
+first, the planner benchmark reports both):
 the planner's median of REPEATS plans of the request (one planner,
 prepared, after a warm-up plan: a planning node's case), then IPOPT's own
 ``t_wall_total`` (``collocation.solve(..., ipopt=...)``) on each grid of

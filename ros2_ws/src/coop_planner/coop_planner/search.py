@@ -92,7 +92,10 @@ class Options:
     12 goals moved 1-3 cm): iterations 2754 -> 2314 (the squeeze's crawl,
     one active row entering every two or three iterations, cut short:
     seed_example1_around_post 54 -> 34), costs -3.2e-3 .. +4.9e-4 (mean
-    -9.9e-5); the URDF presets the same plans (20 requests);
+    -9.9e-5), 9 % less planning time in all; the URDF presets the same
+    plans (20 requests). seed_example1_dynamic's own plan, stopped 5
+    iterations earlier, leaned on peaks between the search's samples and
+    took the exchange step: T -1.9e-4, 1.4x its planning time;
     stall_violation: a stall counts only at an iterate whose rows are violated by at most this much
     (the largest, in units of each limit; a step that overshoots T downwards is followed by a climb back
     in which the shapes need not improve: measured on a warm start, the stall test ended it at T 3.0x its
