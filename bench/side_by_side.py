@@ -23,6 +23,7 @@ run, not the times of two runs.
 """
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import pathlib
@@ -110,19 +111,14 @@ def revision(rev: str) -> str:
 
 
 def main(argv: list[str]) -> None:
-    if not argv or argv[0].startswith("-"):
-        raise SystemExit(__doc__)
-    rev, rest = argv[0], argv[1:]
-    repeats, name = REPEATS, "side_by_side"
-    if "--repeats" in rest:
-        i = rest.index("--repeats")
-        repeats = int(rest[i + 1])
-        rest = rest[:i] + rest[i + 2:]
-    if "--name" in rest:
-        i = rest.index("--name")
-        name = rest[i + 1]
-        rest = rest[:i] + rest[i + 2:]
-    requests = [dict(zip(("scenario", "criterion", "mode"), r.split(":"))) for r in rest or DEFAULT_REQUESTS]
+    parser = argparse.ArgumentParser(description="planning time side by side against a revision", usage=__doc__)
+    parser.add_argument("rev")
+    parser.add_argument("--repeats", type=int, default=REPEATS)
+    parser.add_argument("--name", default="side_by_side")
+    parser.add_argument("requests", nargs="*", default=[], metavar="SCENARIO[:CRITERION[:MODE]]")
+    args = parser.parse_intermixed_args(argv)
+    rev, repeats, name = args.rev, args.repeats, args.name
+    requests = [dict(zip(("scenario", "criterion", "mode"), r.split(":"))) for r in args.requests or DEFAULT_REQUESTS]
     dirty = bool(subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain", "--", "ros2_ws/src"],
                                 capture_output=True, text=True).stdout.strip())
     rows = []
@@ -141,7 +137,7 @@ def main(argv: list[str]) -> None:
             for w in workers.values():
                 w.terminate()
     write_results(name, {"base": revision(rev), "this": revision("HEAD") + ("+changes" if dirty else ""),
-                                   "repeats": repeats, "rows": rows})
+                         "repeats": repeats, "rows": rows})
 
 
 if __name__ == "__main__":
